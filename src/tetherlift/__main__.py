@@ -1,0 +1,5 @@
+"""``python -m tetherlift`` runs the command line."""
+
+from tetherlift.cli.main import main
+
+raise SystemExit(main())

@@ -1,0 +1,115 @@
+"""Rotation helpers shared by the simulator and the flight stack (numba-compiled, scalar code).
+
+Conventions
+-----------
+* Euler angles are ZYX (yaw psi, pitch theta, roll phi) stored as ``(roll, pitch, yaw)`` in rad,
+  with ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` mapping body to world.
+* Quaternions are ``(w, x, y, z)``, unit norm, body to world.
+* Body rates ``omega`` are in the body frame, rad/s.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def thrust_direction_from_euler(roll, pitch, yaw):
+    """World-frame body z axis ``R e3`` for ZYX Euler angles (rad). Returns a 3-tuple."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return (cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp)
+
+
+@njit(cache=True)
+def thrust_direction_from_quat(w, x, y, z):
+    """World-frame body z axis ``R e3`` of a unit quaternion (w, x, y, z). Returns a 3-tuple."""
+    return (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@njit(cache=True)
+def rotation_from_euler(roll, pitch, yaw, out):
+    """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world) into the 3x3 array ``out``."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    out[0, 0] = cy * cp
+    out[0, 1] = cy * sp * sr - sy * cr
+    out[0, 2] = cy * sp * cr + sy * sr
+    out[1, 0] = sy * cp
+    out[1, 1] = sy * sp * sr + cy * cr
+    out[1, 2] = sy * sp * cr - cy * sr
+    out[2, 0] = -sp
+    out[2, 1] = cp * sr
+    out[2, 2] = cp * cr
+
+
+@njit(cache=True)
+def rotation_from_quat(w, x, y, z, out):
+    """Write the rotation matrix (body to world) of a unit quaternion into ``out`` (3x3)."""
+    out[0, 0] = 1.0 - 2.0 * (y * y + z * z)
+    out[0, 1] = 2.0 * (x * y - w * z)
+    out[0, 2] = 2.0 * (x * z + w * y)
+    out[1, 0] = 2.0 * (x * y + w * z)
+    out[1, 1] = 1.0 - 2.0 * (x * x + z * z)
+    out[1, 2] = 2.0 * (y * z - w * x)
+    out[2, 0] = 2.0 * (x * z - w * y)
+    out[2, 1] = 2.0 * (y * z + w * x)
+    out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+
+
+@njit(cache=True)
+def euler_from_rotation(R):
+    """ZYX Euler angles ``(roll, pitch, yaw)`` in rad of a rotation matrix (body to world)."""
+    s = -R[2, 0]
+    s = min(1.0, max(-1.0, s))
+    pitch = math.asin(s)
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    return roll, pitch, yaw
+
+
+@njit(cache=True)
+def quat_from_euler(roll, pitch, yaw):
+    """Unit quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+@njit(cache=True)
+def body_rates_from_euler_rates(roll, pitch, droll, dpitch, dyaw):
+    """Body rates (rad/s) from ZYX Euler angle rates: ``omega = W(roll, pitch) d(euler)/dt``."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    return (
+        droll - dyaw * sp,
+        dpitch * cr + dyaw * sr * cp,
+        -dpitch * sr + dyaw * cr * cp,
+    )
+
+
+@njit(cache=True)
+def euler_rates_from_body_rates(roll, pitch, wx, wy, wz):
+    """ZYX Euler angle rates (rad/s) from body rates; singular at pitch = +-pi/2."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, tp = math.cos(pitch), math.tan(pitch)
+    a = wy * sr + wz * cr
+    return (wx + a * tp, wy * cr - wz * sr, a / cp)
+
+
+def rotation_matrices_from_euler(euler: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) for an (n, 3) array of ZYX Euler angles; plain-Python helper."""
+    euler = np.asarray(euler, dtype=float).reshape(-1, 3)
+    out = np.empty((euler.shape[0], 3, 3))
+    for i in range(euler.shape[0]):
+        rotation_from_euler(euler[i, 0], euler[i, 1], euler[i, 2], out[i])
+    return out

@@ -1,0 +1,158 @@
+"""One simulator step, and a compiled loop of steps, over the packed arrays of
+:mod:`tetherlift.sim.layout`.
+
+Integration scheme: explicit classical RK4 at a fixed step (default 1 ms), on the smooth
+dynamics of the current contact and cable mode, followed by the discrete events and
+projections of :mod:`tetherlift.sim.translation`. Why: with inextensible cables the tensions
+are exact constraint multipliers, so the cables add no stiffness and a fourth-order explicit
+scheme is accurate (energy and length drift far below what a 1 ms first-order scheme leaves)
+and cheap (four structured O(n) solves); the non-smooth parts (slack-to-taut impacts, floor
+contact) are handled at the velocity level after the step, where they conserve momentum by
+construction. Stiff elastic cables are integrated with enough sub-steps to keep
+``omega_max h`` below 0.5, inside RK4's stability region.
+"""
+
+import math
+
+from numba import njit
+
+from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
+from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
+from tetherlift.sim.translation import translation_step
+
+STATUS_OK = 0
+STATUS_TENSION_SOLVE = 100
+NONFINITE_QUANTITIES = (
+    "",
+    "UAV position",
+    "UAV velocity",
+    "UAV attitude",
+    "UAV body rates",
+    "payload position",
+    "payload velocity",
+    "cable tension",
+)
+
+
+@njit(cache=True)
+def _first_nonfinite(st):
+    """0 if the state is finite, else the index into NONFINITE_QUANTITIES."""
+    n = st.uav_pos.shape[0]
+    for i in range(n):
+        for c in range(3):
+            if not math.isfinite(st.uav_pos[i, c]):
+                return 1
+            if not math.isfinite(st.uav_vel[i, c]):
+                return 2
+            if not math.isfinite(st.euler[i, c]):
+                return 3
+            if not math.isfinite(st.body_rate[i, c]):
+                return 4
+            if not math.isfinite(st.tension[i, c]):
+                return 7
+    for c in range(3):
+        if not math.isfinite(st.payload_pos[c]):
+            return 5
+        if not math.isfinite(st.payload_vel[c]):
+            return 6
+    return 0
+
+
+@njit(cache=True)
+def refresh_reports(model, st):
+    """Recompute the obstacle centres and the clearance and intersection reports."""
+    obstacle_centers(
+        st.time[0],
+        model.obstacle_wp_start,
+        model.obstacle_wp_time,
+        model.obstacle_wp_xy,
+        model.obstacle_velocity,
+        st.obstacle_center,
+    )
+    obstacle_report(
+        st.uav_pos,
+        model.body_radius,
+        st.payload_pos,
+        st.obstacle_center,
+        model.obstacle_radius,
+        st.uav_clearance,
+        st.cable_hits,
+        st.payload_hits,
+    )
+
+
+@njit(cache=True)
+def step_kernel(model, st, ws, thrust, torque, f_ext):
+    """Advance the state ``st`` by one step of ``model.dt`` seconds, in place.
+
+    ``thrust`` (n,) N collective thrust along body z, ``torque`` (n, 3) N m body torques (both
+    clipped to the model's limits), ``f_ext`` (n, 3) N world-frame extra force on each UAV.
+    Returns 0, an index into NONFINITE_QUANTITIES if the new state is not finite, or
+    STATUS_TENSION_SOLVE if a tension solve failed.
+    """
+    n = st.uav_pos.shape[0]
+    for i in range(n):
+        st.thrust_applied[i] = min(model.thrust_max[i], max(model.thrust_min[i], thrust[i]))
+        for c in range(3):
+            lim = model.torque_max[i, c]
+            st.torque_applied[i, c] = min(lim, max(-lim, torque[i, c]))
+    h = model.dt / model.substeps
+    status = 0
+    for i in range(n):
+        ws.taut_prev[i] = st.taut[i]
+        ws.lam_step[i] = 0.0
+    impacts = 0
+    for _ in range(model.substeps):
+        pack_attitude(
+            model.attitude_model, st.euler, st.euler_rate, st.quat, st.body_rate, ws.att_y
+        )
+        attitude_step(
+            model.attitude_model,
+            ws.att_y,
+            model.uav_inertia,
+            st.torque_applied,
+            h,
+            ws.att_k,
+            ws.att_tmp,
+            ws.thrust_dir,
+        )
+        unpack_attitude(
+            model.attitude_model,
+            ws.att_y,
+            st.euler,
+            st.euler_rate,
+            st.quat,
+            st.body_rate,
+            st.rotation,
+        )
+        if translation_step(model, st, st.thrust_applied, f_ext, h, ws) < 0:
+            status = STATUS_TENSION_SOLVE
+        for i in range(n):
+            taut_now = ws.lam_avg[i] > 0.0 or st.impulse[i] > 0.0
+            if taut_now and not ws.taut_prev[i] and st.impulse[i] > 1e-9:
+                impacts += 1
+            ws.taut_prev[i] = taut_now
+            ws.lam_step[i] += ws.lam_avg[i] / model.substeps
+    for i in range(n):
+        st.taut[i] = ws.taut_prev[i]
+        for c in range(3):
+            st.tension[i, c] = ws.lam_step[i] * ws.q[i, c]
+    st.slack_to_taut[0] += impacts
+    st.time[0] = (st.step[0] + 1) * model.dt
+    st.step[0] += 1
+    refresh_reports(model, st)
+    bad = _first_nonfinite(st)
+    if bad:
+        return bad
+    return status
+
+
+@njit(cache=True)
+def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
+    """Run ``n_steps`` steps with the inputs held (zero-order hold). Stops at the first step
+    whose status is not 0 and returns that status."""
+    for _ in range(n_steps):
+        status = step_kernel(model, st, ws, thrust, torque, f_ext)
+        if status != 0:
+            return status
+    return 0

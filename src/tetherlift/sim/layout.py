@@ -1,0 +1,181 @@
+"""The packed arrays the compiled kernels work on.
+
+Three named tuples of arrays, each field documented with its shape, unit and frame:
+
+* :class:`ModelArrays`: the fixed physical model (read only in the kernels);
+* :class:`StateArrays`: the true state, advanced in place by one step;
+* :class:`Workspace`: scratch space, so that a step allocates nothing.
+
+All vectors are in the inertial world frame (z up) unless a field says otherwise.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class ModelArrays(NamedTuple):
+    """Physical model: n UAVs, n cables, one payload, m cylinders, an optional floor."""
+
+    dt: float  # s, the fixed step
+    substeps: int  # RK4 sub-steps per step (more than one for stiff elastic cables)
+    gravity: float  # m/s^2, magnitude; the gravity vector is (0, 0, -gravity)
+    attitude_model: int  # 0 = Euler (paper), 1 = SO(3)
+    uav_mass: np.ndarray  # (n,) kg
+    uav_inertia: np.ndarray  # (n, 3) kg m^2, principal moments (Ix, Iy, Iz), body frame
+    body_radius: np.ndarray  # (n,) m
+    thrust_min: np.ndarray  # (n,) N
+    thrust_max: np.ndarray  # (n,) N
+    torque_max: np.ndarray  # (n, 3) N m, body frame
+    payload_mass: float  # kg
+    payload_drag: float  # N s/m, linear air drag on the payload
+    cable_model: int  # 0 = inextensible, 1 = elastic
+    cable_length: np.ndarray  # (n,) m
+    cable_stiffness: np.ndarray  # (n,) N/m (elastic model)
+    cable_damping: np.ndarray  # (n,) N s/m (elastic model)
+    capture_gap_m: float  # m, a cable within this of its length may carry tension
+    stabilization_rate: float  # 1/s, Baumgarte rate of the unilateral cable constraints
+    ground_enabled: bool
+    ground_height: float  # m, z of the floor
+    ground_friction: float  # Coulomb coefficient of the floor
+    obstacle_radius: np.ndarray  # (m,) m
+    obstacle_wp_start: np.ndarray  # (m + 1,) int64, obstacle k owns [start[k], start[k + 1])
+    obstacle_wp_time: np.ndarray  # (K,) s
+    obstacle_wp_xy: np.ndarray  # (K, 2) m
+    obstacle_velocity: np.ndarray  # (m, 2) m/s, drift after the last waypoint
+
+
+class StateArrays(NamedTuple):
+    """True state of the coupled system, plus what the last step applied and detected."""
+
+    time: np.ndarray  # (1,) s
+    step: np.ndarray  # (1,) int64, steps taken
+    uav_pos: np.ndarray  # (n, 3) m
+    uav_vel: np.ndarray  # (n, 3) m/s
+    euler: np.ndarray  # (n, 3) rad, ZYX Euler angles (roll, pitch, yaw)
+    euler_rate: np.ndarray  # (n, 3) rad/s
+    quat: np.ndarray  # (n, 4) unit quaternion (w, x, y, z), body to world
+    body_rate: np.ndarray  # (n, 3) rad/s, body frame
+    rotation: np.ndarray  # (n, 3, 3) body to world
+    payload_pos: np.ndarray  # (3,) m
+    payload_vel: np.ndarray  # (3,) m/s
+    tension: np.ndarray  # (n, 3) N, T_i from the payload towards UAV i (pulls UAV i by -T_i)
+    taut: np.ndarray  # (n,) bool
+    impulse: np.ndarray  # (n,) N s, cable impulse applied at the end of the last step
+    slack_to_taut: np.ndarray  # (1,) int64, cumulative count of slack-to-taut impacts
+    uav_on_ground: np.ndarray  # (n,) bool
+    payload_contact: np.ndarray  # (1,) int64: 0 airborne, 1 sliding, 2 sticking on the floor
+    thrust_applied: np.ndarray  # (n,) N, after saturation
+    torque_applied: np.ndarray  # (n, 3) N m, body frame, after saturation
+    obstacle_center: np.ndarray  # (m, 2) m
+    uav_clearance: np.ndarray  # (n, m) m, UAV body sphere to cylinder surface
+    cable_hits: np.ndarray  # (n, m) bool, cable segment i passes through cylinder k
+    payload_hits: np.ndarray  # (m,) bool, payload inside cylinder k
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays for one step (no allocation in the hot loop)."""
+
+    att_y: np.ndarray  # (n, 7)
+    att_k: np.ndarray  # (4, n, 7)
+    att_tmp: np.ndarray  # (n, 7)
+    thrust_dir: np.ndarray  # (4, n, 3)
+    pos0: np.ndarray  # (n, 3)
+    vel0: np.ndarray  # (n, 3)
+    spos: np.ndarray  # (n, 3)
+    svel: np.ndarray  # (n, 3)
+    kpos: np.ndarray  # (4, n, 3)
+    kvel: np.ndarray  # (4, n, 3)
+    pl0: np.ndarray  # (2, 3) payload position and velocity at the step start
+    spl: np.ndarray  # (2, 3) payload stage position and velocity
+    kpl: np.ndarray  # (4, 2, 3)
+    force: np.ndarray  # (n, 3) N, non-cable force on each UAV
+    payload_force: np.ndarray  # (3,) N, non-cable force on the payload held over the step
+    stage_payload_force: np.ndarray  # (3,) N, the same plus drag at an RK4 stage
+    WL: np.ndarray  # (3, 3) 1/kg, payload inverse mass in the current contact mode
+    q: np.ndarray  # (n, 3)
+    r: np.ndarray  # (n,)
+    rdot: np.ndarray  # (n,)
+    comp: np.ndarray  # (n,) 1/kg
+    rhs: np.ndarray  # (n,)
+    lam: np.ndarray  # (n,)
+    lam_avg: np.ndarray  # (n,)
+    slack: np.ndarray  # (n,)
+    cand: np.ndarray  # (n,) bool
+    active: np.ndarray  # (n,) bool
+    G: np.ndarray  # (3, 3)
+    dense: np.ndarray  # (n, n + 1)
+    index: np.ndarray  # (n,) int64
+    taut_prev: np.ndarray  # (n,) bool, cable taut at the end of the previous sub-step
+    lam_step: np.ndarray  # (n,) N, mean tension magnitude over the step's sub-steps
+
+
+def make_workspace(n: int) -> Workspace:
+    """Allocate scratch space for n UAVs."""
+    f = np.zeros
+    return Workspace(
+        att_y=f((n, 7)),
+        att_k=f((4, n, 7)),
+        att_tmp=f((n, 7)),
+        thrust_dir=f((4, n, 3)),
+        pos0=f((n, 3)),
+        vel0=f((n, 3)),
+        spos=f((n, 3)),
+        svel=f((n, 3)),
+        kpos=f((4, n, 3)),
+        kvel=f((4, n, 3)),
+        pl0=f((2, 3)),
+        spl=f((2, 3)),
+        kpl=f((4, 2, 3)),
+        force=f((n, 3)),
+        payload_force=f(3),
+        stage_payload_force=f(3),
+        WL=f((3, 3)),
+        q=f((n, 3)),
+        r=f(n),
+        rdot=f(n),
+        comp=f(n),
+        rhs=f(n),
+        lam=f(n),
+        lam_avg=f(n),
+        slack=f(n),
+        cand=np.zeros(n, dtype=np.bool_),
+        active=np.zeros(n, dtype=np.bool_),
+        G=f((3, 3)),
+        dense=f((n, n + 1)),
+        index=np.zeros(n, dtype=np.int64),
+        taut_prev=np.zeros(n, dtype=np.bool_),
+        lam_step=f(n),
+    )
+
+
+def make_state(n: int, m: int) -> StateArrays:
+    """Allocate a zeroed state for n UAVs and m obstacles (identity attitudes)."""
+    f = np.zeros
+    quat = f((n, 4))
+    quat[:, 0] = 1.0
+    return StateArrays(
+        time=f(1),
+        step=np.zeros(1, dtype=np.int64),
+        uav_pos=f((n, 3)),
+        uav_vel=f((n, 3)),
+        euler=f((n, 3)),
+        euler_rate=f((n, 3)),
+        quat=quat,
+        body_rate=f((n, 3)),
+        rotation=np.tile(np.eye(3), (n, 1, 1)),
+        payload_pos=f(3),
+        payload_vel=f(3),
+        tension=f((n, 3)),
+        taut=np.zeros(n, dtype=np.bool_),
+        impulse=f(n),
+        slack_to_taut=np.zeros(1, dtype=np.int64),
+        uav_on_ground=np.zeros(n, dtype=np.bool_),
+        payload_contact=np.zeros(1, dtype=np.int64),
+        thrust_applied=f(n),
+        torque_applied=f((n, 3)),
+        obstacle_center=f((m, 2)),
+        uav_clearance=f((n, m)),
+        cable_hits=np.zeros((n, m), dtype=np.bool_),
+        payload_hits=np.zeros(m, dtype=np.bool_),
+    )

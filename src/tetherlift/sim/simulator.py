@@ -1,0 +1,293 @@
+"""The truth simulator: build it from plain parameters, then ``step`` it.
+
+>>> from tetherlift.sim import Simulator, UavTeam, Payload, Cables
+>>> sim = Simulator(UavTeam.build(3), Payload(1.0), Cables.build([2.0, 2.0, 2.0]),
+...                 uav_positions=[[1, 0, 3], [-0.5, 0.87, 3], [-0.5, -0.87, 3]])
+>>> state = sim.step(thrust=sim.hover_thrust(), torque=[[0, 0, 0]] * 3)
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.rotations import quat_from_euler
+from tetherlift.sim.attitude import pack_attitude, unpack_attitude
+from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
+from tetherlift.sim.kernel import (
+    NONFINITE_QUANTITIES,
+    STATUS_TENSION_SOLVE,
+    advance_kernel,
+    refresh_reports,
+    step_kernel,
+)
+from tetherlift.sim.layout import ModelArrays, StateArrays, make_state, make_workspace
+from tetherlift.sim.params import (
+    GRAVITY_M_S2,
+    AttitudeModel,
+    CableModel,
+    Cables,
+    Cylinder,
+    Ground,
+    Payload,
+    UavTeam,
+    as_array,
+)
+from tetherlift.sim.state import TrueState
+
+log = logging.getLogger(__name__)
+
+STABLE_OMEGA_H = 0.5  # RK4 sub-steps keep (fastest cable mode) x (sub-step) below this
+CAPTURE_GAP_M = 1e-4  # a cable this close to its length is a tension candidate
+STABILIZATION_PER_STEP = 0.2  # Baumgarte rate x sub-step
+TAUT_REPORT_TOL_M = 1e-7
+
+
+class Simulator:
+    """Coupled team-cables-payload simulator (the only code that knows payload and cables).
+
+    Parameters
+    ----------
+    team, payload, cables : the physical parameters (see :mod:`tetherlift.sim.params`).
+    uav_positions : (n, 3) m, initial UAV centres.
+    payload_position : (3,) m, initial payload position; ``None`` hangs it at rest at the
+        lowest point the cables allow.
+    uav_velocities, payload_velocity : initial velocities, m/s (default zero).
+    uav_euler : (n, 3) rad initial ZYX Euler angles (default level).
+    ground : a floor, or ``None``.
+    obstacles : cylinders, reported on, never enforced.
+    attitude_model : ``"euler"`` (the paper's (1d)-(1f), default) or ``"so3"``.
+    dt : s, the fixed step.
+    start_tolerance_m : a start whose cables are over-stretched by at most this is repaired by
+        moving the payload to the nearest feasible point (``notices`` says so); beyond it, an
+        error.
+    """
+
+    def __init__(
+        self,
+        team: UavTeam,
+        payload: Payload,
+        cables: Cables,
+        uav_positions,
+        payload_position=None,
+        *,
+        uav_velocities=None,
+        payload_velocity=None,
+        uav_euler=None,
+        ground: Ground | None = None,
+        obstacles: Sequence[Cylinder] = (),
+        attitude_model: str | AttitudeModel = "euler",
+        dt: float = 1e-3,
+        start_tolerance_m: float = 0.02,
+    ) -> None:
+        n = team.n
+        if cables.n != n:
+            raise ConfigError(f"cables.lengths: {cables.n} cables for {n} UAVs; need one per UAV")
+        dt = float(as_array("dt", dt, ()))
+        if not 0.0 < dt <= 0.05:
+            raise ConfigError(f"dt: must be in (0, 0.05] s, got {dt}")
+        try:
+            att = (
+                attitude_model
+                if isinstance(attitude_model, AttitudeModel)
+                else AttitudeModel[str(attitude_model).upper()]
+            )
+        except KeyError:
+            raise ConfigError(
+                f"attitude_model: expected 'euler' or 'so3', got {attitude_model!r}"
+            ) from None
+        self.team, self.payload, self.cables, self.ground = team, payload, cables, ground
+        self.obstacles = tuple(obstacles)
+        self.attitude_model = att
+        self.notices: list[str] = []
+        pos = as_array("uav_positions", uav_positions, (n, 3))
+        vel = as_array("uav_velocities", 0.0 if uav_velocities is None else uav_velocities, (n, 3))
+        pvel = as_array(
+            "payload_velocity", 0.0 if payload_velocity is None else payload_velocity, (3,)
+        )
+        euler = as_array("uav_euler", 0.0 if uav_euler is None else uav_euler, (n, 3))
+        if np.any(np.abs(euler[:, 1]) >= 0.5 * math.pi - 1e-6):
+            raise ConfigError("uav_euler: pitch must be inside (-pi/2, pi/2)")
+        ppos = self._feasible_start(pos, payload_position, float(start_tolerance_m))
+        if ground is not None:
+            for name, z in (("uav_positions", pos[:, 2]), ("payload_position", ppos[2:3])):
+                below = np.flatnonzero(z < ground.height - 1e-9)
+                if below.size:
+                    raise ConfigError(
+                        f"{name}[{int(below[0])}]: z = {z[below[0]]} m is below the ground at "
+                        f"{ground.height} m"
+                    )
+        self.model = self._pack_model(dt)
+        self._state = make_state(n, len(self.obstacles))
+        self._ws = make_workspace(n)
+        st = self._state
+        st.uav_pos[:] = pos
+        st.uav_vel[:] = vel
+        st.payload_pos[:] = ppos
+        st.payload_vel[:] = pvel
+        st.euler[:] = euler
+        for i in range(n):
+            st.quat[i] = quat_from_euler(*euler[i])
+        pack_attitude(int(att), st.euler, st.euler_rate, st.quat, st.body_rate, self._ws.att_y)
+        unpack_attitude(
+            int(att), self._ws.att_y, st.euler, st.euler_rate, st.quat, st.body_rate, st.rotation
+        )
+        r = np.linalg.norm(pos - ppos, axis=1)
+        st.taut[:] = r >= cables.length - TAUT_REPORT_TOL_M
+        refresh_reports(self.model, st)
+        self._zero_torque = np.zeros((n, 3))
+        self._zero_force = np.zeros((n, 3))
+
+    # ------------------------------------------------------------------ construction
+    def _feasible_start(self, pos: np.ndarray, payload_position, tol: float) -> np.ndarray:
+        lengths = self.cables.length
+        if payload_position is None:
+            return lowest_feasible_point(pos, lengths)
+        ppos = as_array("payload_position", payload_position, (3,))
+        span = np.linalg.norm(pos - ppos, axis=1)
+        over = span - lengths
+        worst = int(np.argmax(over))
+        if over[worst] <= 0.0:
+            return ppos
+        if over[worst] > tol:
+            raise ConfigError(
+                f"initial positions: cable {worst} spans {span[worst]:.4f} m but is "
+                f"{lengths[worst]} m long (over by {over[worst]:.4f} m, more than the "
+                f"{tol} m start tolerance)"
+            )
+        fixed = nearest_feasible_point(ppos, pos, lengths)
+        # land exactly on the spheres the repair touches (Dykstra stops a hair outside)
+        fixed_span = np.linalg.norm(pos - fixed, axis=1)
+        shrink = fixed_span > lengths
+        if np.any(shrink):
+            fixed = nearest_feasible_point(fixed, pos, lengths - 1e-12)
+        moved = float(np.linalg.norm(fixed - ppos))
+        msg = (
+            f"start repaired: cable {worst} was over-stretched by {over[worst] * 1e3:.2f} mm; "
+            f"payload moved {moved * 1e3:.2f} mm to {np.round(fixed, 4).tolist()}"
+        )
+        self.notices.append(msg)
+        log.info(msg)
+        return fixed
+
+    def _pack_model(self, dt: float) -> ModelArrays:
+        team, cables = self.team, self.cables
+        substeps = 1
+        if cables.model == CableModel.ELASTIC:
+            inv_mass = 1.0 / float(np.min(team.mass)) + 1.0 / self.payload.mass
+            rate = max(
+                math.sqrt(float(np.max(cables.stiffness)) * inv_mass),
+                float(np.max(cables.damping)) * inv_mass,
+            )
+            substeps = max(1, math.ceil(rate * dt / STABLE_OMEGA_H))
+        obs = self.obstacles
+        starts = np.zeros(len(obs) + 1, dtype=np.int64)
+        for k, o in enumerate(obs):
+            starts[k + 1] = starts[k] + len(o.times)
+        wp_time = np.concatenate([o.times for o in obs]) if obs else np.zeros(0)
+        wp_xy = np.concatenate([o.waypoints for o in obs]) if obs else np.zeros((0, 2))
+        ground = self.ground
+        return ModelArrays(
+            dt=dt,
+            substeps=int(substeps),
+            gravity=GRAVITY_M_S2,
+            attitude_model=int(self.attitude_model),
+            uav_mass=team.mass,
+            uav_inertia=team.inertia,
+            body_radius=team.body_radius,
+            thrust_min=team.thrust_min,
+            thrust_max=team.thrust_max,
+            torque_max=team.torque_max,
+            payload_mass=self.payload.mass,
+            payload_drag=self.payload.drag,
+            cable_model=int(cables.model),
+            cable_length=cables.length,
+            cable_stiffness=cables.stiffness,
+            cable_damping=cables.damping,
+            capture_gap_m=CAPTURE_GAP_M,
+            stabilization_rate=STABILIZATION_PER_STEP / (dt / substeps),
+            ground_enabled=ground is not None,
+            ground_height=0.0 if ground is None else ground.height,
+            ground_friction=0.0 if ground is None else ground.friction,
+            obstacle_radius=np.array([o.radius for o in obs], dtype=float),
+            obstacle_wp_start=starts,
+            obstacle_wp_time=np.ascontiguousarray(wp_time, dtype=float),
+            obstacle_wp_xy=np.ascontiguousarray(wp_xy, dtype=float),
+            obstacle_velocity=np.array([o.velocity for o in obs], dtype=float).reshape(-1, 2),
+        )
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def n(self) -> int:
+        """Number of UAVs."""
+        return self.team.n
+
+    @property
+    def dt(self) -> float:
+        """Fixed step, s."""
+        return self.model.dt
+
+    @property
+    def state(self) -> TrueState:
+        """A snapshot of the current true state."""
+        return TrueState.snapshot(self._state)
+
+    @property
+    def arrays(self) -> tuple[ModelArrays, StateArrays]:
+        """The packed model and the live state arrays, for compiled loops built on
+        :func:`tetherlift.sim.kernel.step_kernel` (advanced use; the state is mutable)."""
+        return self.model, self._state
+
+    def hover_thrust(self) -> np.ndarray:
+        """(n,) N: each UAV's own weight, a convenient neutral thrust."""
+        return self.team.mass * GRAVITY_M_S2
+
+    def _inputs(self, thrust, torque, external_force):
+        n = self.n
+        thrust = as_array("thrust", thrust, (n,))
+        torque = self._zero_torque if torque is None else as_array("torque", torque, (n, 3))
+        force = (
+            self._zero_force
+            if external_force is None
+            else as_array("external_force", external_force, (n, 3))
+        )
+        return thrust, torque, force
+
+    def _check(self, status: int) -> None:
+        if status == 0:
+            return
+        st = self._state
+        step, t = int(st.step[0]), float(st.time[0])
+        if status == STATUS_TENSION_SOLVE:
+            raise SimulationDiverged(step, t, "the cable tension solve (pivot limit reached)")
+        raise SimulationDiverged(step, t, NONFINITE_QUANTITIES[status])
+
+    def step(self, thrust, torque=None, external_force=None) -> TrueState:
+        """Advance one step.
+
+        Parameters
+        ----------
+        thrust : (n,) N, collective thrust along each body z axis (clipped to the limits).
+        torque : (n, 3) N m, body-frame torques (clipped); default zero.
+        external_force : (n, 3) N, world-frame extra force on each UAV (wind, a push).
+
+        Returns the new :class:`TrueState`. Raises :class:`SimulationDiverged` (naming the
+        step and the quantity) if the state stops being finite.
+        """
+        thrust, torque, force = self._inputs(thrust, torque, external_force)
+        self._check(step_kernel(self.model, self._state, self._ws, thrust, torque, force))
+        return TrueState.snapshot(self._state)
+
+    def advance(self, n_steps: int, thrust, torque=None, external_force=None) -> TrueState:
+        """Advance ``n_steps`` steps with the inputs held, in one compiled loop."""
+        if n_steps < 0:
+            raise ConfigError(f"n_steps: must be >= 0, got {n_steps}")
+        thrust, torque, force = self._inputs(thrust, torque, external_force)
+        self._check(
+            advance_kernel(self.model, self._state, self._ws, thrust, torque, force, int(n_steps))
+        )
+        return TrueState.snapshot(self._state)

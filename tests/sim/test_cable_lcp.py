@@ -1,0 +1,94 @@
+"""The structured cable LCP solver against an independent dense solution."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import nnls
+
+from tetherlift.sim.cable_lcp import apply_delassus, solve_cable_lcp
+
+
+def dense_reference(q, d, WL, b):
+    """Solve the SPD LCP w = A x - b >= 0, x >= 0, x.w = 0 as the QP
+    min 1/2 x'Ax - b'x, x >= 0, i.e. NNLS on the Cholesky factor."""
+    A = np.diag(d) + q @ WL @ q.T
+    L = np.linalg.cholesky(A)
+    x, _ = nnls(L.T, np.linalg.solve(L, b), maxiter=10_000)
+    return x, A
+
+
+def solve(q, d, WL, b, cand=None):
+    n = len(b)
+    cand = np.ones(n, bool) if cand is None else cand
+    x, w = np.zeros(n), np.zeros(n)
+    pivots = solve_cable_lcp(
+        cand,
+        q,
+        d,
+        WL,
+        b,
+        x,
+        w,
+        np.zeros(n, bool),
+        np.zeros((3, 3)),
+        np.zeros((n, n + 1)),
+        np.zeros(n, np.int64),
+    )
+    return x, w, pivots
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    n=st.integers(3, 40),
+    seed=st.integers(0, 2**32 - 1),
+    contact=st.sampled_from(["free", "sliding"]),
+)
+def test_matches_dense_qp_and_is_complementary(n, seed, contact):
+    rng = np.random.default_rng(seed)
+    q = rng.normal(size=(n, 3))
+    q[:, 2] = np.abs(q[:, 2]) + 0.1
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    d = 1.0 / rng.uniform(0.5, 10.0, n)
+    mL = rng.uniform(0.1, 20.0)
+    WL = np.eye(3) / mL if contact == "free" else np.diag([1.0, 1.0, 0.0]) / mL
+    b = rng.normal(size=n) * rng.uniform(0.1, 100.0)
+    x, _, pivots = solve(q, d, WL, b)
+    assert pivots >= 0
+    ref, A = dense_reference(q, d, WL, b)
+    scale = np.abs(ref).max() + np.abs(b).max() / d.max()
+    np.testing.assert_allclose(x, ref, atol=1e-9 * scale)
+    slack = A @ x - b
+    assert np.all(x >= 0.0)
+    assert np.all(slack >= -1e-9 * (np.abs(b).max() + 1))
+    assert abs(x @ slack) <= 1e-8 * (np.abs(b).max() + 1) * (np.abs(x).max() + 1)
+
+
+def test_dense_path_with_a_uav_on_the_ground():
+    """A zero UAV-side compliance (UAV standing still) takes the dense path; same answer."""
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(5, 3))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    d = np.array([0.25, 0.0, 0.25, 0.5, 0.25])
+    WL = np.eye(3) / 2.0
+    b = rng.normal(size=5)
+    x, _, pivots = solve(q, d, WL, b)
+    assert pivots >= 0
+    A = np.diag(d) + q @ WL @ q.T + 1e-12 * np.eye(5)
+    L = np.linalg.cholesky(A)
+    ref, _ = nnls(L.T, np.linalg.solve(L, b))
+    np.testing.assert_allclose(x, ref, atol=1e-8)
+
+
+def test_non_candidates_get_zero_and_delassus_product_matches_matrix():
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(6, 3))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    d = np.full(6, 0.25)
+    WL = np.eye(3) / 6.0
+    b = np.abs(rng.normal(size=6))
+    cand = np.array([True, False, True, True, False, True])
+    x, _, _ = solve(q, d, WL, b, cand)
+    assert x[1] == 0.0 and x[4] == 0.0
+    out = np.zeros(6)
+    apply_delassus(q, d, WL, x, out)
+    np.testing.assert_allclose(out, (np.diag(d) + q @ WL @ q.T) @ x, rtol=1e-14, atol=1e-14)
