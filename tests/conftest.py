@@ -23,7 +23,7 @@ class Holder:
     """
 
     def __init__(self, sim: Simulator, target: np.ndarray, kp=400.0, kd=60.0, ki=2000.0):
-        self.sim, self.target = sim, np.asarray(target, float)
+        self.sim, self.target = sim, np.array(target, dtype=float)
         self.kp, self.kd, self.ki = kp, kd, ki
         self.mass = sim.team.mass[:, None]
         self.integral = np.zeros_like(self.target)

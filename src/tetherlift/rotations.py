@@ -11,10 +11,11 @@ Conventions
 import math
 
 import numpy as np
-from numba import njit
+
+from tetherlift.jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def thrust_direction_from_euler(roll, pitch, yaw):
     """World-frame body z axis ``R e3`` for ZYX Euler angles (rad). Returns a 3-tuple."""
     cr, sr = math.cos(roll), math.sin(roll)
@@ -23,13 +24,13 @@ def thrust_direction_from_euler(roll, pitch, yaw):
     return (cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp)
 
 
-@njit(cache=True)
+@kernel
 def thrust_direction_from_quat(w, x, y, z):
     """World-frame body z axis ``R e3`` of a unit quaternion (w, x, y, z). Returns a 3-tuple."""
     return (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-@njit(cache=True)
+@kernel
 def rotation_from_euler(roll, pitch, yaw, out):
     """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` (body to world) into the 3x3 array ``out``."""
     cr, sr = math.cos(roll), math.sin(roll)
@@ -46,7 +47,7 @@ def rotation_from_euler(roll, pitch, yaw, out):
     out[2, 2] = cp * cr
 
 
-@njit(cache=True)
+@kernel
 def rotation_from_quat(w, x, y, z, out):
     """Write the rotation matrix (body to world) of a unit quaternion into ``out`` (3x3)."""
     out[0, 0] = 1.0 - 2.0 * (y * y + z * z)
@@ -60,7 +61,7 @@ def rotation_from_quat(w, x, y, z, out):
     out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@kernel
 def euler_from_rotation(R):
     """ZYX Euler angles ``(roll, pitch, yaw)`` in rad of a rotation matrix (body to world)."""
     s = -R[2, 0]
@@ -71,7 +72,7 @@ def euler_from_rotation(R):
     return roll, pitch, yaw
 
 
-@njit(cache=True)
+@kernel
 def quat_from_euler(roll, pitch, yaw):
     """Unit quaternion (w, x, y, z) of ZYX Euler angles (rad)."""
     cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
@@ -85,7 +86,7 @@ def quat_from_euler(roll, pitch, yaw):
     )
 
 
-@njit(cache=True)
+@kernel
 def body_rates_from_euler_rates(roll, pitch, droll, dpitch, dyaw):
     """Body rates (rad/s) from ZYX Euler angle rates: ``omega = W(roll, pitch) d(euler)/dt``."""
     cr, sr = math.cos(roll), math.sin(roll)
@@ -97,7 +98,7 @@ def body_rates_from_euler_rates(roll, pitch, droll, dpitch, dyaw):
     )
 
 
-@njit(cache=True)
+@kernel
 def euler_rates_from_body_rates(roll, pitch, wx, wy, wz):
     """ZYX Euler angle rates (rad/s) from body rates; singular at pitch = +-pi/2."""
     cr, sr = math.cos(roll), math.sin(roll)

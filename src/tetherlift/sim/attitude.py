@@ -16,8 +16,7 @@ Per-UAV attitude vector (7 entries) in :func:`attitude_step`:
 
 import math
 
-from numba import njit
-
+from tetherlift.jit import kernel
 from tetherlift.rotations import (
     body_rates_from_euler_rates,
     euler_from_rotation,
@@ -33,7 +32,7 @@ EULER = 0
 SO3 = 1
 
 
-@njit(cache=True)
+@kernel
 def _rhs(model, y, inertia, tau, out):
     """Time derivative of one UAV's 7-entry attitude vector ``y`` (see module doc)."""
     ix, iy, iz = inertia[0], inertia[1], inertia[2]
@@ -58,7 +57,7 @@ def _rhs(model, y, inertia, tau, out):
         out[6] = (tau[2] - (wx * iy * wy - wy * ix * wx)) / iz
 
 
-@njit(cache=True)
+@kernel
 def _thrust_dir(model, y):
     if model == EULER:
         return thrust_direction_from_euler(y[0], y[1], y[2])
@@ -66,7 +65,7 @@ def _thrust_dir(model, y):
     return thrust_direction_from_quat(y[0] * inv, y[1] * inv, y[2] * inv, y[3] * inv)
 
 
-@njit(cache=True)
+@kernel
 def pack_attitude(model, euler, euler_rate, quat, body_rate, y):
     """Copy the integrated attitude arrays of the active model into ``y`` (n, 7)."""
     n = euler.shape[0]
@@ -83,7 +82,7 @@ def pack_attitude(model, euler, euler_rate, quat, body_rate, y):
                 y[i, 4 + c] = body_rate[i, c]
 
 
-@njit(cache=True)
+@kernel
 def unpack_attitude(model, y, euler, euler_rate, quat, body_rate, rotation):
     """Write the integrated attitude ``y`` back and refresh every derived representation."""
     n = euler.shape[0]
@@ -112,7 +111,7 @@ def unpack_attitude(model, y, euler, euler_rate, quat, body_rate, rotation):
             euler_rate[i, 0], euler_rate[i, 1], euler_rate[i, 2] = er[0], er[1], er[2]
 
 
-@njit(cache=True)
+@kernel
 def attitude_step(model, y, inertia, torque, h, k, ytmp, thrust_dir_stages):
     """Advance every UAV's attitude ``y`` (n, 7) by ``h`` seconds with RK4, in place.
 

@@ -23,12 +23,12 @@ by block principal pivoting with a fall-back to Murty's least-index rule, which 
 such matrices.
 """
 
-from numba import njit
+from tetherlift.jit import kernel
 
 MAX_PIVOTS = 200
 
 
-@njit(cache=True)
+@kernel
 def _solve3(G, z):
     """Solve the 3x3 system G r = z by Cramer's rule. Returns r as a 3-tuple."""
     a, b, c = G[0, 0], G[0, 1], G[0, 2]
@@ -45,7 +45,7 @@ def _solve3(G, z):
     return r0, r1, r2
 
 
-@njit(cache=True)
+@kernel
 def _solve_active_woodbury(active, q, d, WL, b, x, G):
     """x_S = A_SS^-1 b_S for the active set S (all d_i > 0); x = 0 elsewhere."""
     n = q.shape[0]
@@ -85,7 +85,7 @@ def _solve_active_woodbury(active, q, d, WL, b, x, G):
             x[i] -= (q[i, 0] * u0 + q[i, 1] * u1 + q[i, 2] * u2) / d[i]
 
 
-@njit(cache=True)
+@kernel
 def _solve_active_dense(active, q, d, WL, b, x, dense, index):
     """x_S = A_SS^-1 b_S by Gaussian elimination with partial pivoting (any d_i >= 0)."""
     n = q.shape[0]
@@ -130,7 +130,7 @@ def _solve_active_dense(active, q, d, WL, b, x, dense, index):
         x[index[r]] = acc / dense[r, r]
 
 
-@njit(cache=True)
+@kernel
 def apply_delassus(q, d, WL, x, out):
     """out = A x for the cable Delassus matrix A (see module doc). Returns Q^T x as a 3-tuple."""
     n = q.shape[0]
@@ -147,7 +147,7 @@ def apply_delassus(q, d, WL, x, out):
     return s0, s1, s2
 
 
-@njit(cache=True)
+@kernel
 def solve_cable_lcp(cand, q, d, WL, b, x, w, active, G, dense, index):
     """Solve ``w = A x - b >= 0, x >= 0, x . w = 0`` over the candidate cables ``cand``.
 

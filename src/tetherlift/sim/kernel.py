@@ -14,8 +14,7 @@ construction. Stiff elastic cables are integrated with enough sub-steps to keep
 
 import math
 
-from numba import njit
-
+from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
 from tetherlift.sim.translation import translation_step
@@ -34,7 +33,7 @@ NONFINITE_QUANTITIES = (
 )
 
 
-@njit(cache=True)
+@kernel
 def _first_nonfinite(st):
     """0 if the state is finite, else the index into NONFINITE_QUANTITIES."""
     n = st.uav_pos.shape[0]
@@ -58,7 +57,7 @@ def _first_nonfinite(st):
     return 0
 
 
-@njit(cache=True)
+@kernel
 def refresh_reports(model, st):
     """Recompute the obstacle centres and the clearance and intersection reports."""
     obstacle_centers(
@@ -81,7 +80,7 @@ def refresh_reports(model, st):
     )
 
 
-@njit(cache=True)
+@kernel
 def step_kernel(model, st, ws, thrust, torque, f_ext):
     """Advance the state ``st`` by one step of ``model.dt`` seconds, in place.
 
@@ -147,7 +146,7 @@ def step_kernel(model, st, ws, thrust, torque, f_ext):
     return status
 
 
-@njit(cache=True)
+@kernel
 def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
     """Run ``n_steps`` steps with the inputs held (zero-order hold). Stops at the first step
     whose status is not 0 and returns that status."""

@@ -6,10 +6,10 @@ first time, and drifts at its ``velocity`` after the last one (see :class:`Cylin
 
 import math
 
-from numba import njit
+from tetherlift.jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def obstacle_centers(t, wp_start, wp_time, wp_xy, velocity, out):
     """Write every cylinder's centre (m, 2) in m at time ``t`` (s) into ``out``."""
     m = out.shape[0]
@@ -32,7 +32,7 @@ def obstacle_centers(t, wp_start, wp_time, wp_xy, velocity, out):
             out[k, 1] = wp_xy[j, 1] + s * (wp_xy[j + 1, 1] - wp_xy[j, 1])
 
 
-@njit(cache=True)
+@kernel
 def segment_point_distance_2d(ax, ay, bx, by, px, py):
     """Distance (m) from point p to the segment a-b in the plane."""
     ux, uy = bx - ax, by - ay
@@ -45,7 +45,7 @@ def segment_point_distance_2d(ax, ay, bx, by, px, py):
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit(cache=True)
+@kernel
 def obstacle_report(
     uav_pos, body_radius, payload_pos, centers, radius, clearance, cable_hits, payload_hits
 ):

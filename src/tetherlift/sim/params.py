@@ -37,6 +37,20 @@ class CableModel(IntEnum):
     """Tension-only spring-damper: ``max(0, k (r - l) + c r')`` while ``r > l``."""
 
 
+def _where(name: str, arr: np.ndarray, mask: np.ndarray) -> str | None:
+    """``name[i, j]`` of the first True entry of ``mask`` (just ``name`` for a scalar)."""
+    if arr.ndim == 0:
+        return name if bool(mask) else None
+    bad = np.argwhere(mask)
+    if not bad.size:
+        return None
+    return f"{name}{[int(i) for i in bad[0]]}"
+
+
+def _value(arr: np.ndarray, mask: np.ndarray):
+    return arr[()] if arr.ndim == 0 else arr[tuple(np.argwhere(mask)[0])]
+
+
 def as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
     """Broadcast ``value`` to a float array of ``shape``; reject non-numbers, NaN and infinity."""
     try:
@@ -49,27 +63,24 @@ def as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
         raise ConfigError(
             f"{name}: expected shape {shape} (or one that broadcasts to it), got {arr.shape}"
         ) from None
-    bad = np.argwhere(~np.isfinite(arr))
-    if bad.size:
-        idx = tuple(int(i) for i in bad[0])
-        raise ConfigError(f"{name}{list(idx)}: must be finite, got {arr[idx]}")
+    where = _where(name, arr, ~np.isfinite(arr))
+    if where:
+        raise ConfigError(f"{where}: must be finite, got {_value(arr, ~np.isfinite(arr))}")
     return arr
 
 
 def require_positive(name: str, arr: np.ndarray) -> None:
     """Raise naming the first entry of ``arr`` that is not strictly positive."""
-    bad = np.argwhere(arr <= 0.0)
-    if bad.size:
-        idx = tuple(int(i) for i in bad[0])
-        raise ConfigError(f"{name}{list(idx)}: must be > 0, got {arr[idx]}")
+    where = _where(name, arr, arr <= 0.0)
+    if where:
+        raise ConfigError(f"{where}: must be > 0, got {_value(arr, arr <= 0.0)}")
 
 
 def require_non_negative(name: str, arr: np.ndarray) -> None:
     """Raise naming the first entry of ``arr`` that is negative."""
-    bad = np.argwhere(arr < 0.0)
-    if bad.size:
-        idx = tuple(int(i) for i in bad[0])
-        raise ConfigError(f"{name}{list(idx)}: must be >= 0, got {arr[idx]}")
+    where = _where(name, arr, arr < 0.0)
+    if where:
+        raise ConfigError(f"{where}: must be >= 0, got {_value(arr, arr < 0.0)}")
 
 
 @dataclass(frozen=True)

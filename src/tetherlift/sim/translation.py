@@ -37,8 +37,7 @@ lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands 
 
 import math
 
-from numba import njit
-
+from tetherlift.jit import kernel
 from tetherlift.sim.cable_lcp import solve_cable_lcp
 
 INEXTENSIBLE = 0
@@ -51,7 +50,7 @@ CONTACT_TOL_VEL = 1e-6
 STICK_SPEED = 1e-4  # m/s: below this sliding speed the payload may stick
 
 
-@njit(cache=True)
+@kernel
 def cable_geometry(pos, vel, ppos, pvel, q, r, rdot):
     """Unit vectors q (n, 3) payload -> UAV, distances r (n,) m, and rates r' (n,) m/s."""
     n = pos.shape[0]
@@ -73,7 +72,7 @@ def cable_geometry(pos, vel, ppos, pvel, q, r, rdot):
         )
 
 
-@njit(cache=True)
+@kernel
 def _set_payload_inverse_mass(WL, mode, payload_mass):
     for a in range(3):
         for c in range(3):
@@ -84,7 +83,7 @@ def _set_payload_inverse_mass(WL, mode, payload_mass):
         WL[0, 0] = WL[1, 1] = 1.0 / payload_mass
 
 
-@njit(cache=True)
+@kernel
 def _uav_forces(model, thrust, bdir, f_ext, landed, force, comp):
     """Non-cable force on each UAV (N) and its compliance along nothing yet (1/kg)."""
     n = force.shape[0]
@@ -96,7 +95,7 @@ def _uav_forces(model, thrust, bdir, f_ext, landed, force, comp):
         comp[i] = 0.0 if landed[i] else 1.0 / m
 
 
-@njit(cache=True)
+@kernel
 def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, cand, ws, lam):
     """Tension magnitudes lam (n,) N at one instant, for either cable model.
 
@@ -151,7 +150,7 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
     )
 
 
-@njit(cache=True)
+@kernel
 def _accelerations(model, force, payload_force, landed, ws, lam, acc, pacc):
     """UAV accelerations acc (n, 3) and payload acceleration pacc (3,), m/s^2."""
     n = force.shape[0]
@@ -176,7 +175,7 @@ def _accelerations(model, force, payload_force, landed, ws, lam, acc, pacc):
         pacc[a] = WL[a, 0] * s0 + WL[a, 1] * s1 + WL[a, 2] * s2
 
 
-@njit(cache=True)
+@kernel
 def _select_contacts(model, st, thrust, f_ext, ws):
     """Choose the floor contact of every UAV and of the payload for this step (see module doc).
 
@@ -240,7 +239,7 @@ def _select_contacts(model, st, thrust, f_ext, ws):
     _tension_candidates(model, landed, ws)
 
 
-@njit(cache=True)
+@kernel
 def _movable(q, i, comp_i, WL):
     """Whether cable i can move at all: its Delassus diagonal comp_i + q_i . W_L q_i > 0."""
     qwq = 0.0
@@ -250,7 +249,7 @@ def _movable(q, i, comp_i, WL):
     return comp_i + qwq > 1e-15
 
 
-@njit(cache=True)
+@kernel
 def _tension_candidates(model, landed, ws):
     """Cables that may carry tension this step: within capture_gap_m of their length and not
     held still at both ends. Needs ws.q, ws.r, ws.rdot."""
@@ -264,7 +263,7 @@ def _tension_candidates(model, landed, ws):
         )
 
 
-@njit(cache=True)
+@kernel
 def _project_cables(model, st, ws):
     """Remove over-stretch (positions), then lengthening at full length (impulses).
 
@@ -333,7 +332,7 @@ def _project_cables(model, st, ws):
             st.impulse[i] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def _apply_multipliers(q, comp, WL, x, uav, payload):
     """uav_i -= comp_i x_i q_i and payload += W_L sum_i x_i q_i (positions or velocities)."""
     n = q.shape[0]
@@ -350,7 +349,7 @@ def _apply_multipliers(q, comp, WL, x, uav, payload):
         payload[a] += WL[a, 0] * s0 + WL[a, 1] * s1 + WL[a, 2] * s2
 
 
-@njit(cache=True)
+@kernel
 def _enforce_floor(model, st, sliding_vel_before):
     """Keep bodies above the floor; stop a sliding payload whose friction reversed it."""
     zg = model.ground_height
@@ -369,7 +368,7 @@ def _enforce_floor(model, st, sliding_vel_before):
             st.payload_vel[0] = st.payload_vel[1] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def translation_step(model, st, thrust, f_ext, h, ws):
     """Advance UAV and payload positions and velocities by ``h`` seconds with RK4, in place.
 

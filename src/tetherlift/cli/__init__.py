@@ -1,0 +1,1 @@
+"""The ``tetherlift`` command line: ``demo``, ``bench``."""

@@ -1,0 +1,78 @@
+"""``tetherlift bench sim``: microseconds per simulator step, one JSON object per line.
+
+The benchmark team is n UAVs on a ring of radius 0.5 n^(1/2) + 2 m at 5 m above a 6 kg payload
+hanging below the ring's centre, every cable taut with the same tension. Each UAV's thrust
+carries its weight and an external force cancels its cable's pull, so the whole system is at
+rest and every step solves all n cable constraints. The steps run in the compiled loop
+(:meth:`Simulator.advance`); the Python ``step()`` call is timed separately.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
+
+DEFAULT_SIZES = (4, 8, 32, 128)
+
+
+def held_ring(n: int, payload_mass_kg: float = 6.0, cable_model: str = "inextensible"):
+    """A simulator of n UAVs holding a payload at rest, with the inputs that keep it there.
+
+    Returns ``(sim, thrust (n,) N, external_force (n, 3) N)``.
+    """
+    radius = 0.5 * np.sqrt(n) + 2.0
+    height = 5.0
+    a = 2.0 * np.pi * np.arange(n) / n
+    uavs = np.stack([radius * np.cos(a), radius * np.sin(a), np.full(n, height)], axis=1)
+    payload = np.zeros(3)
+    lengths = np.linalg.norm(uavs - payload, axis=1)
+    sim = Simulator(
+        UavTeam.build(n, mass=4.0),
+        Payload(payload_mass_kg),
+        Cables.build(lengths, model=cable_model),
+        uav_positions=uavs,
+        payload_position=payload,
+    )
+    q = (uavs - payload) / lengths[:, None]
+    tension = payload_mass_kg * GRAVITY_M_S2 / (n * q[0, 2])
+    return sim, sim.hover_thrust(), tension * q
+
+
+def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
+    """Time the compiled step loop and the Python ``step()`` call for n UAVs."""
+    sim, thrust, force = held_ring(n)
+    torque = np.zeros((n, 3))
+    sim.advance(10, thrust, torque, force)  # compile / load from cache
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.advance(steps, thrust, torque, force)
+        best = min(best, time.perf_counter() - t0)
+    py_steps = max(200, steps // 20)
+    t0 = time.perf_counter()
+    for _ in range(py_steps):
+        state = sim.step(thrust, torque, force)
+    py = (time.perf_counter() - t0) / py_steps
+    drift = float(np.max(np.abs(np.linalg.norm(state.uav_position - state.payload_position,
+                                               axis=1) - sim.cables.length)))
+    return {
+        "bench": "sim",
+        "n_uavs": n,
+        "us_per_step": round(best / steps * 1e6, 3),
+        "us_per_python_step": round(py * 1e6, 3),
+        "steps": steps,
+        "all_taut": bool(np.all(state.cable_taut)),
+        "payload_drift_m": float(np.linalg.norm(state.payload_position)),
+        "cable_length_error_m": drift,
+    }
+
+
+def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
+    """Print one JSON line per size for ``target`` ("sim"). Returns the exit code."""
+    for n in sizes:
+        print(json.dumps(bench_sim(n, steps=steps)), flush=True)
+    return 0

@@ -1,0 +1,59 @@
+"""Entry point of the ``tetherlift`` command.
+
+Exit codes: 0 done, 2 bad input (one message naming the field), 3 the simulation diverged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tetherlift import ConfigError, SimulationDiverged, __version__
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tetherlift",
+        description="Multirotor teams carrying a cable-suspended payload of unknown mass.",
+    )
+    parser.add_argument("--version", action="version", version=f"tetherlift {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="open-loop run of the truth simulator on the paper's team")
+    demo.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
+    bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
+    bench.add_argument("target", choices=["sim"], help="what to time")
+    bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
+    bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "demo":
+            from tetherlift.cli import demo
+
+            if not args.duration > 0:
+                raise ConfigError(f"--duration: must be > 0, got {args.duration}")
+            return demo.run(args.duration)
+        from tetherlift.cli import bench
+
+        sizes = args.sizes if args.sizes else bench.DEFAULT_SIZES
+        if any(n < 3 for n in sizes):
+            raise ConfigError(f"--sizes: every UAV count must be >= 3, got {sizes}")
+        return bench.run(args.target, sizes=sizes, steps=args.steps)
+    except ConfigError as err:
+        print(f"tetherlift: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SimulationDiverged as err:
+        print(f"tetherlift: {err}", file=sys.stderr)
+        return EXIT_DIVERGED
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,36 @@
+"""Take-off from the floor: the payload rests on it until the cables go taut and lift it."""
+
+import numpy as np
+
+from tetherlift.sim import GRAVITY_M_S2, Cables, Ground, Payload, PayloadContact, Simulator, UavTeam
+
+
+def test_payload_resting_on_the_floor_is_lifted_once_cables_go_taut():
+    n = 3
+    a = 2 * np.pi * np.arange(n) / n
+    uavs = np.c_[0.6 * np.cos(a), 0.6 * np.sin(a), np.zeros(n)]
+    lengths = np.array([0.95, 1.04, 0.61])
+    sim = Simulator(UavTeam.build(n, mass=1.0), Payload(0.39), Cables.build(lengths),
+                    uav_positions=uavs, payload_position=[0.0, 0.0, 0.0], ground=Ground(0.0, 0.6))
+    m = sim.team.mass
+    zero_thrust = np.zeros(n)
+    s = sim.advance(200, zero_thrust)
+    assert np.all(s.uav_on_ground)
+    assert s.payload_contact == PayloadContact.STICKING
+    assert s.payload_position[2] == 0.0
+    # climb at 0.5 m/s with a vertical-velocity loop on thrust
+    climb = 0.5
+    z_first_taut = None
+    for k in range(6000):
+        v_err = climb - s.uav_velocity[:, 2]
+        thrust = m * GRAVITY_M_S2 + s.cable_tension[:, 2] + 8.0 * m * v_err
+        s = sim.step(thrust)
+        if z_first_taut is None and s.cable_taut.sum() >= 1:
+            z_first_taut = s.uav_position[:, 2].copy()
+        if s.payload_position[2] > 1e-6:
+            assert s.cable_taut.any()  # only the cables can lift it
+    assert z_first_taut is not None
+    assert s.payload_contact == PayloadContact.AIRBORNE
+    assert s.payload_position[2] > 1.0
+    assert not s.uav_on_ground.any()
+    np.testing.assert_allclose(s.payload_velocity[2], climb, atol=0.05)
