@@ -9,9 +9,13 @@ from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
 
 
 def build(**over):
-    args = dict(team=UavTeam.build(4, mass=4.0), payload=Payload(6.0),
-                cables=Cables.build(PAPER_CABLES), uav_positions=PAPER_UAVS,
-                payload_position=[0.0, 0.0, 0.0])
+    args = dict(
+        team=UavTeam.build(4, mass=4.0),
+        payload=Payload(6.0),
+        cables=Cables.build(PAPER_CABLES),
+        uav_positions=PAPER_UAVS,
+        payload_position=[0.0, 0.0, 0.0],
+    )
     args.update(over)
     return Simulator(**args)
 
@@ -22,7 +26,10 @@ def build(**over):
         (lambda: UavTeam.build(4, mass=[4, 4, -1, 4]), r"uav\.mass\[2\]: must be > 0"),
         (lambda: UavTeam.build(4, mass=0.0), r"uav\.mass\[0\]: must be > 0"),
         (lambda: UavTeam.build(2), r"uav count: must be an integer >= 3"),
-        (lambda: UavTeam.build(4, inertia=[0.1, np.nan, 0.1]), r"uav\.inertia\[0, 1\]: must be finite"),
+        (
+            lambda: UavTeam.build(4, inertia=[0.1, np.nan, 0.1]),
+            r"uav\.inertia\[0, 1\]: must be finite",
+        ),
         (lambda: UavTeam.build(4, body_radius=-0.2), r"uav\.body_radius\[0\]: must be > 0"),
         (lambda: UavTeam.build(4, mass=[4, 4, 4]), r"uav\.mass: expected shape \(4,\)"),
         (lambda: Payload(0.0), r"payload\.mass: must be > 0"),
@@ -31,10 +38,18 @@ def build(**over):
         (lambda: Cables.build([1.0, 1.0, 1.0], model="rubber"), r"cables\.model: expected"),
         (lambda: Cylinder.build([0, 0], radius=-1.0), r"obstacle\.radius: must be > 0"),
         (lambda: build(cables=Cables.build(PAPER_CABLES[:3])), r"3 cables for 4 UAVs"),
-        (lambda: build(payload_position=[0.0, 0.0, -0.5]), r"cable 1 spans 7\.8899 m but is 7\.55 m long \(over by"),
-        (lambda: build(uav_positions=np.where(PAPER_UAVS == 5.0, np.nan, PAPER_UAVS)),
-         r"uav_positions\[0, 0\]: must be finite"),
-        (lambda: build(ground=Ground(1.0)), r"payload_position\[0\]: z = .* m is below the ground at 1.0 m"),
+        (
+            lambda: build(payload_position=[0.0, 0.0, -0.5]),
+            r"cable 1 spans 7\.8899 m but is 7\.55 m long \(over by",
+        ),
+        (
+            lambda: build(uav_positions=np.where(PAPER_UAVS == 5.0, np.nan, PAPER_UAVS)),
+            r"uav_positions\[0, 0\]: must be finite",
+        ),
+        (
+            lambda: build(ground=Ground(1.0)),
+            r"payload_position\[0\]: z = .* m is below the ground at 1.0 m",
+        ),
         (lambda: build(dt=0.0), r"dt: must be in"),
         (lambda: build(attitude_model="quaternionish"), r"attitude_model: expected"),
     ],

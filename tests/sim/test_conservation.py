@@ -13,9 +13,14 @@ def test_taut_cable_length_drift_below_a_micrometre_over_60s_of_swing():
     uavs = np.array([[-1.5, 0.0, 6.0], [1.5, 0.0, 6.0], [0.0, 3.0, 6.5]])
     lengths = np.array([3.0, 3.0, 9.0])
     payload = np.array([0.0, 0.0, 6.0 - np.sqrt(9.0 - 1.5**2)])
-    sim = Simulator(UavTeam.build(3), Payload(2.0), Cables.build(lengths),
-                    uav_positions=uavs, payload_position=payload,
-                    payload_velocity=[0.0, 1.2, 0.0])
+    sim = Simulator(
+        UavTeam.build(3),
+        Payload(2.0),
+        Cables.build(lengths),
+        uav_positions=uavs,
+        payload_position=payload,
+        payload_velocity=[0.0, 1.2, 0.0],
+    )
     worst = [0.0]
     swing = [0.0]
 
@@ -50,8 +55,13 @@ def test_energy_of_the_passive_taut_system_is_conserved(n):
     uavs = ring(n, 2.0, 5.0)
     lengths = np.linalg.norm(uavs, axis=1)
     mL = 8.0
-    sim = Simulator(UavTeam.build(n), Payload(mL), Cables.build(lengths), uav_positions=uavs,
-                    payload_position=[0.0, 0.0, 0.0])
+    sim = Simulator(
+        UavTeam.build(n),
+        Payload(mL),
+        Cables.build(lengths),
+        uav_positions=uavs,
+        payload_position=[0.0, 0.0, 0.0],
+    )
     q = uavs / lengths[:, None]
     tension = mL * GRAVITY_M_S2 / q[:, 2].sum()  # equal tensions that hold the payload
     force = sim.team.mass[:, None] * GRAVITY_M_S2 * np.array([0, 0, 1.0]) + tension * q
@@ -75,11 +85,15 @@ def test_linear_momentum_is_conserved_through_slack_to_taut_impacts():
     Momentum changes only by gravity's impulse, through every impact."""
     n = 5
     uavs = ring(n, 1.0, 3.0)
-    sim = Simulator(UavTeam.build(n, mass=np.linspace(1.0, 3.0, n)), Payload(2.5),
-                    Cables.build(np.full(n, 3.0)), uav_positions=uavs,
-                    payload_position=[0.0, 0.0, 1.0],
-                    uav_velocities=3.0 * np.c_[uavs[:, :2], np.zeros(n)],
-                    payload_velocity=[0.0, 0.0, -1.0])
+    sim = Simulator(
+        UavTeam.build(n, mass=np.linspace(1.0, 3.0, n)),
+        Payload(2.5),
+        Cables.build(np.full(n, 3.0)),
+        uav_positions=uavs,
+        payload_position=[0.0, 0.0, 1.0],
+        uav_velocities=3.0 * np.c_[uavs[:, :2], np.zeros(n)],
+        payload_velocity=[0.0, 0.0, -1.0],
+    )
     masses = np.r_[sim.team.mass, sim.payload.mass]
 
     def momentum(s):

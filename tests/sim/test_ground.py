@@ -10,8 +10,14 @@ def test_payload_resting_on_the_floor_is_lifted_once_cables_go_taut():
     a = 2 * np.pi * np.arange(n) / n
     uavs = np.c_[0.6 * np.cos(a), 0.6 * np.sin(a), np.zeros(n)]
     lengths = np.array([0.95, 1.04, 0.61])
-    sim = Simulator(UavTeam.build(n, mass=1.0), Payload(0.39), Cables.build(lengths),
-                    uav_positions=uavs, payload_position=[0.0, 0.0, 0.0], ground=Ground(0.0, 0.6))
+    sim = Simulator(
+        UavTeam.build(n, mass=1.0),
+        Payload(0.39),
+        Cables.build(lengths),
+        uav_positions=uavs,
+        payload_position=[0.0, 0.0, 0.0],
+        ground=Ground(0.0, 0.6),
+    )
     m = sim.team.mass
     zero_thrust = np.zeros(n)
     s = sim.advance(200, zero_thrust)
@@ -21,7 +27,7 @@ def test_payload_resting_on_the_floor_is_lifted_once_cables_go_taut():
     # climb at 0.5 m/s with a vertical-velocity loop on thrust
     climb = 0.5
     z_first_taut = None
-    for k in range(6000):
+    for _k in range(6000):
         v_err = climb - s.uav_velocity[:, 2]
         thrust = m * GRAVITY_M_S2 + s.cable_tension[:, 2] + 8.0 * m * v_err
         s = sim.step(thrust)

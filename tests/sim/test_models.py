@@ -1,5 +1,7 @@
 """The two attitude models agree near hover; elastic cables approach inextensible ones."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -25,8 +27,13 @@ def test_so3_rhs_matches_plain_euler_equation():
 
 def fly(model, torque_fn, seconds=1.0):
     uavs = ring(3, 1.5, 6.0)
-    sim = Simulator(UavTeam.build(3), Payload(1.5), Cables.build(np.full(3, 3.0)),
-                    uav_positions=uavs, attitude_model=model)
+    sim = Simulator(
+        UavTeam.build(3),
+        Payload(1.5),
+        Cables.build(np.full(3, 3.0)),
+        uav_positions=uavs,
+        attitude_model=model,
+    )
     thrust = sim.hover_thrust() + 1.5 * 9.81 / 3
     out = []
     for k in range(round(seconds / sim.dt)):
@@ -57,18 +64,24 @@ def test_level_hover_is_an_equilibrium_of_both_models(attitude):
 
 def test_elastic_cables_approach_inextensible_ones_as_stiffness_grows():
     uavs = ring(3, 1.5, 6.0)
+
     def run(model, k=0.0):
-        sim = Simulator(UavTeam.build(3), Payload(2.0), Cables.build(np.full(3, 3.0), model=model,
-                        stiffness=k, damping=0.05 * np.sqrt(k)), uav_positions=uavs)
+        sim = Simulator(
+            UavTeam.build(3),
+            Payload(2.0),
+            Cables.build(np.full(3, 3.0), model=model, stiffness=k, damping=0.05 * np.sqrt(k)),
+            uav_positions=uavs,
+        )
         # taut start, then the team climbs and sways: no impacts, only cable compliance
         force = np.array([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -0.5, 0.0]])
         s = sim.advance(1500, sim.hover_thrust() + 2.0 * 9.81 / 3 + 2.0, None, force)
         return s.payload_position, s.tension_magnitude
-    ref_pos, ref_t = run("inextensible")
+
+    ref_pos, _ref_t = run("inextensible")
     errors = []
     for k in (1e3, 1e4, 1e5, 1e6):
         pos, _ = run("elastic", k)
         errors.append(np.linalg.norm(pos - ref_pos))
-    assert all(b < a for a, b in zip(errors, errors[1:], strict=False))
+    assert all(b < a for a, b in itertools.pairwise(errors))
     assert errors[-1] < 0.05 * errors[0]
     assert errors[-1] < 5e-3

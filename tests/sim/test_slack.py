@@ -9,8 +9,9 @@ from tetherlift.sim import Cables, Payload, Simulator, UavTeam
 def test_cable_goes_slack_with_exactly_zero_tension_and_none_is_ever_negative():
     uavs = ring(3, 1.5, 6.0)
     lengths = np.full(3, 3.0)
-    sim = Simulator(UavTeam.build(3), Payload(2.0, drag=2.0), Cables.build(lengths),
-                    uav_positions=uavs)
+    sim = Simulator(
+        UavTeam.build(3), Payload(2.0, drag=2.0), Cables.build(lengths), uav_positions=uavs
+    )
     holder = Holder(sim, uavs)
     s = holder.run(2.0)
     assert np.all(s.cable_taut)

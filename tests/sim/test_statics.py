@@ -6,8 +6,8 @@ import itertools
 import numpy as np
 import pytest
 from scipy.optimize import nnls
-from tests.conftest import PAPER_CABLES, PAPER_UAVS, Holder, ring
 
+from tests.conftest import PAPER_CABLES, PAPER_UAVS, Holder, ring
 from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
 
 

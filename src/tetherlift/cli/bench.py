@@ -57,8 +57,14 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     for _ in range(py_steps):
         state = sim.step(thrust, torque, force)
     py = (time.perf_counter() - t0) / py_steps
-    drift = float(np.max(np.abs(np.linalg.norm(state.uav_position - state.payload_position,
-                                               axis=1) - sim.cables.length)))
+    drift = float(
+        np.max(
+            np.abs(
+                np.linalg.norm(state.uav_position - state.payload_position, axis=1)
+                - sim.cables.length
+            )
+        )
+    )
     return {
         "bench": "sim",
         "n_uavs": n,

@@ -42,12 +42,16 @@ def run(duration_s: float = 5.0) -> int:
         min_clearance = min(min_clearance, float(state.uav_obstacle_clearance.min()))
     wall = time.perf_counter() - t0
     tension = state.tension_magnitude
-    print(f"open-loop demo: {sim.n} UAVs, {duration_s:.1f} s simulated in {wall:.2f} s "
-          f"({wall / steps * 1e6:.1f} us/step, real-time factor {duration_s / wall:.0f}x)")
+    print(
+        f"open-loop demo: {sim.n} UAVs, {duration_s:.1f} s simulated in {wall:.2f} s "
+        f"({wall / steps * 1e6:.1f} us/step, real-time factor {duration_s / wall:.0f}x)"
+    )
     print(f"  payload position  [m]   {np.round(state.payload_position, 3).tolist()}")
     print(f"  payload velocity  [m/s] {np.round(state.payload_velocity, 3).tolist()}")
-    print(f"  cable tensions    [N]   {np.round(tension, 2).tolist()}  "
-          f"(weight {payload_mass * GRAVITY_M_S2:.2f} N)")
+    print(
+        f"  cable tensions    [N]   {np.round(tension, 2).tolist()}  "
+        f"(weight {payload_mass * GRAVITY_M_S2:.2f} N)"
+    )
     print(f"  cables taut             {state.cable_taut.astype(int).tolist()}")
     print(f"  slack-to-taut impacts   {state.slack_to_taut_events}")
     print(f"  min UAV-obstacle clearance [m] {min_clearance:.3f}")
