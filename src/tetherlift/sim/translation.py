@@ -38,7 +38,9 @@ lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands 
 import math
 
 from tetherlift.jit import kernel
+from tetherlift.sim.cable_geometry import cable_geometry, is_movable
 from tetherlift.sim.cable_lcp import solve_cable_lcp
+from tetherlift.sim.projection import project_cables
 
 INEXTENSIBLE = 0
 ELASTIC = 1
@@ -48,28 +50,6 @@ CONTACT_STICKING = 2
 CONTACT_TOL_M = 1e-9
 CONTACT_TOL_VEL = 1e-6
 STICK_SPEED = 1e-4  # m/s: below this sliding speed the payload may stick
-
-
-@kernel
-def cable_geometry(pos, vel, ppos, pvel, q, r, rdot):
-    """Unit vectors q (n, 3) payload -> UAV, distances r (n,) m, and rates r' (n,) m/s."""
-    n = pos.shape[0]
-    for i in range(n):
-        d0 = pos[i, 0] - ppos[0]
-        d1 = pos[i, 1] - ppos[1]
-        d2 = pos[i, 2] - ppos[2]
-        ri = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        if ri < 1e-12:
-            q[i, 0], q[i, 1], q[i, 2] = 0.0, 0.0, 1.0
-            ri = 0.0
-        else:
-            q[i, 0], q[i, 1], q[i, 2] = d0 / ri, d1 / ri, d2 / ri
-        r[i] = ri
-        rdot[i] = (
-            q[i, 0] * (vel[i, 0] - pvel[0])
-            + q[i, 1] * (vel[i, 1] - pvel[1])
-            + q[i, 2] * (vel[i, 2] - pvel[2])
-        )
 
 
 @kernel
@@ -240,16 +220,6 @@ def _select_contacts(model, st, thrust, f_ext, ws):
 
 
 @kernel
-def _movable(q, i, comp_i, WL):
-    """Whether cable i can move at all: its Delassus diagonal comp_i + q_i . W_L q_i > 0."""
-    qwq = 0.0
-    for a in range(3):
-        for c in range(3):
-            qwq += q[i, a] * WL[a, c] * q[i, c]
-    return comp_i + qwq > 1e-15
-
-
-@kernel
 def _tension_candidates(model, landed, ws):
     """Cables that may carry tension this step: within capture_gap_m of their length and not
     held still at both ends. Needs ws.q, ws.r, ws.rdot."""
@@ -259,94 +229,8 @@ def _tension_candidates(model, landed, ws):
         ws.cand[i] = (
             model.cable_model == INEXTENSIBLE
             and ws.r[i] >= model.cable_length[i] - model.capture_gap_m
-            and _movable(ws.q, i, comp, ws.WL)
+            and is_movable(ws.q, i, comp, ws.WL)
         )
-
-
-@kernel
-def _project_cables(model, st, ws):
-    """Remove over-stretch (positions), then lengthening at full length (impulses).
-
-    Both are the cable LCP with the step's compliances; position corrections move each body
-    by its inverse mass times the multiplier, so the centre of mass does not move, and the
-    impulses are equal and opposite, so linear momentum is conserved.
-    """
-    n = st.uav_pos.shape[0]
-    pos, vel = st.uav_pos, st.uav_vel
-    ppos, pvel = st.payload_pos, st.payload_vel
-    landed = st.uav_on_ground
-    WL = ws.WL
-    for _ in range(4):
-        cable_geometry(pos, vel, ppos, pvel, ws.q, ws.r, ws.rdot)
-        worst = 0.0
-        for i in range(n):
-            over = ws.r[i] - model.cable_length[i]
-            ws.comp[i] = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
-            ws.cand[i] = over > 0.0 and _movable(ws.q, i, ws.comp[i], WL)
-            ws.rhs[i] = over if ws.cand[i] else 0.0
-            worst = max(worst, over)
-        if worst <= 1e-13:
-            break
-        solve_cable_lcp(
-            ws.cand,
-            ws.q,
-            ws.comp,
-            WL,
-            ws.rhs,
-            ws.lam,
-            ws.slack,
-            ws.active,
-            ws.G,
-            ws.dense,
-            ws.index,
-        )
-        _apply_multipliers(ws.q, ws.comp, WL, ws.lam, pos, ppos)
-    cable_geometry(pos, vel, ppos, pvel, ws.q, ws.r, ws.rdot)
-    any_cand = False
-    for i in range(n):
-        ws.comp[i] = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
-        ws.cand[i] = (
-            ws.r[i] >= model.cable_length[i] - 1e-9
-            and ws.rdot[i] > 0.0
-            and _movable(ws.q, i, ws.comp[i], WL)
-        )
-        ws.rhs[i] = ws.rdot[i] if ws.cand[i] else 0.0
-        any_cand = any_cand or ws.cand[i]
-    if any_cand:
-        solve_cable_lcp(
-            ws.cand,
-            ws.q,
-            ws.comp,
-            WL,
-            ws.rhs,
-            st.impulse,
-            ws.slack,
-            ws.active,
-            ws.G,
-            ws.dense,
-            ws.index,
-        )
-        _apply_multipliers(ws.q, ws.comp, WL, st.impulse, vel, pvel)
-    else:
-        for i in range(n):
-            st.impulse[i] = 0.0
-
-
-@kernel
-def _apply_multipliers(q, comp, WL, x, uav, payload):
-    """uav_i -= comp_i x_i q_i and payload += W_L sum_i x_i q_i (positions or velocities)."""
-    n = q.shape[0]
-    s0 = s1 = s2 = 0.0
-    for i in range(n):
-        xi = x[i]
-        if xi != 0.0:
-            for c in range(3):
-                uav[i, c] -= comp[i] * xi * q[i, c]
-            s0 += xi * q[i, 0]
-            s1 += xi * q[i, 1]
-            s2 += xi * q[i, 2]
-    for a in range(3):
-        payload[a] += WL[a, 0] * s0 + WL[a, 1] * s1 + WL[a, 2] * s2
 
 
 @kernel
@@ -458,7 +342,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
     if model.ground_enabled:
         _enforce_floor(model, st, ws.pl0[1])
     if model.cable_model == INEXTENSIBLE:
-        _project_cables(model, st, ws)
+        project_cables(model, st, ws)
         if model.ground_enabled:
             _enforce_floor(model, st, ws.pl0[1])
     else:
