@@ -13,9 +13,22 @@ from enum import IntEnum
 import numpy as np
 
 from tetherlift.errors import ConfigError
+from tetherlift.validation import as_array, require_non_negative, require_positive
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
-GRAVITY_M_S2 = 9.81
-"""Magnitude of gravity; the world-frame gravity vector is (0, 0, -GRAVITY_M_S2)."""
+__all__ = [
+    "GRAVITY_M_S2",
+    "AttitudeModel",
+    "CableModel",
+    "Cables",
+    "Cylinder",
+    "Ground",
+    "Payload",
+    "UavTeam",
+    "as_array",
+    "require_non_negative",
+    "require_positive",
+]
 
 
 class AttitudeModel(IntEnum):
@@ -35,119 +48,6 @@ class CableModel(IntEnum):
     """Unilateral length constraint: taut (exact multiplier) or slack (zero tension)."""
     ELASTIC = 1
     """Tension-only spring-damper: ``max(0, k (r - l) + c r')`` while ``r > l``."""
-
-
-def _where(name: str, arr: np.ndarray, mask: np.ndarray) -> str | None:
-    """``name[i, j]`` of the first True entry of ``mask`` (just ``name`` for a scalar)."""
-    if arr.ndim == 0:
-        return name if bool(mask) else None
-    bad = np.argwhere(mask)
-    if not bad.size:
-        return None
-    return f"{name}{[int(i) for i in bad[0]]}"
-
-
-def _value(arr: np.ndarray, mask: np.ndarray):
-    return arr[()] if arr.ndim == 0 else arr[tuple(np.argwhere(mask)[0])]
-
-
-def as_array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
-    """Broadcast ``value`` to a float array of ``shape``; reject non-numbers, NaN and infinity."""
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name}: expected numbers, got {value!r}") from None
-    try:
-        arr = np.broadcast_to(arr, shape).copy()
-    except ValueError:
-        raise ConfigError(
-            f"{name}: expected shape {shape} (or one that broadcasts to it), got {arr.shape}"
-        ) from None
-    where = _where(name, arr, ~np.isfinite(arr))
-    if where:
-        raise ConfigError(f"{where}: must be finite, got {_value(arr, ~np.isfinite(arr))}")
-    return arr
-
-
-def require_positive(name: str, arr: np.ndarray) -> None:
-    """Raise naming the first entry of ``arr`` that is not strictly positive."""
-    where = _where(name, arr, arr <= 0.0)
-    if where:
-        raise ConfigError(f"{where}: must be > 0, got {_value(arr, arr <= 0.0)}")
-
-
-def require_non_negative(name: str, arr: np.ndarray) -> None:
-    """Raise naming the first entry of ``arr`` that is negative."""
-    where = _where(name, arr, arr < 0.0)
-    if where:
-        raise ConfigError(f"{where}: must be >= 0, got {_value(arr, arr < 0.0)}")
-
-
-@dataclass(frozen=True)
-class UavTeam:
-    """The n multirotors. Scalars broadcast to every UAV.
-
-    Attributes
-    ----------
-    mass : (n,) kg
-    inertia : (n, 3) kg m^2, principal moments (Ix, Iy, Iz) about the body axes
-    body_radius : (n,) m, radius of the sphere that bounds the airframe (clearances use it)
-    thrust_max : (n,) N, collective thrust is clipped to [thrust_min, thrust_max]
-    thrust_min : (n,) N
-    torque_max : (n, 3) N m, body torques are clipped to [-torque_max, torque_max]
-    """
-
-    mass: np.ndarray
-    inertia: np.ndarray
-    body_radius: np.ndarray
-    thrust_max: np.ndarray
-    thrust_min: np.ndarray
-    torque_max: np.ndarray
-
-    @property
-    def n(self) -> int:
-        """Number of UAVs."""
-        return int(self.mass.shape[0])
-
-    @classmethod
-    def build(
-        cls,
-        n: int,
-        mass=4.0,
-        inertia=(0.08, 0.08, 0.14),
-        body_radius=0.3,
-        thrust_max=None,
-        thrust_min=0.0,
-        torque_max=(5.0, 5.0, 2.0),
-    ) -> UavTeam:
-        """Validate and broadcast per-UAV parameters.
-
-        ``thrust_max`` defaults to 4 times each UAV's weight (a thrust-to-weight ratio of 4).
-        """
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
-            raise ConfigError(f"uav count: must be an integer >= 3, got {n!r}")
-        n = int(n)
-        m = as_array("uav.mass", mass, (n,))
-        require_positive("uav.mass", m)
-        inertia_arr = as_array("uav.inertia", inertia, (n, 3))
-        require_positive("uav.inertia", inertia_arr)
-        radius = as_array("uav.body_radius", body_radius, (n,))
-        require_positive("uav.body_radius", radius)
-        if thrust_max is None:
-            thrust_max = 4.0 * GRAVITY_M_S2 * m
-        tmax = as_array("uav.thrust_max", thrust_max, (n,))
-        require_positive("uav.thrust_max", tmax)
-        tmin = as_array("uav.thrust_min", thrust_min, (n,))
-        require_non_negative("uav.thrust_min", tmin)
-        bad = np.flatnonzero(tmin >= tmax)
-        if bad.size:
-            i = int(bad[0])
-            raise ConfigError(
-                f"uav.thrust_min[{i}]: must be below uav.thrust_max ({tmin[i]} >= {tmax[i]})"
-            )
-        torque = as_array("uav.torque_max", torque_max, (n, 3))
-        require_positive("uav.torque_max", torque)
-        return cls(m, inertia_arr, radius, tmax, tmin, torque)
 
 
 @dataclass(frozen=True)
