@@ -242,6 +242,11 @@ class Simulator:
         :func:`tetherlift.sim.kernel.step_kernel` (advanced use; the state is mutable)."""
         return self.model, self._state
 
+    @property
+    def workspace(self):
+        """The scratch arrays the step kernel needs (for loops compiled around it)."""
+        return self._ws
+
     def hover_thrust(self) -> np.ndarray:
         """(n,) N: each UAV's own weight, a convenient neutral thrust."""
         return self.team.mass * GRAVITY_M_S2
@@ -257,7 +262,16 @@ class Simulator:
         )
         return thrust, torque, force
 
-    def _check(self, status: int) -> None:
+    def set_payload_mass(self, mass_kg: float) -> None:
+        """Change the payload's mass from the next step on (cargo picked up or dropped mid-run).
+
+        With elastic cables the number of sub-steps is recomputed for the new mass.
+        """
+        self.payload = Payload(mass_kg, self.payload.drag)
+        self.model = self._pack_model(self.model.dt)
+
+    def check_status(self, status: int) -> None:
+        """Raise :class:`SimulationDiverged` for a non-zero status of the step kernel."""
         if status == 0:
             return
         st = self._state
@@ -279,7 +293,7 @@ class Simulator:
         step and the quantity) if the state stops being finite.
         """
         thrust, torque, force = self._inputs(thrust, torque, external_force)
-        self._check(step_kernel(self.model, self._state, self._ws, thrust, torque, force))
+        self.check_status(step_kernel(self.model, self._state, self._ws, thrust, torque, force))
         return TrueState.snapshot(self._state)
 
     def advance(self, n_steps: int, thrust, torque=None, external_force=None) -> TrueState:
@@ -287,7 +301,7 @@ class Simulator:
         if n_steps < 0:
             raise ConfigError(f"n_steps: must be >= 0, got {n_steps}")
         thrust, torque, force = self._inputs(thrust, torque, external_force)
-        self._check(
+        self.check_status(
             advance_kernel(self.model, self._state, self._ws, thrust, torque, force, int(n_steps))
         )
         return TrueState.snapshot(self._state)
