@@ -19,6 +19,7 @@ test: $(BIN)/tetherlift
 
 bench: $(BIN)/tetherlift
 	$(BIN)/tetherlift bench sim
+	$(BIN)/tetherlift bench flight
 
 lint: $(BIN)/tetherlift
 	$(BIN)/ruff check .

@@ -48,13 +48,19 @@ class Holder:
         return state
 
 
-@pytest.fixture
-def paper_sim():
+def paper_simulator(cable_model="inextensible", payload_kg=6.0, cables_m=PAPER_CABLES, **kw):
     """The paper's Section V team and payload at their initial positions (repaired start)."""
     return Simulator(
         UavTeam.build(4, mass=4.0),
-        Payload(6.0),
-        Cables.build(PAPER_CABLES),
+        Payload(payload_kg),
+        Cables.build(cables_m, model=cable_model),
         uav_positions=PAPER_UAVS,
         payload_position=[0.0, 0.0, 0.0],
+        **kw,
     )
+
+
+@pytest.fixture
+def paper_sim():
+    """The paper's Section V simulator with inextensible cables."""
+    return paper_simulator()

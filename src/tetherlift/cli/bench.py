@@ -1,4 +1,7 @@
-"""``tetherlift bench sim``: microseconds per simulator step, one JSON object per line.
+"""``tetherlift bench sim|flight``: microseconds per step, one JSON object per line.
+
+``sim`` times the simulator alone; ``flight`` the closed loop of the simulator, motion capture
+and the flight stack (observer, position and attitude laws) flying the same team in hover.
 
 The benchmark team is n UAVs on a ring of radius 0.5 n^(1/2) + 2 m at 5 m above a 6 kg payload
 hanging below the ring's centre, every cable taut with the same tension. Each UAV's thrust
@@ -14,6 +17,7 @@ import time
 
 import numpy as np
 
+from tetherlift.loop import ClosedLoop
 from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
 
 DEFAULT_SIZES = (4, 8, 32, 128)
@@ -77,8 +81,33 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     }
 
 
+def bench_flight(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
+    """Time closed-loop steps (simulator, motion capture, flight stack) for n UAVs holding."""
+    sim, _, _ = held_ring(n)
+    loop = ClosedLoop(sim)
+    loop.run(2.0, log_every=1000)  # compile / load from cache, and let the observer converge
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        loop.run(steps * sim.dt, log_every=steps)
+        best = min(best, time.perf_counter() - t0)
+    state = sim.state
+    error = np.linalg.norm(state.uav_position - loop.ref.pos, axis=1)
+    return {
+        "bench": "flight",
+        "n_uavs": n,
+        "us_per_step": round(best / steps * 1e6, 3),
+        "steps": steps,
+        "max_position_error_m": float(error.max()),
+        "all_taut": bool(state.cable_taut.all()),
+    }
+
+
+BENCHES = {"sim": bench_sim, "flight": bench_flight}
+
+
 def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
-    """Print one JSON line per size for ``target`` ("sim"). Returns the exit code."""
+    """Print one JSON line per size for ``target`` (a key of BENCHES). Returns the exit code."""
     for n in sizes:
-        print(json.dumps(bench_sim(n, steps=steps)), flush=True)
+        print(json.dumps(BENCHES[target](n, steps=steps)), flush=True)
     return 0

@@ -22,10 +22,16 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"tetherlift {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="open-loop run of the truth simulator on the paper's team")
-    demo.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
+    demo = sub.add_parser("demo", help="the paper's team flown by the flight stack")
+    demo.add_argument(
+        "--duration", type=float, default=None, help="simulated seconds (default: the mission)"
+    )
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
-    bench.add_argument("target", choices=["sim"], help="what to time")
+    bench.add_argument(
+        "target",
+        choices=["sim", "flight"],
+        help="sim: the simulator alone; flight: simulator + motion capture + flight stack",
+    )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
     return parser
@@ -38,8 +44,6 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "demo":
             from tetherlift.cli import demo
 
-            if not args.duration > 0:
-                raise ConfigError(f"--duration: must be > 0, got {args.duration}")
             return demo.run(args.duration)
         from tetherlift.cli import bench
 

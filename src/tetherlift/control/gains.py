@@ -1,0 +1,192 @@
+"""Gains of the tension observer and the two sliding-mode laws, and the conditions the
+paper's theorems put on them.
+
+Units
+-----
+The paper writes the observer gains as functions ``K1(v) = K2(v) = 20 v`` of the UAV velocity
+and leaves their units open. Here they are rates: the observer (see
+:mod:`tetherlift.control.observer`) is ``T^ = xi1 - m L1 v`` and ``Td^ = xi2 - m L2 v``, so
+``K1(v) = -m L1 v``, ``K2(v) = -m L2 v``, with ``L1`` in 1/s and ``L2`` in 1/s^2; the paper's
+values are ``L1 = L2 = 20``. With these units the estimation errors ``e1 = T - T^`` and
+``e2 = T' - Td^`` obey ``e1' = -L1 e1 + e2``, ``e2' = T'' - L2 e1`` whatever the UAV's mass.
+
+Conditions
+----------
+(17) The printed condition ``-L - 0.5 ||gamma|| I > 0`` with ``L = [[-L1, I], [-L2, 0]]`` can
+hold for no gains at all (the lower-right block of the symmetric part of ``-L`` is zero). Its
+proof in Appendix A goes through with the weighted Lyapunov function ``V_T = rho^T P rho``,
+``L^T P + P L = -I``: then ``V_T' <= -(1 - ||P gamma||_2) |rho|^2 + ||P gamma||_2 sigma_3^2``.
+So (17) here is: ``L`` is Hurwitz (``L1, L2 > 0`` per axis) and ``1 - ||P gamma||_2 > 0``.
+
+(19) Appendix B adds ``V_p = s^T s / 2``. With ``s' = -R_p s + e1 / m`` and Young's inequality
+``s^T e1 / m <= (eps / 2) |s|^2 + |e1|^2 / (2 eps m^2)`` the sum ``V_p + V_T`` decays outside a
+bounded set if ``R_p - (eps / 2) I > 0`` and ``1 - ||P gamma||_2 - 1 / (2 eps m^2) > 0``. The
+paper takes ``eps = 1`` (hence its ``R_p - 0.5 I > 0``; its ``1 / (2 m)`` is not the same term
+dimensionally). The best ``eps`` (just below ``2 min R_p``) gives the condition checked here:
+``C_p > 0``, ``R_p > 0`` and ``1 - ||P gamma||_2 > 1 / (4 min(R_p) m^2)`` for the lightest UAV.
+Any gains that meet the paper's form meet this one. Both conditions are sufficient, not
+necessary, and depend on the units (SI here); the attitude law needs only ``C_a, R_a > 0``
+(Theorem 3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import solve_continuous_lyapunov
+
+from tetherlift.errors import ConfigError
+from tetherlift.validation import as_array, require_positive
+
+AXES = ("x", "y", "z")
+
+
+class GainConditionError(ConfigError):
+    """The configured gains violate condition (17) or (19); the message says which and why."""
+
+
+@dataclass(frozen=True)
+class ControlGains:
+    """Gains of the flight stack, the same for every UAV (each entry per axis x, y, z or
+    roll, pitch, yaw). Defaults are the paper's (Section V-A).
+
+    Attributes
+    ----------
+    observer_l1_per_s, observer_l2_per_s2 : (3,) observer gains L1 (1/s) and L2 (1/s^2)
+    position_c, position_r : (3,) C_p and R_p of the position law (18), 1/s
+    attitude_c, attitude_r : (3,) C_a and R_a of the attitude law (20), 1/s
+    max_tilt_rad : the commanded thrust vector is kept within this angle of vertical, and
+        the thrust magnitude ``F_z / (cos(roll) cos(pitch))`` uses at least ``cos`` of it
+    attitude_acc_filter_s : time constant (s) of the filter that differentiates the analytic
+        desired attitude rates into desired attitude accelerations
+    rigid_body_torque : if True, map the desired Euler accelerations to body torques through
+        the full rigid-body model (``I (W a + W' chi') + w x I w``), for airframes whose
+        attitude follows Euler's equation; if False (default), the paper's (20) for the
+        Euler-angle model (1d)-(1f)
+    """
+
+    observer_l1_per_s: tuple[float, float, float] = (20.0, 20.0, 20.0)
+    observer_l2_per_s2: tuple[float, float, float] = (20.0, 20.0, 20.0)
+    position_c: tuple[float, float, float] = (2.0, 2.0, 2.0)
+    position_r: tuple[float, float, float] = (1.0, 0.8, 0.8)
+    attitude_c: tuple[float, float, float] = (2.0, 2.0, 2.0)
+    attitude_r: tuple[float, float, float] = (5.0, 5.0, 5.0)
+    max_tilt_rad: float = 0.7
+    attitude_acc_filter_s: float = 0.02
+    rigid_body_torque: bool = False
+
+    def __post_init__(self) -> None:
+        for name in (
+            "observer_l1_per_s",
+            "observer_l2_per_s2",
+            "position_c",
+            "position_r",
+            "attitude_c",
+            "attitude_r",
+        ):
+            arr = as_array(f"control.{name}", getattr(self, name), (3,))
+            object.__setattr__(self, name, tuple(float(x) for x in arr))
+        tilt = float(as_array("control.max_tilt_rad", self.max_tilt_rad, ()))
+        if not 0.0 < tilt < 0.5 * math.pi - 0.05:
+            raise ConfigError(
+                f"control.max_tilt_rad: must be in (0, {0.5 * math.pi - 0.05:.3f}), got {tilt}"
+            )
+        tau = as_array("control.attitude_acc_filter_s", self.attitude_acc_filter_s, ())
+        require_positive("control.attitude_acc_filter_s", tau)
+        object.__setattr__(self, "max_tilt_rad", tilt)
+        object.__setattr__(self, "attitude_acc_filter_s", float(tau))
+
+
+class ConditionMargins(NamedTuple):
+    """How far the gains are inside the conditions (positive means satisfied)."""
+
+    observer_eigenvalues: np.ndarray  # (6,) complex, eigenvalues of L
+    observer_margin: float  # 1 - ||P gamma||_2, condition (17); -inf if L is not Hurwitz
+    combined_margin: float  # observer_margin - 1 / (4 min(R_p) m^2), lightest UAV, (19)
+
+
+def observer_error_matrix(gains: ControlGains) -> np.ndarray:
+    """``L = [[-L1, I], [-L2, 0]]`` (6 x 6): ``rho' = L rho + gamma T''`` for
+    ``rho = (T - T^, T' - Td^)``."""
+    L = np.zeros((6, 6))
+    L[:3, :3] = -np.diag(gains.observer_l1_per_s)
+    L[:3, 3:] = np.eye(3)
+    L[3:, :3] = -np.diag(gains.observer_l2_per_s2)
+    return L
+
+
+def condition_margins(gains: ControlGains, uav_mass) -> ConditionMargins:
+    """Margins of (17) and (19) for UAVs of mass ``uav_mass`` (kg, scalar or per UAV)."""
+    L = observer_error_matrix(gains)
+    eig = np.linalg.eigvals(L)
+    m_min = float(np.min(np.asarray(uav_mass, dtype=float)))
+    if np.max(eig.real) >= 0.0:
+        return ConditionMargins(eig, -math.inf, -math.inf)
+    P = solve_continuous_lyapunov(L.T, -np.eye(6))
+    margin = 1.0 - float(np.linalg.norm(P[:, 3:], 2))
+    r_min = float(np.min(gains.position_r))
+    coupling = math.inf if r_min <= 0.0 else 1.0 / (4.0 * r_min * m_min * m_min)
+    return ConditionMargins(eig, margin, margin - coupling)
+
+
+def _require_positive_gains(gains: ControlGains, names: tuple[str, ...], why: str) -> None:
+    """Raise naming the first gain entry among ``names`` that is not > 0."""
+    for name in names:
+        arr = np.array(getattr(gains, name))
+        bad = np.flatnonzero(arr <= 0.0)
+        if bad.size:
+            k = int(bad[0])
+            raise GainConditionError(
+                f"control.{name}[{k}]: {why} needs it > 0, got {arr[k]} on axis {AXES[k]}"
+            )
+
+
+def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> ConditionMargins:
+    """Refuse gains that violate (17), (19) or Theorem 3's positivity, naming the condition.
+
+    With the control step ``dt`` (s), also refuse observer gains too fast for it: the
+    forward-Euler observer's error matrix ``I + dt L`` must have spectral radius below 1.
+    Returns the margins when every condition holds.
+    """
+    l1 = np.array(gains.observer_l1_per_s)
+    l2 = np.array(gains.observer_l2_per_s2)
+    margins = condition_margins(gains, uav_mass)
+    for name, arr in (("observer_l1_per_s", l1), ("observer_l2_per_s2", l2)):
+        bad = np.flatnonzero(arr <= 0.0)
+        if bad.size:
+            k = int(bad[0])
+            raise GainConditionError(
+                f"control.{name}[{k}]: condition (17) fails: the observer error matrix "
+                f"L = [[-L1, I], [-L2, 0]] is not Hurwitz on axis {AXES[k]} (needs L1 > 0 and "
+                f"L2 > 0, got L1 = {l1[k]}, L2 = {l2[k]}; max Re(eig L) = "
+                f"{np.max(margins.observer_eigenvalues.real):.3g})"
+            )
+    if margins.observer_margin <= 0.0:
+        raise GainConditionError(
+            "control.observer gains: condition (17) fails: 1 - ||P gamma||_2 = "
+            f"{margins.observer_margin:.3f} <= 0 (P solves L^T P + P L = -I); raise L1 "
+            "relative to sqrt(L2) to damp the observer"
+        )
+    if dt is not None:
+        radius = float(np.max(np.abs(1.0 + dt * margins.observer_eigenvalues)))
+        if radius >= 1.0:
+            raise GainConditionError(
+                f"control.observer gains: too fast for the control step dt = {dt} s: the "
+                f"discrete observer's error matrix I + dt L has spectral radius {radius:.3f} "
+                ">= 1 (keep dt * L1 well below 2)"
+            )
+    _require_positive_gains(gains, ("position_c", "position_r"), "condition (19) fails: Theorem 2")
+    if margins.combined_margin <= 0.0:
+        m_min = float(np.min(np.asarray(uav_mass, dtype=float)))
+        r_min = float(np.min(gains.position_r))
+        raise GainConditionError(
+            "control gains: condition (19) fails: 1 - ||P gamma||_2 = "
+            f"{margins.observer_margin:.3f} must exceed 1/(4 min(R_p) m^2) = "
+            f"{1.0 / (4.0 * r_min * m_min * m_min):.3f} for a UAV of {m_min} kg; use faster "
+            "observer gains or a larger R_p"
+        )
+    _require_positive_gains(gains, ("attitude_c", "attitude_r"), "Theorem 3")
+    return margins

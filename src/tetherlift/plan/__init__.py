@@ -1,0 +1,1 @@
+"""Formation planning: what each UAV should track."""

@@ -1,0 +1,108 @@
+"""The information boundary: the flight stack sees observations, never the payload or cables."""
+
+import ast
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tetherlift
+from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
+from tetherlift.control import FlightStack, hold_reference
+from tetherlift.control.stack import ControlParams, ControlState
+from tetherlift.observation import Observation, ObservationArrays
+from tetherlift.sim import Simulator, UavTeam
+from tetherlift.sim.sensors import Sensor
+
+PACKAGE = Path(tetherlift.__file__).parent
+FORBIDDEN_WORDS = ("payload", "cable", "length", "tension", "taut")
+TEAM_SIDE = ["control", "plan", "observation.py", "vehicles.py", "rotations.py", "validation.py"]
+
+
+def imported_modules(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = "." * node.level + (node.module or "")
+            names.add(base)
+            names.update(f"{base}.{alias.name}" for alias in node.names)
+    return names
+
+
+@pytest.mark.parametrize("part", TEAM_SIDE)
+def test_team_side_code_never_imports_the_simulator(part):
+    files = (
+        sorted((PACKAGE / part).rglob("*.py")) if (PACKAGE / part).is_dir() else [PACKAGE / part]
+    )
+    assert files
+    for path in files:
+        for name in imported_modules(path):
+            assert not name.startswith(("tetherlift.sim", "tetherlift.loop", ".sim", "..sim")), (
+                f"{path.relative_to(PACKAGE)} imports {name}"
+            )
+
+
+@pytest.mark.parametrize("kind", [Observation, ObservationArrays, ControlParams, ControlState])
+def test_the_stack_types_have_no_payload_or_cable_fields(kind):
+    fields = (
+        [f.name for f in dataclasses.fields(kind)]
+        if dataclasses.is_dataclass(kind)
+        else list(kind._fields)
+    )
+    allowed = {"tension_est", "tension_rate_est"}  # the stack's own estimates
+    for name in fields:
+        if name in allowed:
+            continue
+        assert not any(word in name for word in FORBIDDEN_WORDS), f"{kind.__name__}.{name}"
+
+
+def fly(sim: Simulator, steps: int):
+    """A Python-level loop: motion capture -> flight stack -> simulator."""
+    sensor, stack = Sensor(sim), FlightStack(sim.team, dt=sim.dt)
+    ref = hold_reference(PAPER_UAVS)
+    observations, commands = [], []
+    for _ in range(steps):
+        obs = sensor.observe()
+        thrust, torque = stack.update(obs, ref)
+        sensor.record_commands(thrust, torque)
+        sim.step(thrust, torque)
+        observations.append(obs)
+        commands.append(np.concatenate([thrust, torque.ravel()]))
+    return observations, np.array(commands)
+
+
+def test_commands_are_a_function_of_the_observations_alone():
+    observations, commands = fly(paper_simulator(), 300)
+    replay = FlightStack(UavTeam.build(4, mass=4.0))
+    ref = hold_reference(PAPER_UAVS)
+    again = np.array(
+        [np.concatenate([t, q.ravel()]) for t, q in (replay.update(o, ref) for o in observations)]
+    )
+    np.testing.assert_array_equal(again, commands)
+
+
+def test_different_payloads_reach_the_stack_only_through_uav_motion():
+    """Same UAV start, different payload and cables: identical first command (nothing else
+    to go on), then different commands once the UAVs have moved differently."""
+    longer = [length + 1.5 for length in PAPER_CABLES]
+    obs_a, cmd_a = fly(paper_simulator(), 200)
+    obs_b, cmd_b = fly(paper_simulator(payload_kg=2.0, cables_m=longer), 200)
+    np.testing.assert_array_equal(obs_a[0].uav_position, obs_b[0].uav_position)
+    np.testing.assert_array_equal(cmd_a[0], cmd_b[0])
+    assert np.abs(cmd_a[-1] - cmd_b[-1]).max() > 1.0
+
+
+def test_the_stack_refuses_the_true_state():
+    sim = paper_simulator()
+    stack = FlightStack(sim.team)
+    ref = hold_reference(PAPER_UAVS)
+    with pytest.raises(TypeError, match="Observation"):
+        stack.update(sim.state, ref)
+    with pytest.raises(TypeError, match="Observation"):
+        stack.update(Sensor(sim).obs, ref)
+    with pytest.raises(TypeError, match="Observation"):
+        stack.update(sim, ref)
