@@ -88,9 +88,9 @@ def test_analytic_rates_match_finite_differences(params, t):
     assert cs.euler_rate_d[0, :2] == pytest.approx(angle_rate, rel=1e-5, abs=1e-7)
 
 
-def test_saturation_keeps_the_law_defined(params):
+def test_saturation_keeps_the_law_defined():
     """A huge sideways demand: the tilt stays at the limit, angles finite, thrust clipped."""
-    tight = params._replace(max_tilt=0.5)
+    tight = make_params(UavTeam.build(3, mass=MASS), ControlGains(max_tilt_rad=0.5), 1e-3)
     obs = make_observation_arrays(1, 0)
     ref = ReferenceArrays(
         np.array([[500.0, 0.0, -800.0]]),

@@ -71,7 +71,7 @@ def position_law(i, params, obs, ref, cs):
         f2 = fz_min
         limited = True
     horizontal = math.hypot(f0, f1)
-    horizontal_max = f2 * math.tan(params.max_tilt)
+    horizontal_max = f2 * params.tan_max_tilt
     if horizontal > horizontal_max:
         f0 *= horizontal_max / horizontal
         f1 *= horizontal_max / horizontal
@@ -84,7 +84,7 @@ def position_law(i, params, obs, ref, cs):
     cs.thrust_vector_rate[i, 2] = fd2
     cs.saturated[i, TILT_SATURATED] = limited
 
-    tilt_cos = max(math.cos(roll) * math.cos(pitch), math.cos(params.max_tilt))
+    tilt_cos = max(math.cos(roll) * math.cos(pitch), params.cos_max_tilt)
     thrust = f2 / tilt_cos
     clipped = min(params.thrust_max[i], max(params.thrust_min[i], thrust))
     cs.saturated[i, THRUST_SATURATED] = clipped != thrust

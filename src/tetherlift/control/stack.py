@@ -44,7 +44,8 @@ class ControlParams(NamedTuple):
     position_r: np.ndarray  # (3,) 1/s
     attitude_c: np.ndarray  # (3,) 1/s
     attitude_r: np.ndarray  # (3,) 1/s
-    max_tilt: float  # rad
+    tan_max_tilt: float  # tan of the largest tilt of the thrust vector from vertical
+    cos_max_tilt: float
     acc_filter_s: float  # s
     rigid_body_torque: bool
 
@@ -86,7 +87,8 @@ def make_params(team: UavTeam, gains: ControlGains, dt: float) -> ControlParams:
         position_r=np.array(gains.position_r),
         attitude_c=np.array(gains.attitude_c),
         attitude_r=np.array(gains.attitude_r),
-        max_tilt=gains.max_tilt_rad,
+        tan_max_tilt=math.tan(gains.max_tilt_rad),
+        cos_max_tilt=math.cos(gains.max_tilt_rad),
         acc_filter_s=gains.attitude_acc_filter_s,
         rigid_body_torque=bool(gains.rigid_body_torque),
     )
