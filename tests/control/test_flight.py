@@ -86,8 +86,9 @@ def test_unknown_payloads_and_cables_same_gains(cable_model, lift_fraction, cabl
     assert lift == pytest.approx(mass * GRAVITY_M_S2, rel=0.01)
 
 
-def test_payload_mass_jump_mid_run():
-    sim = paper_simulator("inextensible")
+@pytest.mark.parametrize("cable_model", CABLE_MODELS)
+def test_payload_mass_jump_mid_run(cable_model):
+    sim = paper_simulator(cable_model)
     loop = ClosedLoop(sim)
     first = loop.run(10.0)
     sim.set_payload_mass(2.0 * PAYLOAD_KG)
