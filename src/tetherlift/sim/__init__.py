@@ -13,18 +13,10 @@ Quick start::
     state = sim.step(thrust, torque, external_force=None)
 """
 
-from tetherlift.sim.params import (
-    GRAVITY_M_S2,
-    AttitudeModel,
-    CableModel,
-    Cables,
-    Cylinder,
-    Ground,
-    Payload,
-    UavTeam,
-)
+from tetherlift.sim.params import AttitudeModel, CableModel, Cables, Cylinder, Ground, Payload
 from tetherlift.sim.simulator import Simulator
 from tetherlift.sim.state import PayloadContact, TrueState
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 __all__ = [
     "GRAVITY_M_S2",

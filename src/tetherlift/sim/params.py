@@ -14,21 +14,6 @@ import numpy as np
 
 from tetherlift.errors import ConfigError
 from tetherlift.validation import as_array, require_non_negative, require_positive
-from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
-
-__all__ = [
-    "GRAVITY_M_S2",
-    "AttitudeModel",
-    "CableModel",
-    "Cables",
-    "Cylinder",
-    "Ground",
-    "Payload",
-    "UavTeam",
-    "as_array",
-    "require_non_negative",
-    "require_positive",
-]
 
 
 class AttitudeModel(IntEnum):

@@ -26,18 +26,10 @@ from tetherlift.sim.kernel import (
     step_kernel,
 )
 from tetherlift.sim.layout import ModelArrays, StateArrays, make_state, make_workspace
-from tetherlift.sim.params import (
-    GRAVITY_M_S2,
-    AttitudeModel,
-    CableModel,
-    Cables,
-    Cylinder,
-    Ground,
-    Payload,
-    UavTeam,
-    as_array,
-)
+from tetherlift.sim.params import AttitudeModel, CableModel, Cables, Cylinder, Ground, Payload
 from tetherlift.sim.state import TrueState
+from tetherlift.validation import as_array
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 log = logging.getLogger(__name__)
 
