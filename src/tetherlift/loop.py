@@ -1,10 +1,12 @@
-"""The fixed-rate closed loop: truth simulator, motion capture, flight stack, reference.
+"""The fixed-rate closed loop: truth simulator, motion capture, planner, flight stack.
 
 This module is the only place where simulated time advances with the team in the loop. Each
 step of ``dt`` (1 ms by default) runs, in one compiled call per batch of steps:
 
 1. motion capture turns the true state into an observation (:mod:`tetherlift.sim.sensors`);
-2. the reference for the step is written (:mod:`tetherlift.plan.translation`);
+2. the reference for the step is written: a scripted one (:mod:`tetherlift.plan.scripted`,
+   for example a take-off) until the planner starts, then the formation planner
+   (:mod:`tetherlift.plan.planner`), from the observation and the stack's tension estimates;
 3. the flight stack computes thrust and torques from the observation and the reference only
    (:mod:`tetherlift.control.stack`);
 4. the simulator advances one step under those commands (:mod:`tetherlift.sim.kernel`).
@@ -26,7 +28,18 @@ from tetherlift.control.stack import FlightStack, stack_update
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation, make_observation_arrays
-from tetherlift.plan.translation import FormationTranslation, hold_table, reference_from_table
+from tetherlift.plan.planner import (
+    PlannerGains,
+    make_planner_params,
+    make_planner_state,
+    plan_step,
+)
+from tetherlift.plan.scripted import (
+    FormationTransition,
+    FormationTranslation,
+    hold_profile,
+    reference_from_profile,
+)
 from tetherlift.sim.kernel import step_kernel
 from tetherlift.sim.sensors import MotionCapture, observe
 from tetherlift.sim.simulator import Simulator
@@ -47,6 +60,7 @@ class LogArrays(NamedTuple):
     uav_pos: np.ndarray  # (K, n, 3) m, true
     uav_vel: np.ndarray  # (K, n, 3) m/s, true
     ref_pos: np.ndarray  # (K, n, 3) m
+    ref_vel: np.ndarray  # (K, n, 3) m/s
     euler: np.ndarray  # (K, n, 3) rad, true
     euler_d: np.ndarray  # (K, n, 3) rad
     euler_rate_d: np.ndarray  # (K, n, 3) rad/s, analytic desired attitude rates
@@ -58,10 +72,13 @@ class LogArrays(NamedTuple):
     taut: np.ndarray  # (K, n) bool
     impulse: np.ndarray  # (K, n) N s, slack-to-taut impulse at the end of the step
     saturated: np.ndarray  # (K, n, 3) bool: thrust, tilt, torque limit active
+    obstacle_center: np.ndarray  # (K, m, 2) m, as observed
+    cost: np.ndarray  # (K, 2) the planner's J1 (N^2, estimated tensions) and J2 (m^2/s)
+    planning: np.ndarray  # (K,) bool, the planner (not a scripted reference) was in charge
 
 
-def make_log(rows: int, n: int) -> LogArrays:
-    """Allocate a log of ``rows`` rows for n UAVs."""
+def make_log(rows: int, n: int, m: int) -> LogArrays:
+    """Allocate a log of ``rows`` rows for n UAVs and m obstacles."""
     f = np.zeros
     return LogArrays(
         count=np.zeros(1, dtype=np.int64),
@@ -69,6 +86,7 @@ def make_log(rows: int, n: int) -> LogArrays:
         uav_pos=f((rows, n, 3)),
         uav_vel=f((rows, n, 3)),
         ref_pos=f((rows, n, 3)),
+        ref_vel=f((rows, n, 3)),
         euler=f((rows, n, 3)),
         euler_d=f((rows, n, 3)),
         euler_rate_d=f((rows, n, 3)),
@@ -80,11 +98,14 @@ def make_log(rows: int, n: int) -> LogArrays:
         taut=np.zeros((rows, n), dtype=np.bool_),
         impulse=f((rows, n)),
         saturated=np.zeros((rows, n, 3), dtype=np.bool_),
+        obstacle_center=f((rows, m, 2)),
+        cost=f((rows, 2)),
+        planning=np.zeros(rows, dtype=np.bool_),
     )
 
 
 @kernel
-def _write_log(log, st, ref, cs):
+def _write_log(log, st, obs, ref, cs, ps, planning):
     row = log.count[0]
     if row >= log.time.shape[0]:
         return
@@ -94,6 +115,7 @@ def _write_log(log, st, ref, cs):
             log.uav_pos[row, i, c] = st.uav_pos[i, c]
             log.uav_vel[row, i, c] = st.uav_vel[i, c]
             log.ref_pos[row, i, c] = ref.pos[i, c]
+            log.ref_vel[row, i, c] = ref.vel[i, c]
             log.euler[row, i, c] = st.euler[i, c]
             log.euler_d[row, i, c] = cs.euler_d[i, c]
             log.euler_rate_d[row, i, c] = cs.euler_rate_d[i, c]
@@ -106,21 +128,49 @@ def _write_log(log, st, ref, cs):
         log.impulse[row, i] = st.impulse[i]
     for c in range(3):
         log.payload_pos[row, c] = st.payload_pos[c]
+    for k in range(obs.obstacle_center.shape[0]):
+        log.obstacle_center[row, k, 0] = obs.obstacle_center[k, 0]
+        log.obstacle_center[row, k, 1] = obs.obstacle_center[k, 1]
+    log.cost[row, 0] = ps.cost[0]
+    log.cost[row, 1] = ps.cost[1]
+    log.planning[row] = planning
     log.count[0] = row + 1
 
 
 @kernel
 def run_steps(
-    model, st, ws, sensor, obs, params, cs, base, table, ref, f_ext, log, log_every, n_steps
+    model,
+    st,
+    ws,
+    sensor,
+    obs,
+    params,
+    cs,
+    script,
+    pp,
+    ps,
+    plan_start_step,
+    ref,
+    scratch,
+    f_ext,
+    log,
+    log_every,
+    n_steps,
 ):
-    """Run ``n_steps`` closed-loop steps. Returns 0, or the first non-zero status (a
-    simulator status, or STATUS_CONTROL_NONFINITE when a command was not finite); the state
-    stays at the last good step."""
+    """Run ``n_steps`` closed-loop steps. ``script`` is (base, delta, profile) of the scripted
+    reference, in charge before step ``plan_start_step``; the planner (pp, ps) from then on.
+    Returns 0, or the first non-zero status (a simulator status, or STATUS_CONTROL_NONFINITE
+    when a command was not finite); the state stays at the last good step."""
     n = st.uav_pos.shape[0]
+    base, delta, profile = script
     for _ in range(n_steps):
         step = st.step[0]
         observe(model, st, sensor, obs)
-        reference_from_table(base, table, step, ref)
+        planning = step >= plan_start_step
+        if planning:
+            plan_step(pp, obs, cs.tension_est, cs.tension_rate_est, ps, ref, scratch)
+        else:
+            reference_from_profile(base, delta, profile, step, ref)
         if not stack_update(params, obs, ref, cs):
             return STATUS_CONTROL_NONFINITE
         for i in range(n):
@@ -131,7 +181,7 @@ def run_steps(
         if status != 0:
             return status
         if st.step[0] % log_every == 0:
-            _write_log(log, st, ref, cs)
+            _write_log(log, st, obs, ref, cs, ps, planning)
     return 0
 
 
@@ -144,6 +194,7 @@ class RunLog:
     uav_pos: np.ndarray
     uav_vel: np.ndarray
     ref_pos: np.ndarray
+    ref_vel: np.ndarray
     euler: np.ndarray
     euler_d: np.ndarray
     euler_rate_d: np.ndarray
@@ -155,6 +206,9 @@ class RunLog:
     taut: np.ndarray
     impulse: np.ndarray
     saturated: np.ndarray
+    obstacle_center: np.ndarray
+    cost: np.ndarray
+    planning: np.ndarray
 
     @classmethod
     def from_arrays(cls, log: LogArrays) -> RunLog:
@@ -180,7 +234,12 @@ class ClosedLoop:
     sim : the truth simulator (its current state is the start).
     gains : flight-stack gains (checked against (17) and (19)).
     sensors : motion-capture noise and delay (default: exact and immediate).
-    reference : a :class:`FormationTranslation`, or ``None`` to hold the start positions.
+    reference : a scripted reference (:class:`FormationTranslation` or
+        :class:`FormationTransition`), or ``None`` to hold the start positions.
+    planner : :class:`PlannerGains` to fly the formation planner, or ``None`` for the scripted
+        reference alone.
+    plan_start_s : when the planner takes over, s (default: when the scripted reference ends,
+        or at once); it starts at rest from the reference it takes over.
     target : (3,) m, the transport target written into every observation.
     disturbance_force : (n, 3) N, a constant world-frame force on each UAV (wind), unknown to
         the team; default none.
@@ -196,7 +255,9 @@ class ClosedLoop:
         sim: Simulator,
         gains: ControlGains | None = None,
         sensors: MotionCapture | None = None,
-        reference: FormationTranslation | None = None,
+        reference: FormationTranslation | FormationTransition | None = None,
+        planner: PlannerGains | None = None,
+        plan_start_s: float | None = None,
         target=(0.0, 0.0, 0.0),
         disturbance_force=None,
     ) -> None:
@@ -206,16 +267,33 @@ class ClosedLoop:
         self.obs = make_observation_arrays(sim.n, len(sim.obstacles))
         self.base = sim.state.uav_position.copy()
         self.reference = reference
+        self.delta = np.zeros_like(self.base) if reference is None else reference.delta(self.base)
         self.ref = hold_reference(self.base)
         self.obs.target[:] = as_array("target", target, (3,))
         self._f_ext = as_array(
             "disturbance_force", 0.0 if disturbance_force is None else disturbance_force, (sim.n, 3)
         )
+        scripted_end_s = 0.0 if reference is None else reference.end_s
+        handover = self.base + self._profile(round(scripted_end_s / sim.dt))[-1, 0] * self.delta
+        if planner is None:
+            self.plan_start_step = np.iinfo(np.int64).max
+            idle = PlannerGains(spacing_min_m=4.0 * sim.team.body_radius.max(), spacing_max_m=1e9)
+            self.planner_params = make_planner_params(idle, sim.team.body_radius, handover, sim.dt)
+        else:
+            start_s = scripted_end_s if plan_start_s is None else plan_start_s
+            if not start_s >= 0.0:
+                raise ConfigError(f"plan_start_s: must be >= 0 s, got {start_s}")
+            self.plan_start_step = round(start_s / sim.dt)
+            self.planner_params = make_planner_params(
+                planner, sim.team.body_radius, handover, sim.dt
+            )
+        self.planner_state = make_planner_state(sim.n)
+        self._scratch = np.zeros(3)
 
-    def _table(self, n_steps: int) -> np.ndarray:
+    def _profile(self, n_steps: int) -> np.ndarray:
         if self.reference is None:
-            return hold_table()
-        return self.reference.table(self.sim.dt, int(self.sim.arrays[1].step[0]) + n_steps)
+            return hold_profile()
+        return self.reference.profile(self.sim.dt, n_steps)
 
     @property
     def observation(self) -> Observation:
@@ -230,8 +308,10 @@ class ClosedLoop:
             raise ConfigError(f"log_every: must be >= 1, got {log_every}")
         sim = self.sim
         n_steps = round(seconds / sim.dt)
-        log = make_log(n_steps // int(log_every) + 1, sim.n)
+        log = make_log(n_steps // int(log_every) + 1, sim.n, len(sim.obstacles))
         model, st = sim.arrays
+        end_step = int(st.step[0]) + n_steps
+        script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
         status = run_steps(
             model,
             st,
@@ -240,9 +320,12 @@ class ClosedLoop:
             self.obs,
             self.stack.params,
             self.stack.state,
-            self.base,
-            self._table(n_steps),
+            script,
+            self.planner_params,
+            self.planner_state,
+            self.plan_start_step,
             self.ref,
+            self._scratch,
             self._f_ext,
             log,
             int(log_every),

@@ -9,7 +9,7 @@ from tests.conftest import PAPER_UAVS, paper_simulator
 from tetherlift import ConfigError, SimulationDiverged
 from tetherlift.control import ControlGains, FlightStack, hold_reference
 from tetherlift.loop import ClosedLoop
-from tetherlift.plan.translation import FormationTranslation
+from tetherlift.plan.scripted import FormationTranslation
 from tetherlift.sim import UavTeam
 from tetherlift.sim.sensors import MotionCapture, Sensor
 

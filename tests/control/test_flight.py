@@ -6,7 +6,7 @@ import pytest
 from tests.conftest import PAPER_UAVS, paper_simulator, ring
 from tetherlift.control import ControlGains
 from tetherlift.loop import ClosedLoop, RunLog
-from tetherlift.plan.translation import FormationTranslation
+from tetherlift.plan.scripted import FormationTranslation
 from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import MotionCapture
 
@@ -102,20 +102,33 @@ def test_payload_mass_jump_mid_run(cable_model):
     assert estimate_rms(second, 13.0) < 0.02 * 2.0 * WEIGHT_N
 
 
-def test_desired_attitude_rates_follow_the_derivative_of_the_desired_attitude():
+@pytest.mark.parametrize(
+    ("l2", "rms_share", "correlation"),
+    [(20.0, 0.35, 0.9), (100.0, 0.7, 0.75)],
+)
+def test_desired_attitude_rates_follow_the_derivative_of_the_desired_attitude(
+    l2, rms_share, correlation
+):
     """In closed loop the analytic rates rest on the model-based acceleration estimate
     (exact in ``test_position_law``); its error ``(C_p + R_p + L1) (T^ - T)`` leaves them
-    within a third of the true derivative, with no differentiation noise."""
+    within a third of the true derivative under the literal paper gains (L2 = 20), and within
+    70 % under the faster default observer (measured: 30 % and 61 %), with no
+    differentiation noise."""
     motion = FormationTranslation(distance_m=10.0, speed_m_s=1.5, ramp_s=3.0, start_s=4.0)
-    log = ClosedLoop(paper_simulator("inextensible"), reference=motion).run(
+    gains = ControlGains(observer_l2_per_s2=l2)
+    log = ClosedLoop(paper_simulator("inextensible"), gains, reference=motion).run(
         motion.end_s, log_every=1
     )
-    k = log.time > 4.0
+    # A slack-to-taut snap steps T^ and so the desired attitude: no rate describes a step, so
+    # the 20 ms around each snap are left out.
+    snap = np.convolve(log.impulse.max(axis=1) > 1e-6, np.ones(41), mode="same") > 0
+    k = (log.time > 4.0) & ~snap
     numeric = np.gradient(log.euler_d[:, :, :2], log.time, axis=0)[k].ravel()
     analytic = log.euler_rate_d[:, :, :2][k].ravel()
     assert np.abs(analytic).max() > 0.05  # the motion tilts the team
-    assert np.sqrt(np.mean((numeric - analytic) ** 2)) < 0.35 * np.sqrt(np.mean(numeric**2))
-    assert np.corrcoef(numeric, analytic)[0, 1] > 0.9
+    rms_error = np.sqrt(np.mean((numeric - analytic) ** 2))
+    assert rms_error < rms_share * np.sqrt(np.mean(numeric**2))
+    assert np.corrcoef(numeric, analytic)[0, 1] > correlation
 
 
 def test_rigid_body_torques_fly_an_so3_airframe():

@@ -11,6 +11,7 @@ import pytest
 from scipy.linalg import expm
 
 from tests.conftest import paper_simulator
+from tetherlift.control import ControlGains
 from tetherlift.loop import ClosedLoop
 
 
@@ -50,5 +51,7 @@ def test_estimation_error_matches_the_linear_prediction(cable_model):
     # ... and the observer follows the prediction to a small fraction of the payload weight:
     # exactly its own discretisation, and the continuous dynamics up to O(dt) terms.
     for exact, tol in ((False, 1e-3), (True, 3e-3)):
-        pred = predicted_estimate(force, sim.dt, 20.0, 20.0, exact)
+        gains = ControlGains()
+        l1, l2 = gains.observer_l1_per_s[0], gains.observer_l2_per_s2[0]
+        pred = predicted_estimate(force, sim.dt, l1, l2, exact)
         assert np.max(np.abs(log.tension_est - pred)) < tol * weight

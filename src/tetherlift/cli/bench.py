@@ -85,7 +85,7 @@ def bench_flight(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     """Time closed-loop steps (simulator, motion capture, flight stack) for n UAVs holding."""
     sim, _, _ = held_ring(n)
     loop = ClosedLoop(sim)
-    loop.run(2.0, log_every=1000)  # compile / load from cache, and let the observer converge
+    loop.run(5.0, log_every=1000)  # compile / load from cache, and let the observer converge
     best = np.inf
     for _ in range(repeats):
         t0 = time.perf_counter()

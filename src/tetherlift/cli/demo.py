@@ -15,7 +15,7 @@ import numpy as np
 
 from tetherlift.errors import ConfigError
 from tetherlift.loop import ClosedLoop
-from tetherlift.plan.translation import FormationTranslation
+from tetherlift.plan.scripted import FormationTranslation
 from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
 
 PAPER_UAV_POSITIONS_M = [[5.0, 3.0, 5.0], [4.0, -4.0, 5.0], [-6.0, -6.0, 5.0], [-1.0, 7.0, 5.0]]

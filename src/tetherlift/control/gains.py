@@ -7,7 +7,11 @@ The paper writes the observer gains as functions ``K1(v) = K2(v) = 20 v`` of the
 and leaves their units open. Here they are rates: the observer (see
 :mod:`tetherlift.control.observer`) is ``T^ = xi1 - m L1 v`` and ``Td^ = xi2 - m L2 v``, so
 ``K1(v) = -m L1 v``, ``K2(v) = -m L2 v``, with ``L1`` in 1/s and ``L2`` in 1/s^2; the paper's
-values are ``L1 = L2 = 20``. With these units the estimation errors ``e1 = T - T^`` and
+literal values would be ``L1 = L2 = 20``. The default here is ``L1 = 20``, ``L2 = 100``: a
+critically damped observer with a double pole at 10/s. The literal ``L2 = 20`` puts one pole
+at 1.05/s, so an estimate takes seconds to settle, and with the formation planner in the loop
+(which acts on the estimates) the paper's team then diverges; the faster observer flies it
+(``tests/plan/test_closed_loop.py``). With these units the estimation errors ``e1 = T - T^`` and
 ``e2 = T' - Td^`` obey ``e1' = -L1 e1 + e2``, ``e2' = T'' - L2 e1`` whatever the UAV's mass.
 
 Conditions
@@ -51,7 +55,7 @@ class GainConditionError(ConfigError):
 @dataclass(frozen=True)
 class ControlGains:
     """Gains of the flight stack, the same for every UAV (each entry per axis x, y, z or
-    roll, pitch, yaw). Defaults are the paper's (Section V-A).
+    roll, pitch, yaw). Defaults are the paper's (Section V-A), except L2 (see above).
 
     Attributes
     ----------
@@ -69,7 +73,7 @@ class ControlGains:
     """
 
     observer_l1_per_s: tuple[float, float, float] = (20.0, 20.0, 20.0)
-    observer_l2_per_s2: tuple[float, float, float] = (20.0, 20.0, 20.0)
+    observer_l2_per_s2: tuple[float, float, float] = (100.0, 100.0, 100.0)
     position_c: tuple[float, float, float] = (2.0, 2.0, 2.0)
     position_r: tuple[float, float, float] = (1.0, 0.8, 0.8)
     attitude_c: tuple[float, float, float] = (2.0, 2.0, 2.0)

@@ -1,0 +1,511 @@
+"""The online formation planner: the admittance model (5) driven by F = F1 + F2 of (6)-(9).
+
+Every UAV's desired position p_i^d follows
+
+    p_i^d'' = k1 (F1_i + F2_i) - k2 p_i^d',        p_i^d(0) = the start, p_i^d'(0) = 0,
+
+with k1 = 1/M_d (1/kg) and k2 = D_d/M_d (1/s), integrated at the control rate (semi-implicit
+Euler); F is recomputed every ``plan_every`` control steps and held in between.
+
+F1 (7), tension sharing, N. ``F1_i = sign * u_i (Gamma_ave - Gamma_i)``, Gamma_i = |T^_i| the
+estimated tension, u_i the estimated cable direction (payload towards UAV i). This package uses
+``sign = +1``: a UAV whose cable carries more than the average yields towards the pull (its
+desired position moves towards the payload) and a slack one moves away from it, which is what
+an admittance law does. The printed (7) (``v_i = -T_i / Gamma_i``) is ``sign = -1``; the tests
+fly both and J1 grows under the printed sign and falls under this one.
+The direction must stay defined when a cable is slack (T^_i near 0), so it is regularised:
+
+    u_i = (T^_i + eps Gamma_ave e_z) / |T^_i + eps Gamma_ave e_z|,
+
+which is the cable direction when the cable carries much more than eps Gamma_ave, and straight
+up (climbing tightens a slack cable, the payload being below) when it carries nothing.
+
+F2 (9), formation and transport, N. ``F2_i = -k3 (p_i^d' - Dp_i)``, ``Dp_i = -grad_i J2`` (8),
+k3 in N s/m, where J2 (m^2/s) is the cost of (3) with the potentials of
+:mod:`tetherlift.plan.potentials`:
+
+    J2 = sum_i sum_j V_ij(d_ij) + (1 - c) sum_i sum_k V_obs(rho_ik)
+         + c n [V_tar(p_c - p_t) + sum_k V_obs(rho_ck)],
+
+d_ij = |p_i^d - p_j^d| (3D), rho_ik = |w_i^d - q_k| - r_k - r_body,i the clearance of UAV i's
+body to cylinder k in the xy plane, rho_ck = |w_c^d - q_k| - r_k that of the desired centroid.
+Both orders of each pair count, as in (3), so grad_i of the V_ij sum is ``2 sum_j V_ij'``.
+
+Feed-forward: the flight stack needs p_d''' (jerk). Differentiating (5) gives
+``p_d''' = k1 (F1' + F2') - k2 p_d''`` with ``F2' = -k3 (p_d'' + d/dt grad J2)``; d/dt grad J2
+is the backward difference of the planner's own gradient over one planning step, and
+``F1'`` uses the observer's tension-rate estimate (``Gamma_i' = u_i . Td^_i``, u_i held).
+
+Cruise speed: in steady flight without F1, ``|p_c^d'| = k1 k3 c a / (k2 + k1 k3)`` where a is
+the target bowl's gain, so the gain is set from ``approach_speed_m_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from tetherlift.control.reference import ReferenceArrays
+from tetherlift.errors import ConfigError
+from tetherlift.jit import kernel
+from tetherlift.observation import Observation
+from tetherlift.plan.potentials import repulsion, spacing_band, target_bowl
+
+
+@dataclass(frozen=True)
+class PlannerGains:
+    """Parameters of the planner; defaults are the paper's Section V (k1, k2, k3, c) and
+    potentials sized for its 10-m scale.
+
+    Attributes
+    ----------
+    k1 : 1/M_d, 1/kg.  k2 : D_d/M_d, 1/s.  k3 : gain of (9), N s/m.  c : team weight of (3).
+    tension_sharing_sign : +1 (this package's F1, see the module docstring) or -1 (as printed).
+    slack_blend : eps of the regularised cable direction (dimensionless).
+    approach_speed_m_s : steady cruise speed towards the target (sets V_tar's gain).
+    target_knee_m : distance from the target inside which the pull becomes linear (V_tar).
+    spacing_min_m, spacing_max_m : the band [d_min, d_max] of UAV distances where V_ij = 0;
+        ``None`` derives them from the start formation (half its smallest distance, and
+        1.25 times its largest).
+    spacing_push_m_s : |grad| of the inner wall of V_ij halfway between contact and d_min, m/s.
+    spacing_spring_per_s : stiffness of V_ij beyond d_max (|grad| per metre of stretch), 1/s.
+    obstacle_range_m : clearance at which V_obs activates, m.
+    obstacle_push_m_s : |grad V_obs| at half that clearance, m/s.
+    max_speed_m_s, max_accel_m_s2 : limits on |p_i^d'| and |p_i^d''| (a planner must not ask
+        more than the team can fly; the admittance model alone would turn a large tension
+        imbalance into metres per second squared).
+    plan_every : planning period in control steps (1: every step).
+    """
+
+    k1: float = 1.4
+    k2: float = 15.0
+    k3: float = 1.0
+    c: float = 0.5
+    tension_sharing_sign: int = 1
+    slack_blend: float = 0.05
+    approach_speed_m_s: float = 1.5
+    target_knee_m: float = 3.0
+    spacing_min_m: float | None = None
+    spacing_max_m: float | None = None
+    spacing_push_m_s: float = 40.0
+    spacing_spring_per_s: float = 2.0
+    obstacle_range_m: float = 3.0
+    obstacle_push_m_s: float = 40.0
+    max_speed_m_s: float = 3.0
+    max_accel_m_s2: float = 1.5
+    plan_every: int = 1
+
+    def __post_init__(self) -> None:
+        for name in (
+            "k1",
+            "k2",
+            "k3",
+            "approach_speed_m_s",
+            "target_knee_m",
+            "spacing_push_m_s",
+            "spacing_spring_per_s",
+            "obstacle_range_m",
+            "obstacle_push_m_s",
+            "max_speed_m_s",
+            "max_accel_m_s2",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ConfigError(f"planner.{name}: must be a finite number > 0, got {value!r}")
+        if not 0.0 < self.c < 1.0:
+            raise ConfigError(f"planner.c: must be in (0, 1), got {self.c!r}")
+        if self.tension_sharing_sign not in (1, -1):
+            raise ConfigError(
+                f"planner.tension_sharing_sign: must be 1 or -1, got {self.tension_sharing_sign!r}"
+            )
+        if not 0.0 < self.slack_blend < 1.0:
+            raise ConfigError(f"planner.slack_blend: must be in (0, 1), got {self.slack_blend!r}")
+        if int(self.plan_every) != self.plan_every or self.plan_every < 1:
+            raise ConfigError(f"planner.plan_every: must be an integer >= 1, got {self.plan_every}")
+        lo, hi = self.spacing_min_m, self.spacing_max_m
+        if lo is not None and hi is not None and not 0.0 < lo < hi:
+            raise ConfigError(
+                f"planner.spacing_min_m: must be > 0 and below spacing_max_m ({hi}), got {lo}"
+            )
+
+    @property
+    def target_gain_m_s(self) -> float:
+        """|grad V_tar| far from the target, m/s (from the cruise speed, see the module)."""
+        return (
+            self.approach_speed_m_s * (self.k2 + self.k1 * self.k3) / (self.k1 * self.k3 * self.c)
+        )
+
+
+class PlannerParams(NamedTuple):
+    """The planner's fixed numbers, packed for the kernels (SI units)."""
+
+    dt: float  # s, control step
+    plan_every: int
+    k1: float
+    k2: float
+    k3: float
+    c: float
+    sign: float
+    slack_blend: float
+    target_gain: float  # m/s
+    target_knee: float  # m
+    body_radius: np.ndarray  # (n,) m
+    spacing_min: float  # m
+    spacing_max: float  # m
+    spacing_gain: float  # m^3/s, repulsion gain of V_ij's inner wall
+    spacing_spring: float  # 1/(m s)
+    obstacle_range: float  # m
+    obstacle_gain: float  # m^3/s
+    max_speed: float  # m/s
+    max_accel: float  # m/s^2
+
+
+class PlannerState(NamedTuple):
+    """The desired state the planner integrates, and what it produced last."""
+
+    started: np.ndarray  # (1,) bool
+    steps: np.ndarray  # (1,) int64, control steps since the planner started
+    pos: np.ndarray  # (n, 3) m, p^d
+    vel: np.ndarray  # (n, 3) m/s
+    acc: np.ndarray  # (n, 3) m/s^2, held between planning steps
+    jerk: np.ndarray  # (n, 3) m/s^3
+    grad: np.ndarray  # (n, 3) m/s, grad J2 at the last planning step
+    grad_prev: np.ndarray  # (n, 3) m/s, at the one before
+    direction: np.ndarray  # (n, 3) regularised cable directions u_i
+    force1: np.ndarray  # (n, 3) N, F1
+    cost: np.ndarray  # (2,) J1 (N^2, of the estimated tensions), J2 (m^2/s)
+
+
+def _repulsion_gain(push_m_s: float, range_m: float) -> float:
+    """The gain k with |dV/drho| = push at rho = range / 2 (|dV/drho| = 4 k / range^3 there)."""
+    return push_m_s * range_m**3 / 4.0
+
+
+def spacing_band_for(gains: PlannerGains, start_positions: np.ndarray) -> tuple[float, float]:
+    """The band [d_min, d_max] (m): the configured one, or derived from the start formation."""
+    p = np.asarray(start_positions, dtype=float)
+    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)[np.triu_indices(len(p), 1)]
+    lo = 0.5 * float(d.min()) if gains.spacing_min_m is None else float(gains.spacing_min_m)
+    hi = 1.25 * float(d.max()) if gains.spacing_max_m is None else float(gains.spacing_max_m)
+    if not 0.0 < lo < hi:
+        raise ConfigError(f"planner.spacing_min_m: must be > 0 and below {hi:.3f} m, got {lo}")
+    return lo, hi
+
+
+def make_planner_params(
+    gains: PlannerGains, body_radius, start_positions, dt: float
+) -> PlannerParams:
+    """Pack the gains for a team with these body radii (n,) m starting at ``start_positions``."""
+    radius = np.asarray(body_radius, dtype=float).copy()
+    lo, hi = spacing_band_for(gains, start_positions)
+    contact = 2.0 * float(radius.max())
+    if lo <= contact:
+        raise ConfigError(
+            f"planner.spacing_min_m: {lo:.3f} m is not above the contact distance of two UAV "
+            f"bodies ({contact:.3f} m)"
+        )
+    if gains.k2 * dt * gains.plan_every >= 1.0:
+        raise ConfigError(
+            f"planner.plan_every: k2 x planning period = {gains.k2 * dt * gains.plan_every:.2f}"
+            " must stay below 1 for the admittance model to integrate stably"
+        )
+    return PlannerParams(
+        dt=float(dt),
+        plan_every=int(gains.plan_every),
+        k1=float(gains.k1),
+        k2=float(gains.k2),
+        k3=float(gains.k3),
+        c=float(gains.c),
+        sign=float(gains.tension_sharing_sign),
+        slack_blend=float(gains.slack_blend),
+        target_gain=gains.target_gain_m_s,
+        target_knee=float(gains.target_knee_m),
+        body_radius=radius,
+        spacing_min=lo,
+        spacing_max=hi,
+        spacing_gain=_repulsion_gain(gains.spacing_push_m_s, lo - contact),
+        spacing_spring=float(gains.spacing_spring_per_s),
+        obstacle_range=float(gains.obstacle_range_m),
+        obstacle_gain=_repulsion_gain(gains.obstacle_push_m_s, gains.obstacle_range_m),
+        max_speed=float(gains.max_speed_m_s),
+        max_accel=float(gains.max_accel_m_s2),
+    )
+
+
+def make_planner_state(n: int) -> PlannerState:
+    """A planner that has not started (it starts from the reference it takes over)."""
+    f = np.zeros
+    return PlannerState(
+        started=np.zeros(1, dtype=np.bool_),
+        steps=np.zeros(1, dtype=np.int64),
+        pos=f((n, 3)),
+        vel=f((n, 3)),
+        acc=f((n, 3)),
+        jerk=f((n, 3)),
+        grad=f((n, 3)),
+        grad_prev=f((n, 3)),
+        direction=f((n, 3)),
+        force1=f((n, 3)),
+        cost=f(2),
+    )
+
+
+@kernel
+def _obstacle_term(pp, x, y, margin, centers, radii, weight, out):
+    """Add ``weight`` x the V_obs sum at the xy point (x, y) with clearance margin ``margin``
+    (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,) accumulator."""
+    for k in range(radii.shape[0]):
+        dx = x - centers[k, 0]
+        dy = y - centers[k, 1]
+        dist = math.sqrt(dx * dx + dy * dy)
+        v, dv = repulsion(dist - radii[k] - margin, pp.obstacle_range, pp.obstacle_gain)
+        if dv != 0.0 or v != 0.0:
+            inv = 1.0 / max(dist, 1e-12)
+            out[0] += weight * v
+            out[1] += weight * dv * dx * inv
+            out[2] += weight * dv * dy * inv
+
+
+@kernel
+def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3):
+    """J2 at desired positions ``pos`` (n, 3) m; writes grad J2 (n, 3) m/s into ``grad`` and
+    returns J2 (m^2/s). ``acc3`` is a (3,) scratch array."""
+    n = pos.shape[0]
+    c = pp.c
+    j2 = 0.0
+    for i in range(n):
+        for a in range(3):
+            grad[i, a] = 0.0
+    # V_ij over ordered pairs: each unordered pair counted twice.
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            dz = pos[i, 2] - pos[j, 2]
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            contact = pp.body_radius[i] + pp.body_radius[j]
+            v, dv = spacing_band(
+                d, contact, pp.spacing_min, pp.spacing_max, pp.spacing_gain, pp.spacing_spring
+            )
+            if dv != 0.0 or v != 0.0:
+                j2 += 2.0 * v
+                s = 2.0 * dv / max(d, 1e-12)
+                grad[i, 0] += s * dx
+                grad[i, 1] += s * dy
+                grad[i, 2] += s * dz
+                grad[j, 0] -= s * dx
+                grad[j, 1] -= s * dy
+                grad[j, 2] -= s * dz
+    # Each UAV's own obstacle potential, weight (1 - c).
+    cx = 0.0
+    cy = 0.0
+    cz = 0.0
+    for i in range(n):
+        acc3[0] = 0.0
+        acc3[1] = 0.0
+        acc3[2] = 0.0
+        _obstacle_term(
+            pp,
+            pos[i, 0],
+            pos[i, 1],
+            pp.body_radius[i],
+            obstacle_center,
+            obstacle_radius,
+            1.0 - c,
+            acc3,
+        )
+        j2 += acc3[0]
+        grad[i, 0] += acc3[1]
+        grad[i, 1] += acc3[2]
+        cx += pos[i, 0]
+        cy += pos[i, 1]
+        cz += pos[i, 2]
+    cx /= n
+    cy /= n
+    cz /= n
+    # The team terms c n [V_tar(p_c) + sum_k V_obs(w_c)]; d p_c / d p_i = I / n.
+    ex = cx - target[0]
+    ey = cy - target[1]
+    ez = cz - target[2]
+    dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+    v_tar, dv_tar = target_bowl(dist, pp.target_gain, pp.target_knee)
+    inv = 1.0 / max(dist, 1e-12)
+    acc3[0] = 0.0
+    acc3[1] = 0.0
+    acc3[2] = 0.0
+    _obstacle_term(pp, cx, cy, 0.0, obstacle_center, obstacle_radius, 1.0, acc3)
+    j2 += c * n * (v_tar + acc3[0])
+    gx = c * (dv_tar * ex * inv + acc3[1])
+    gy = c * (dv_tar * ey * inv + acc3[2])
+    gz = c * dv_tar * ez * inv
+    for i in range(n):
+        grad[i, 0] += gx
+        grad[i, 1] += gy
+        grad[i, 2] += gz
+    return j2
+
+
+@kernel
+def _tension_sharing(pp, tension_est, tension_rate_est, ps):
+    """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; returns the
+    rate of Gamma_ave, and leaves each Gamma_i' in ps.jerk[:, 0] as scratch."""
+    n = tension_est.shape[0]
+    mean = 0.0
+    for i in range(n):
+        t = tension_est[i]
+        mean += math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+    mean /= n
+    lift = pp.slack_blend * mean
+    j1 = 0.0
+    mean_rate = 0.0
+    for i in range(n):
+        t = tension_est[i]
+        gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+        ux, uy, uz = t[0], t[1], t[2] + lift
+        norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if norm > 1e-9:
+            ux, uy, uz = ux / norm, uy / norm, uz / norm
+        else:
+            ux, uy, uz = 0.0, 0.0, 1.0
+        ps.direction[i, 0] = ux
+        ps.direction[i, 1] = uy
+        ps.direction[i, 2] = uz
+        share = pp.sign * (mean - gamma)
+        ps.force1[i, 0] = share * ux
+        ps.force1[i, 1] = share * uy
+        ps.force1[i, 2] = share * uz
+        j1 += (gamma - mean) * (gamma - mean)
+        r = tension_rate_est[i]
+        rate = ux * r[0] + uy * r[1] + uz * r[2]
+        ps.jerk[i, 0] = rate
+        mean_rate += rate
+    ps.cost[0] = j1
+    return mean_rate / n
+
+
+@kernel
+def _limit_motion(pp, vel, acc, jerk):
+    """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
+    component that would grow the magnitude: the derivative of the saturated vector) and stop
+    it accelerating beyond ``max_speed``. vel, acc, jerk: (3,) views, changed in place."""
+    norm = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+    if norm > pp.max_accel:
+        scale = pp.max_accel / norm
+        radial = (jerk[0] * acc[0] + jerk[1] * acc[1] + jerk[2] * acc[2]) / (norm * norm)
+        for a in range(3):
+            jerk[a] = scale * (jerk[a] - radial * acc[a])
+            acc[a] *= scale
+    speed2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]
+    if speed2 >= pp.max_speed * pp.max_speed:
+        along = (acc[0] * vel[0] + acc[1] * vel[1] + acc[2] * vel[2]) / speed2
+        if along > 0.0:
+            for a in range(3):
+                acc[a] -= along * vel[a]
+
+
+@kernel
+def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
+    """One control step of the planner for the whole team.
+
+    Reads the observation (obstacles, target) and the estimated tensions T^ (n, 3) N and
+    their rates (n, 3) N/s only. On its first call it starts from ``ref`` (the desired
+    positions it takes over, at rest). Writes the desired state of this step into ``ref``
+    (pos, vel, acc, jerk) and then integrates it one step. ``scratch`` is a (3,) array.
+    """
+    n = ps.pos.shape[0]
+    if not ps.started[0]:
+        for i in range(n):
+            for a in range(3):
+                ps.pos[i, a] = ref.pos[i, a]
+                ps.vel[i, a] = 0.0
+        ps.started[0] = True
+        ps.steps[0] = 0
+    if ps.steps[0] % pp.plan_every == 0:
+        period = pp.dt * pp.plan_every
+        first = ps.steps[0] == 0
+        for i in range(n):
+            for a in range(3):
+                ps.grad_prev[i, a] = ps.grad[i, a]
+        ps.cost[1] = cost_gradient(
+            pp, ps.pos, obs.obstacle_center, obs.obstacle_radius, obs.target, ps.grad, scratch
+        )
+        mean_rate = _tension_sharing(pp, tension_est, tension_rate_est, ps)
+        for i in range(n):
+            share_rate = pp.sign * (mean_rate - ps.jerk[i, 0])
+            for a in range(3):
+                f2 = -pp.k3 * (ps.vel[i, a] + ps.grad[i, a])
+                acc = pp.k1 * (ps.force1[i, a] + f2) - pp.k2 * ps.vel[i, a]
+                grad_rate = 0.0 if first else (ps.grad[i, a] - ps.grad_prev[i, a]) / period
+                f2_rate = -pp.k3 * (acc + grad_rate)
+                ps.jerk[i, a] = pp.k1 * (share_rate * ps.direction[i, a] + f2_rate) - pp.k2 * acc
+                ps.acc[i, a] = acc
+            _limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
+    for i in range(n):
+        speed2 = 0.0
+        for a in range(3):
+            ref.pos[i, a] = ps.pos[i, a]
+            ref.vel[i, a] = ps.vel[i, a]
+            ref.acc[i, a] = ps.acc[i, a]
+            ref.jerk[i, a] = ps.jerk[i, a]
+            ps.vel[i, a] += pp.dt * ps.acc[i, a]
+            speed2 += ps.vel[i, a] * ps.vel[i, a]
+        scale = 1.0 if speed2 <= pp.max_speed * pp.max_speed else pp.max_speed / math.sqrt(speed2)
+        for a in range(3):
+            ps.vel[i, a] *= scale
+            ps.pos[i, a] += pp.dt * ps.vel[i, a]
+    ps.steps[0] += 1
+
+
+class FormationPlanner:
+    """The planner of a team, called once per control step.
+
+    Parameters
+    ----------
+    body_radius : (n,) m, the UAVs' body radii (from their own airframes).
+    start_positions : (n, 3) m, where the desired formation starts (at rest).
+    gains : :class:`PlannerGains`.
+    dt : s, the control step.
+
+    ``update(observation, tension_est, tension_rate_est)`` returns the
+    :class:`~tetherlift.control.reference.ReferenceArrays` for this step. It reads an
+    :class:`~tetherlift.observation.Observation` (obstacles and target) and the estimated
+    tensions, nothing else.
+    """
+
+    def __init__(self, body_radius, start_positions, gains: PlannerGains | None = None, dt=1e-3):
+        self.gains = PlannerGains() if gains is None else gains
+        start = np.asarray(start_positions, dtype=float)
+        self.n = start.shape[0]
+        self.params = make_planner_params(self.gains, body_radius, start, dt)
+        self.state = make_planner_state(self.n)
+        self.reference = ReferenceArrays(
+            start.copy(),
+            np.zeros_like(start),
+            np.zeros_like(start),
+            np.zeros_like(start),
+            np.zeros(self.n),
+        )
+        self._scratch = np.zeros(3)
+
+    def update(self, observation: Observation, tension_est, tension_rate_est) -> ReferenceArrays:
+        """The desired state of every UAV for this step."""
+        if not isinstance(observation, Observation):
+            raise TypeError(
+                "FormationPlanner.update reads an Observation (what the team can know), got "
+                f"{type(observation).__name__}"
+            )
+        t_est = np.ascontiguousarray(tension_est, dtype=float).reshape(self.n, 3)
+        r_est = np.ascontiguousarray(tension_rate_est, dtype=float).reshape(self.n, 3)
+        plan_step(
+            self.params,
+            observation.pack(),
+            t_est,
+            r_est,
+            self.state,
+            self.reference,
+            self._scratch,
+        )
+        return self.reference
