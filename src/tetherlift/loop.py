@@ -277,7 +277,7 @@ class ClosedLoop:
         handover = self.base + self._profile(round(scripted_end_s / sim.dt))[-1, 0] * self.delta
         if planner is None:
             self.plan_start_step = np.iinfo(np.int64).max
-            idle = PlannerGains(spacing_min_m=4.0 * sim.team.body_radius.max(), spacing_max_m=1e9)
+            idle = PlannerGains(spacing_min_m=1e6, spacing_max_m=1e9)  # never consulted
             self.planner_params = make_planner_params(idle, sim.team.body_radius, handover, sim.dt)
         else:
             start_s = scripted_end_s if plan_start_s is None else plan_start_s

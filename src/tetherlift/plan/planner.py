@@ -67,9 +67,10 @@ class PlannerGains:
     slack_blend : eps of the regularised cable direction (dimensionless).
     approach_speed_m_s : steady cruise speed towards the target (sets V_tar's gain).
     target_knee_m : distance from the target inside which the pull becomes linear (V_tar).
-    spacing_min_m, spacing_max_m : the band [d_min, d_max] of UAV distances where V_ij = 0;
-        ``None`` derives them from the start formation (half its smallest distance, and
-        1.25 times its largest).
+    spacing_min_m, spacing_max_m : the band [d_min, d_max] of UAV distances where V_ij = 0,
+        the same for every pair; ``None`` gives each pair its own band around its distance
+        in the start formation, ``spacing_min_fraction`` and ``spacing_max_fraction`` of it
+        (so the formation can shrink and stretch, but a squeezed formation opens up again).
     spacing_push_m_s : |grad| of the inner wall of V_ij halfway between contact and d_min, m/s.
     spacing_spring_per_s : stiffness of V_ij beyond d_max (|grad| per metre of stretch), 1/s.
     obstacle_range_m : clearance at which V_obs activates, m.
@@ -90,6 +91,8 @@ class PlannerGains:
     target_knee_m: float = 3.0
     spacing_min_m: float | None = None
     spacing_max_m: float | None = None
+    spacing_min_fraction: float = 0.5
+    spacing_max_fraction: float = 1.25
     spacing_push_m_s: float = 40.0
     spacing_spring_per_s: float = 2.0
     obstacle_range_m: float = 3.0
@@ -120,6 +123,12 @@ class PlannerGains:
         if self.tension_sharing_sign not in (1, -1):
             raise ConfigError(
                 f"planner.tension_sharing_sign: must be 1 or -1, got {self.tension_sharing_sign!r}"
+            )
+        if not 0.0 < self.spacing_min_fraction < 1.0 < self.spacing_max_fraction:
+            raise ConfigError(
+                "planner.spacing_min_fraction: need 0 < spacing_min_fraction < 1 < "
+                f"spacing_max_fraction, got {self.spacing_min_fraction} and "
+                f"{self.spacing_max_fraction}"
             )
         if not 0.0 < self.slack_blend < 1.0:
             raise ConfigError(f"planner.slack_blend: must be in (0, 1), got {self.slack_blend!r}")
@@ -153,9 +162,9 @@ class PlannerParams(NamedTuple):
     target_gain: float  # m/s
     target_knee: float  # m
     body_radius: np.ndarray  # (n,) m
-    spacing_min: float  # m
-    spacing_max: float  # m
-    spacing_gain: float  # m^3/s, repulsion gain of V_ij's inner wall
+    spacing_min: np.ndarray  # (n, n) m, lower edge of each pair's band
+    spacing_max: np.ndarray  # (n, n) m, upper edge
+    spacing_gain: np.ndarray  # (n, n) m^3/s, repulsion gain of each pair's inner wall
     spacing_spring: float  # 1/(m s)
     obstacle_range: float  # m
     obstacle_gain: float  # m^3/s
@@ -179,19 +188,20 @@ class PlannerState(NamedTuple):
     cost: np.ndarray  # (2,) J1 (N^2, of the estimated tensions), J2 (m^2/s)
 
 
-def _repulsion_gain(push_m_s: float, range_m: float) -> float:
+def _repulsion_gain(push_m_s: float, range_m):
     """The gain k with |dV/drho| = push at rho = range / 2 (|dV/drho| = 4 k / range^3 there)."""
     return push_m_s * range_m**3 / 4.0
 
 
-def spacing_band_for(gains: PlannerGains, start_positions: np.ndarray) -> tuple[float, float]:
-    """The band [d_min, d_max] (m): the configured one, or derived from the start formation."""
+def spacing_bands(gains: PlannerGains, start_positions) -> tuple[np.ndarray, np.ndarray]:
+    """Each pair's band edges (n, n) m: the configured ones, or fractions of the start
+    distances."""
     p = np.asarray(start_positions, dtype=float)
-    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)[np.triu_indices(len(p), 1)]
-    lo = 0.5 * float(d.min()) if gains.spacing_min_m is None else float(gains.spacing_min_m)
-    hi = 1.25 * float(d.max()) if gains.spacing_max_m is None else float(gains.spacing_max_m)
-    if not 0.0 < lo < hi:
-        raise ConfigError(f"planner.spacing_min_m: must be > 0 and below {hi:.3f} m, got {lo}")
+    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
+    lo = gains.spacing_min_fraction * d if gains.spacing_min_m is None else gains.spacing_min_m
+    hi = gains.spacing_max_fraction * d if gains.spacing_max_m is None else gains.spacing_max_m
+    lo = np.broadcast_to(np.asarray(lo, dtype=float), d.shape).copy()
+    hi = np.broadcast_to(np.asarray(hi, dtype=float), d.shape).copy()
     return lo, hi
 
 
@@ -200,18 +210,24 @@ def make_planner_params(
 ) -> PlannerParams:
     """Pack the gains for a team with these body radii (n,) m starting at ``start_positions``."""
     radius = np.asarray(body_radius, dtype=float).copy()
-    lo, hi = spacing_band_for(gains, start_positions)
-    contact = 2.0 * float(radius.max())
-    if lo <= contact:
+    lo, hi = spacing_bands(gains, start_positions)
+    contact = radius[:, None] + radius[None, :]
+    off = ~np.eye(len(radius), dtype=bool)
+    if np.any(lo[off] >= hi[off]):
+        raise ConfigError("planner.spacing_min_m: must be below spacing_max_m")
+    if np.any(lo[off] <= contact[off]):
+        i, j = np.argwhere((lo <= contact) & off)[0]
         raise ConfigError(
-            f"planner.spacing_min_m: {lo:.3f} m is not above the contact distance of two UAV "
-            f"bodies ({contact:.3f} m)"
+            f"planner.spacing_min_m: the band of UAVs {i} and {j} starts at {lo[i, j]:.3f} m, "
+            f"not above the contact distance of their bodies ({contact[i, j]:.3f} m); the start "
+            "formation is too tight for spacing_min_fraction, or spacing_min_m is too small"
         )
     if gains.k2 * dt * gains.plan_every >= 1.0:
         raise ConfigError(
             f"planner.plan_every: k2 x planning period = {gains.k2 * dt * gains.plan_every:.2f}"
             " must stay below 1 for the admittance model to integrate stably"
         )
+    wall = np.where(off, lo - contact, 1.0)
     return PlannerParams(
         dt=float(dt),
         plan_every=int(gains.plan_every),
@@ -226,7 +242,7 @@ def make_planner_params(
         body_radius=radius,
         spacing_min=lo,
         spacing_max=hi,
-        spacing_gain=_repulsion_gain(gains.spacing_push_m_s, lo - contact),
+        spacing_gain=_repulsion_gain(gains.spacing_push_m_s, wall),
         spacing_spring=float(gains.spacing_spring_per_s),
         obstacle_range=float(gains.obstacle_range_m),
         obstacle_gain=_repulsion_gain(gains.obstacle_push_m_s, gains.obstacle_range_m),
@@ -288,7 +304,12 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
             d = math.sqrt(dx * dx + dy * dy + dz * dz)
             contact = pp.body_radius[i] + pp.body_radius[j]
             v, dv = spacing_band(
-                d, contact, pp.spacing_min, pp.spacing_max, pp.spacing_gain, pp.spacing_spring
+                d,
+                contact,
+                pp.spacing_min[i, j],
+                pp.spacing_max[i, j],
+                pp.spacing_gain[i, j],
+                pp.spacing_spring,
             )
             if dv != 0.0 or v != 0.0:
                 j2 += 2.0 * v

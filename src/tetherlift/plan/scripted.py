@@ -149,3 +149,25 @@ def reference_from_profile(base, delta, profile, step, ref):
             ref.vel[i, c] = profile[k, 1] * d
             ref.acc[i, c] = profile[k, 2] * d
             ref.jerk[i, c] = profile[k, 3] * d
+
+
+def regular_polygon_formation(start_positions, height_m: float, side_m: float) -> np.ndarray:
+    """End positions (n, 3) m of a take-off into a regular n-gon with sides ``side_m``.
+
+    The polygon is horizontal at ``height_m``, centred above the start positions' xy centroid;
+    each UAV keeps its angular order around that centroid, and the polygon is turned so the
+    first UAV keeps its bearing.
+    """
+    start = np.asarray(start_positions, dtype=float)
+    n = start.shape[0]
+    centre = start[:, :2].mean(axis=0)
+    offset = start[:, :2] - centre
+    bearing = np.arctan2(offset[:, 1], offset[:, 0])
+    order = np.argsort(bearing)
+    radius = side_m / (2.0 * np.sin(np.pi / n))
+    end = np.empty((n, 3))
+    first = bearing[order[0]]
+    for rank, i in enumerate(order):
+        angle = first + 2.0 * np.pi * rank / n
+        end[i] = (centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), height_m)
+    return end

@@ -1,0 +1,127 @@
+"""The numbers of a run, from its log and its scenario (the truth is allowed here).
+
+Every metric is computed at the logged samples (every ``log_every`` steps). Definitions:
+
+* ``reached_target``: at the end the UAVs' centroid is within ``target_tolerance`` of the
+  target and moves slower than ``settle_speed``; ``arrival_time_s`` is the first time from
+  which it stays within the tolerance to the end (``None`` if it never does).
+* ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
+* ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
+  cylinder's surface, in the xy plane; negative is a collision.
+* ``collisions``: how many times a UAV came into contact with a cylinder or with another UAV
+  (a contact counts once, when it starts).
+* ``payload_in_hull_fraction``: share of the samples of the planned flight with the
+  payload's xy inside the convex polygon of the UAVs' xy.
+* ``tension_spread_initial`` / ``_final``: (max - min) / mean of the true tension magnitudes,
+  at the first sample of the planned flight / averaged over the samples of the last 5 s.
+* ``J1_initial`` / ``J1_final``: J1 of (3) of the true tensions (N^2), at the first sample
+  of the planned flight / averaged over the last 5 s.
+
+The planned flight is the part the formation planner flies: all of it, or what follows a
+scripted take-off (a payload still on the floor has no tensions to share, and is not yet
+carried).
+* ``tracking_rms_m``: RMS of |p_i - p_i^d| over all UAVs and samples.
+* ``estimator_rms_N``: RMS of |T^_i - T_i| over all UAVs after the first 2 s.
+* ``slack_events``: taut-to-slack transitions of any cable.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tetherlift.analysis.geometry import convex_hull, inside_convex, pair_distances
+from tetherlift.loop import RunLog
+from tetherlift.scenarios.config import Scenario
+from tetherlift.vehicles import GRAVITY_M_S2
+
+FINAL_WINDOW_S = 5.0
+ESTIMATOR_SKIP_S = 2.0
+
+
+def _onsets(flags: np.ndarray) -> int:
+    """How many times each column of a (K, ...) boolean array turns True (a True first
+    sample counts)."""
+    f = flags.reshape(flags.shape[0], -1)
+    started = f[0].sum()
+    return int(started + np.sum(f[1:] & ~f[:-1]))
+
+
+def _spread(gamma: np.ndarray) -> np.ndarray:
+    mean = gamma.mean(axis=-1)
+    return (gamma.max(axis=-1) - gamma.min(axis=-1)) / np.maximum(mean, 1e-12)
+
+
+def _j1(gamma: np.ndarray) -> np.ndarray:
+    return np.sum((gamma - gamma.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+
+
+def obstacle_clearance(log: RunLog, scenario: Scenario) -> np.ndarray:
+    """(K, n, m) m: each UAV body's gap to each cylinder's surface in the xy plane."""
+    radii = np.array([o.radius for o in scenario.obstacles])
+    if radii.size == 0:
+        return np.full((len(log.time), len(scenario.uavs), 0), np.inf)
+    d = np.linalg.norm(log.uav_pos[:, :, None, :2] - log.obstacle_center[:, None, :, :], axis=3)
+    return d - radii[None, None, :] - scenario.uav.body_radius
+
+
+def payload_in_hull(log: RunLog) -> np.ndarray:
+    """(K,) bool: the payload's xy inside the UAVs' convex polygon."""
+    return np.array(
+        [
+            inside_convex(convex_hull(p[:, :2]), q[:2])
+            for p, q in zip(log.uav_pos, log.payload_pos, strict=True)
+        ]
+    )
+
+
+def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict:
+    """All metrics of the run as a JSON-ready dict (see the module docstring)."""
+    t = log.time
+    gamma = np.linalg.norm(log.tension, axis=2)
+    centroid = log.uav_pos.mean(axis=1)
+    centroid_speed = np.linalg.norm(log.uav_vel.mean(axis=1), axis=1)
+    off_target = np.linalg.norm(centroid - np.array(scenario.target), axis=1)
+    within = off_target <= scenario.target_tolerance
+    reached = bool(within[-1] and centroid_speed[-1] <= scenario.settle_speed)
+    arrival = None
+    if within[-1]:
+        outside = np.flatnonzero(~within)
+        arrival = float(t[outside[-1] + 1] if outside.size else t[0])
+    final = t >= t[-1] - FINAL_WINDOW_S
+    planned = log.planning if log.planning.any() else np.ones_like(log.planning)
+    first = int(np.argmax(planned))
+    separation, _ = pair_distances(log.uav_pos)
+    contact_uav = separation < 2.0 * scenario.uav.body_radius
+    clearance = obstacle_clearance(log, scenario)
+    estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
+    tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
+    simulated = float(t[-1])
+    weight = scenario.payload.mass * GRAVITY_M_S2
+    return {
+        "scenario": scenario.name,
+        "n_uavs": len(scenario.uavs),
+        "planned_from_s": float(t[first]),
+        "reached_target": reached,
+        "arrival_time_s": arrival,
+        "final_distance_to_target_m": float(off_target[-1]),
+        "duration_s": simulated,
+        "min_uav_separation_m": float(separation.min()),
+        "min_obstacle_clearance_m": float(clearance.min()) if clearance.size else None,
+        "payload_in_hull_fraction": float(payload_in_hull(log)[planned].mean()),
+        "tension_spread_initial": float(_spread(gamma[first])),
+        "tension_spread_final": float(_spread(gamma[final]).mean()),
+        "J1_initial": float(_j1(gamma[first])),
+        "J1_final": float(_j1(gamma[final]).mean()),
+        "tracking_rms_m": float(np.sqrt(np.mean(tracking**2))),
+        "estimator_rms_N": float(np.sqrt(np.mean(estimate_error**2)))
+        if estimate_error.size
+        else None,
+        "payload_weight_N": weight,
+        "max_tension_N": float(gamma.max()),
+        "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),
+        "collisions": _onsets(clearance < 0.0) + _onsets(contact_uav),
+        "wall_time_s": float(wall_time_s),
+        "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
+    }

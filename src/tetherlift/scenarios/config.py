@@ -1,0 +1,180 @@
+"""Scenario files: the schema, validated with pydantic, and loading from YAML.
+
+A scenario is one YAML mapping. These fields are fixed (SI units): ``name``, ``duration``
+(s), ``uav.mass`` (kg, every UAV), ``uavs`` (initial positions, m), ``payload.mass`` (kg),
+``payload.position`` (m), ``cables.lengths`` (m), ``obstacles`` (each ``center`` [x, y] m,
+``radius`` m, optional ``velocity`` [vx, vy] m/s), ``target`` [x, y, z] m, and the optional
+``ground``. The rest have defaults: the UAV airframe, the cable model, the take-off, the gains
+of the planner (``planner``, the fields of :class:`~tetherlift.plan.planner.PlannerGains`) and
+of the flight stack (``control``, those of :class:`~tetherlift.control.gains.ControlGains`),
+motion-capture noise (``sensors``), the arrival tolerance and the logging rate.
+
+Errors name the field (``obstacles[2].radius``) and the reason, as one
+:class:`~tetherlift.errors.ConfigError`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from tetherlift.errors import ConfigError
+
+BUILTIN_DIR = Path(__file__).parent / "builtin"
+
+Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+Vec3 = tuple[Finite, Finite, Finite]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class UavSpec(_Strict):
+    """Every UAV's airframe (the same for all)."""
+
+    mass: Positive
+    inertia: tuple[Positive, Positive, Positive] = (0.08, 0.08, 0.14)
+    body_radius: Positive = 0.3
+    thrust_to_weight: Annotated[float, Field(gt=1.0, allow_inf_nan=False)] = 4.0
+    torque_max: tuple[Positive, Positive, Positive] = (5.0, 5.0, 2.0)
+
+
+class PayloadSpec(_Strict):
+    mass: Positive
+    position: Vec3 | None = None  # None: hanging at rest below the UAVs
+
+
+class CableSpec(_Strict):
+    lengths: list[Positive]
+    model: Literal["inextensible", "elastic"] = "inextensible"
+
+
+class ObstacleSpec(_Strict):
+    center: Vec2
+    radius: Positive
+    velocity: Vec2 = (0.0, 0.0)
+
+
+class GroundSpec(_Strict):
+    height: Finite = 0.0
+    friction: NonNegative = 0.6
+
+
+class TakeoffSpec(_Strict):
+    """Climb from the start into a regular polygon before the planner takes over.
+
+    The polygon is centred above the start positions' centroid at ``height`` m with sides of
+    ``side`` m; each UAV keeps its angular order around the centroid. The climb takes
+    ``duration`` s, then the team holds for ``hold`` s while the estimates settle.
+    """
+
+    height: Finite
+    side: Positive
+    duration: Positive = 6.0
+    hold: NonNegative = 2.0
+
+
+class SensorSpec(_Strict):
+    position_noise_m: NonNegative = 0.0
+    velocity_noise_m_s: NonNegative = 0.0
+    attitude_noise_rad: NonNegative = 0.0
+    rate_noise_rad_s: NonNegative = 0.0
+    delay_steps: Annotated[int, Field(ge=0)] = 0
+    seed: int = 0
+
+
+class Scenario(_Strict):
+    """One mission: team, payload, cables, obstacles, target, and how to fly it."""
+
+    name: str
+    description: str = ""
+    duration: Positive
+    dt: Annotated[float, Field(gt=0.0, le=0.05)] = 1e-3
+    uav: UavSpec
+    uavs: list[Vec3]
+    payload: PayloadSpec
+    cables: CableSpec
+    obstacles: list[ObstacleSpec] = []
+    target: Vec3
+    target_tolerance: Positive = 0.5  # m, the centroid must settle within this of the target
+    settle_speed: Positive = 0.05  # m/s, ... moving slower than this
+    ground: GroundSpec | None = None
+    takeoff: TakeoffSpec | None = None
+    planner: dict = {}
+    control: dict = {}
+    sensors: SensorSpec = SensorSpec()
+    log_every: Annotated[int, Field(ge=1)] = 10
+
+    @model_validator(mode="after")
+    def _one_cable_per_uav(self) -> Scenario:
+        if len(self.uavs) < 3:
+            raise ValueError(f"uavs: need at least 3 UAVs, got {len(self.uavs)}")
+        if len(self.cables.lengths) != len(self.uavs):
+            raise ValueError(
+                f"cables.lengths: {len(self.cables.lengths)} cables for {len(self.uavs)} UAVs; "
+                "need one per UAV"
+            )
+        return self
+
+
+def _field_path(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def validate_scenario(data, source: str = "scenario") -> Scenario:
+    """A :class:`Scenario` from a parsed mapping; a ConfigError names the first bad field."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a mapping of fields, got {type(data).__name__}")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        where = _field_path(first["loc"])
+        message = first["msg"].removeprefix("Value error, ")
+        if first["type"] == "missing":
+            message = "required field is missing"
+        elif first["type"] == "extra_forbidden":
+            message = "unknown field"
+        extra = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
+        prefix = f"{source}: {where}: " if where else f"{source}: "
+        raise ConfigError(f"{prefix}{message}{extra}") from None
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    return sorted(p.stem for p in BUILTIN_DIR.glob("*.yaml"))
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a scenario file, or a built-in scenario by name."""
+    path = Path(name_or_path)
+    if not path.is_file():
+        builtin = BUILTIN_DIR / f"{name_or_path}.yaml"
+        if not builtin.is_file():
+            raise ConfigError(
+                f"scenario: no file {str(name_or_path)!r} and no built-in scenario of that name "
+                f"(built-ins: {', '.join(builtin_names())})"
+            )
+        path = builtin
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(
+            f"{path.name}:{where}: not valid YAML ({err.__class__.__name__})"
+        ) from None
+    return validate_scenario(data, path.name)

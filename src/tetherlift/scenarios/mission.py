@@ -1,0 +1,147 @@
+"""Build a scenario's simulator and closed loop, and fly it with progress reports.
+
+:func:`build_loop` turns a validated :class:`~tetherlift.scenarios.config.Scenario` into the
+truth simulator (which alone gets the payload and cables) and the
+:class:`~tetherlift.loop.ClosedLoop` that flies it: the optional take-off as a scripted
+reference, then the formation planner. :func:`fly` runs it in chunks so a caller can show
+progress, and keeps everything already computed when the simulation diverges.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from tetherlift.control.gains import ControlGains
+from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.loop import ClosedLoop, RunLog
+from tetherlift.plan.planner import PlannerGains
+from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
+from tetherlift.scenarios.config import Scenario
+from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
+from tetherlift.sim.sensors import MotionCapture
+from tetherlift.vehicles import GRAVITY_M_S2
+
+CHUNK_S = 1.0
+
+
+def _gains(kind, section: str, values: dict):
+    known = {f.name for f in fields(kind)}
+    for key in values:
+        if key not in known:
+            raise ConfigError(f"{section}.{key}: unknown field (known: {', '.join(sorted(known))})")
+    converted = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+    try:
+        return kind(**converted)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"{section}: {err}") from None
+
+
+def planner_gains(scenario: Scenario) -> PlannerGains:
+    """The scenario's planner gains (defaults for the fields it leaves out)."""
+    return _gains(PlannerGains, "planner", scenario.planner)
+
+
+def control_gains(scenario: Scenario) -> ControlGains:
+    """The scenario's flight-stack gains."""
+    return _gains(ControlGains, "control", scenario.control)
+
+
+def build_simulator(scenario: Scenario) -> Simulator:
+    """The truth simulator of the scenario, at its start."""
+    n = len(scenario.uavs)
+    spec = scenario.uav
+    team = UavTeam.build(
+        n,
+        mass=spec.mass,
+        inertia=spec.inertia,
+        body_radius=spec.body_radius,
+        thrust_max=spec.thrust_to_weight * spec.mass * GRAVITY_M_S2,
+        torque_max=spec.torque_max,
+    )
+    obstacles = [
+        Cylinder.build(o.center, o.radius, o.velocity, name=f"obstacles[{k}]")
+        for k, o in enumerate(scenario.obstacles)
+    ]
+    ground = None if scenario.ground is None else Ground(**scenario.ground.model_dump())
+    return Simulator(
+        team,
+        Payload(scenario.payload.mass),
+        Cables.build(scenario.cables.lengths, model=scenario.cables.model),
+        uav_positions=np.array(scenario.uavs),
+        payload_position=scenario.payload.position,
+        ground=ground,
+        obstacles=obstacles,
+        dt=scenario.dt,
+    )
+
+
+def takeoff_reference(scenario: Scenario) -> FormationTransition | None:
+    """The scripted climb into the take-off polygon, or None."""
+    spec = scenario.takeoff
+    if spec is None:
+        return None
+    end = regular_polygon_formation(np.array(scenario.uavs), spec.height, spec.side)
+    return FormationTransition(end, duration_s=spec.duration, start_s=0.0)
+
+
+def build_loop(scenario: Scenario) -> ClosedLoop:
+    """The scenario's closed loop: simulator, motion capture, flight stack, planner."""
+    sim = build_simulator(scenario)
+    takeoff = takeoff_reference(scenario)
+    plan_start_s = 0.0 if takeoff is None else takeoff.end_s + scenario.takeoff.hold
+    return ClosedLoop(
+        sim,
+        gains=control_gains(scenario),
+        sensors=MotionCapture(**scenario.sensors.model_dump()),
+        reference=takeoff,
+        planner=planner_gains(scenario),
+        plan_start_s=plan_start_s,
+        target=scenario.target,
+    )
+
+
+@dataclass
+class Flight:
+    """What one run produced: the log (complete, or up to the divergence), timings, and the
+    divergence if there was one."""
+
+    scenario: Scenario
+    loop: ClosedLoop
+    log: RunLog
+    wall_time_s: float
+    diverged: SimulationDiverged | None = None
+
+    @property
+    def simulated_s(self) -> float:
+        return float(self.log.time[-1]) if len(self.log.time) else 0.0
+
+
+def fly(
+    scenario: Scenario,
+    loop: ClosedLoop | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> Flight:
+    """Fly the scenario for its duration; ``progress(simulated_s, duration_s)`` after each
+    chunk. A divergence ends the flight early and is returned, not raised."""
+    loop = build_loop(scenario) if loop is None else loop
+    logs: list[RunLog] = []
+    done_s = 0.0
+    diverged = None
+    t0 = time.perf_counter()
+    while done_s < scenario.duration - 1e-9:
+        chunk = min(CHUNK_S, scenario.duration - done_s)
+        try:
+            logs.append(loop.run(chunk, log_every=scenario.log_every))
+        except SimulationDiverged as err:
+            logs.append(err.partial_log)
+            diverged = err
+            break
+        done_s += chunk
+        if progress is not None:
+            progress(done_s, scenario.duration)
+    wall = time.perf_counter() - t0
+    return Flight(scenario, loop, RunLog.concatenate(logs), wall, diverged)
