@@ -2,7 +2,7 @@
 
 import json
 
-from tetherlift.cli.main import EXIT_BAD_INPUT, EXIT_OK, main
+from tetherlift.cli.main import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, main
 
 
 def test_demo_flies_the_paper_team(capsys):
@@ -29,3 +29,84 @@ def test_bench_prints_one_json_object_per_size(capsys):
         assert r["bench"] == "flight"
         assert r["us_per_step"] > 0.0
         assert r["max_position_error_m"] < 0.05
+
+
+def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "exp"
+    assert main(["run", "paper-experiment-3uav", "--out", str(out)]) == EXIT_OK
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in (
+        "reached_target",
+        "arrival_time_s",
+        "duration_s",
+        "min_uav_separation_m",
+        "min_obstacle_clearance_m",
+        "payload_in_hull_fraction",
+        "tension_spread_initial",
+        "tension_spread_final",
+        "J1_initial",
+        "J1_final",
+        "tracking_rms_m",
+        "estimator_rms_N",
+        "max_tension_N",
+        "slack_events",
+        "collisions",
+        "wall_time_s",
+        "real_time_factor",
+    ):
+        assert key in metrics
+    assert metrics["completed"] and metrics["reached_target"]
+    table = pq.read_table(out / "log.parquet")
+    assert table.num_rows == round(45.0 / 0.01)
+    assert {"time_s", "uav0_x", "tension_est2_N", "J1_true", "obstacle1_x"} <= set(
+        table.schema.names
+    )
+    for name in ("fig6_formation", "fig7_polygon", "fig8_distances", "fig9_tensions", "fig10_cost"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    assert "payload inside the polygon" in capsys.readouterr().out
+
+
+def test_run_refuses_a_bad_file_with_one_message(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\nduration: 10\nuav: {mass: 4}\nuavs: [[0, 0, 5]]\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["tetherlift: error: bad.yaml: payload: required field is missing (and 2 more)"]
+    bad.write_text("name: [unclosed\n")
+    assert main(["run", str(bad)]) == EXIT_BAD_INPUT
+    assert "not valid YAML" in capsys.readouterr().err
+
+
+def test_a_diverging_run_exits_3_and_keeps_its_partial_results(tmp_path, capsys, monkeypatch):
+    from tetherlift.errors import SimulationDiverged
+    from tetherlift.loop import ClosedLoop
+
+    real_run = ClosedLoop.run
+    calls = {"n": 0}
+
+    def run_then_diverge(self, seconds, log_every=10):
+        calls["n"] += 1
+        log = real_run(self, seconds, log_every)
+        if calls["n"] == 3:  # the third chunk "diverges" after computing its log
+            err = SimulationDiverged(3000, 3.0, "payload position")
+            err.partial_log = log
+            raise err
+        return log
+
+    monkeypatch.setattr(ClosedLoop, "run", run_then_diverge)
+    out = tmp_path / "div"
+    assert main(["run", "paper-sim-4uav", "--out", str(out), "--no-figures"]) == EXIT_DIVERGED
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["completed"] is False and "payload position" in metrics["diverged"]
+    assert metrics["duration_s"] == 3.0
+    assert (out / "log.parquet").exists()
+    assert "partial results written" in capsys.readouterr().err
+
+
+def test_bench_loop_prints_json_lines(capsys):
+    assert main(["bench", "loop", "--sizes", "4", "--steps", "200"]) == EXIT_OK
+    row = json.loads(capsys.readouterr().out)
+    assert row["bench"] == "loop" and row["n_uavs"] == 4 and row["n_obstacles"] == 6
+    assert row["us_per_step"] > 0.0

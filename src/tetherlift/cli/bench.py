@@ -1,7 +1,10 @@
 """``tetherlift bench sim|flight``: microseconds per step, one JSON object per line.
 
 ``sim`` times the simulator alone; ``flight`` the closed loop of the simulator, motion capture
-and the flight stack (observer, position and attitude laws) flying the same team in hover.
+and the flight stack (observer, position and attitude laws) flying the same team in hover;
+``loop`` the whole closed loop with the formation planner too, flying the team towards a
+target 1 km away (so it cruises), with six cylinders for the 4-UAV team, on a ring wide
+enough for the planner's spacing bands (neighbours 1.6 m apart or more).
 
 The benchmark team is n UAVs on a ring of radius 0.5 n^(1/2) + 2 m at 5 m above a 6 kg payload
 hanging below the ring's centre, every cable taut with the same tension. Each UAV's thrust
@@ -18,17 +21,25 @@ import time
 import numpy as np
 
 from tetherlift.loop import ClosedLoop
-from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
+from tetherlift.plan.planner import PlannerGains
+from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
 
 DEFAULT_SIZES = (4, 8, 32, 128)
 
 
-def held_ring(n: int, payload_mass_kg: float = 6.0, cable_model: str = "inextensible"):
+def held_ring(
+    n: int,
+    payload_mass_kg: float = 6.0,
+    cable_model: str = "inextensible",
+    obstacles=(),
+    radius: float | None = None,
+):
     """A simulator of n UAVs holding a payload at rest, with the inputs that keep it there.
 
-    Returns ``(sim, thrust (n,) N, external_force (n, 3) N)``.
+    ``radius`` (m) defaults to 0.5 n^(1/2) + 2. Returns
+    ``(sim, thrust (n,) N, external_force (n, 3) N)``.
     """
-    radius = 0.5 * np.sqrt(n) + 2.0
+    radius = 0.5 * np.sqrt(n) + 2.0 if radius is None else radius
     height = 5.0
     a = 2.0 * np.pi * np.arange(n) / n
     uavs = np.stack([radius * np.cos(a), radius * np.sin(a), np.full(n, height)], axis=1)
@@ -40,6 +51,7 @@ def held_ring(n: int, payload_mass_kg: float = 6.0, cable_model: str = "inextens
         Cables.build(lengths, model=cable_model),
         uav_positions=uavs,
         payload_position=payload,
+        obstacles=obstacles,
     )
     q = (uavs - payload) / lengths[:, None]
     tension = payload_mass_kg * GRAVITY_M_S2 / (n * q[0, 2])
@@ -103,7 +115,41 @@ def bench_flight(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     }
 
 
-BENCHES = {"sim": bench_sim, "flight": bench_flight}
+def _bench_obstacles(n: int) -> list[Cylinder]:
+    """Six cylinders off the 4-UAV team's route (both kinds of term are evaluated every
+    step whether or not they are in range); none for larger teams."""
+    if n != 4:
+        return []
+    return [
+        Cylinder.build((30.0 * (k % 2) - 15.0, 20.0 * k), 1.0 + 0.3 * k, (0.2 * (k % 3), 0.0))
+        for k in range(6)
+    ]
+
+
+def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
+    """Time whole closed-loop steps (simulator, motion capture, stack, planner) for n UAVs."""
+    obstacles = _bench_obstacles(n)
+    # Neighbours at least 1.6 m apart, so the planner's spacing bands clear the bodies.
+    sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
+    loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0))
+    loop.run(5.0, log_every=1000)  # compile / load from cache; the team starts to cruise
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        loop.run(steps * sim.dt, log_every=steps)
+        best = min(best, time.perf_counter() - t0)
+    state = sim.state
+    return {
+        "bench": "loop",
+        "n_uavs": n,
+        "n_obstacles": len(obstacles),
+        "us_per_step": round(best / steps * 1e6, 3),
+        "steps": steps,
+        "centroid_speed_m_s": float(np.linalg.norm(state.uav_velocity.mean(axis=0))),
+    }
+
+
+BENCHES = {"sim": bench_sim, "flight": bench_flight, "loop": bench_loop}
 
 
 def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:

@@ -26,11 +26,17 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument(
         "--duration", type=float, default=None, help="simulated seconds (default: the mission)"
     )
+    run = sub.add_parser("run", help="fly a scenario (a YAML file or a built-in name)")
+    run.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
+    run.add_argument("--out", default=None, help="output directory (default results/NAME)")
+    run.add_argument("--no-figures", action="store_true", help="skip the figures")
+    sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
         "target",
-        choices=["sim", "flight"],
-        help="sim: the simulator alone; flight: simulator + motion capture + flight stack",
+        choices=["sim", "flight", "loop"],
+        help="sim: the simulator alone; flight: simulator + motion capture + flight stack; "
+        "loop: the whole closed loop with the planner",
     )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
@@ -45,6 +51,15 @@ def main(argv: list[str] | None = None) -> int:
             from tetherlift.cli import demo
 
             return demo.run(args.duration)
+        if args.command == "run":
+            from tetherlift.cli import run
+
+            return run.run(args.scenario, args.out, figures=not args.no_figures)
+        if args.command == "scenarios":
+            from tetherlift.scenarios.config import builtin_names
+
+            print("\n".join(builtin_names()))
+            return EXIT_OK
         from tetherlift.cli import bench
 
         sizes = args.sizes if args.sizes else bench.DEFAULT_SIZES

@@ -8,8 +8,8 @@ The paper names V_ij, V_obs and V_tar without defining them. This package uses:
       V(rho) = k/2 (1/rho - 1/rho0)^2   for rho < rho0,   0 otherwise.
 
   V and its derivative vanish at ``rho0`` (the potential "activates" smoothly), and V grows
-  without bound as rho -> 0 (contact). Below ``RHO_FLOOR_M`` the clearance is clamped: a body
-  already in contact is pushed out with the (large) force it would feel at the clamp.
+  without bound as rho -> 0 (contact). Below ``RHO_FLOOR_M`` it continues along its tangent:
+  a body already in contact is pushed out with the (large) force it would feel at the floor.
 * **Spacing band** V_ij on the distance d_ij (m) between two desired positions:
   repulsion on the clearance ``d - d_contact`` with range ``d_min - d_contact`` inside the band's
   lower edge ``d_min``, zero inside the band ``[d_min, d_max]``, and a spring
@@ -41,7 +41,11 @@ def repulsion(rho, rho0, gain):
         return 0.0, 0.0
     r = max(rho, RHO_FLOOR_M)
     excess = 1.0 / r - 1.0 / rho0
-    return 0.5 * gain * excess * excess, -gain * excess / (r * r)
+    value = 0.5 * gain * excess * excess
+    slope = -gain * excess / (r * r)
+    if rho < RHO_FLOOR_M:  # continued along its tangent: finite, and still rising
+        value += slope * (rho - RHO_FLOOR_M)
+    return value, slope
 
 
 @kernel

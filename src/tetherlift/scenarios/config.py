@@ -107,6 +107,7 @@ class Scenario(_Strict):
     settle_speed: Positive = 0.05  # m/s, ... moving slower than this
     ground: GroundSpec | None = None
     takeoff: TakeoffSpec | None = None
+    hold: NonNegative = 0.0  # s, hold the start formation this long before the planner starts
     planner: dict = {}
     control: dict = {}
     sensors: SensorSpec = SensorSpec()

@@ -92,7 +92,7 @@ def build_loop(scenario: Scenario) -> ClosedLoop:
     """The scenario's closed loop: simulator, motion capture, flight stack, planner."""
     sim = build_simulator(scenario)
     takeoff = takeoff_reference(scenario)
-    plan_start_s = 0.0 if takeoff is None else takeoff.end_s + scenario.takeoff.hold
+    plan_start_s = scenario.hold if takeoff is None else takeoff.end_s + scenario.takeoff.hold
     return ClosedLoop(
         sim,
         gains=control_gains(scenario),

@@ -1,0 +1,110 @@
+"""``tetherlift run SCENARIO [--out DIR]``: fly a scenario and write its results.
+
+DIR receives ``metrics.json`` (see :mod:`tetherlift.analysis.metrics`), ``log.parquet``
+(see :mod:`tetherlift.analysis.logfile`) and the figures of :mod:`tetherlift.analysis.figures`.
+A diverged run still writes the log and metrics up to the divergence, then exits 3.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from tetherlift.analysis.figures import write_figures
+from tetherlift.analysis.logfile import write_log
+from tetherlift.analysis.metrics import compute_metrics
+from tetherlift.errors import ConfigError
+from tetherlift.scenarios.config import load_scenario
+from tetherlift.scenarios.mission import build_loop, fly
+
+SUMMARY = (
+    ("reached_target", "target reached", "{}"),
+    ("arrival_time_s", "arrival time [s]", "{:.1f}"),
+    ("min_obstacle_clearance_m", "min obstacle clearance [m]", "{:.3f}"),
+    ("min_uav_separation_m", "min UAV separation [m]", "{:.3f}"),
+    ("collisions", "collisions", "{}"),
+    ("payload_in_hull_fraction", "payload inside the polygon", "{:.1%}"),
+    ("tension_spread_initial", "tension spread, initial", "{:.3f}"),
+    ("tension_spread_final", "tension spread, final", "{:.4f}"),
+    ("J1_initial", "J1 initial [N^2]", "{:.3g}"),
+    ("J1_final", "J1 final [N^2]", "{:.3g}"),
+    ("tracking_rms_m", "tracking RMS [m]", "{:.4f}"),
+    ("estimator_rms_N", "estimator RMS [N]", "{:.4f}"),
+    ("max_tension_N", "max tension [N]", "{:.2f}"),
+    ("slack_events", "slack events", "{}"),
+    ("wall_time_s", "wall time [s]", "{:.2f}"),
+    ("real_time_factor", "real-time factor", "{:.0f}x"),
+)
+
+
+class ProgressBar:
+    """Progress on stderr: a bar redrawn in place on a terminal, a line per tenth otherwise."""
+
+    WIDTH = 30
+
+    def __init__(self, label: str) -> None:
+        self.label = label
+        self.t0 = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+        self.tenths_shown = 0
+
+    def __call__(self, done_s: float, total_s: float) -> None:
+        tenths = int(10 * done_s / total_s + 1e-9)
+        if not self.tty and tenths <= self.tenths_shown:
+            return
+        self.tenths_shown = tenths
+        filled = round(self.WIDTH * done_s / total_s)
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        wall = time.perf_counter() - self.t0
+        line = f"{self.label} [{bar}] {done_s:6.1f}/{total_s:.1f} s  ({wall:.1f} s)"
+        if self.tty:
+            sys.stderr.write("\r" + line + ("\n" if done_s >= total_s else ""))
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+
+def summary_table(metrics: dict) -> str:
+    """The headline metrics as an aligned two-column table."""
+    rows = []
+    for key, label, fmt in SUMMARY:
+        value = metrics.get(key)
+        rows.append((label, "-" if value is None else fmt.format(value)))
+    width = max(len(label) for label, _ in rows)
+    return "\n".join(f"  {label:<{width}}  {value}" for label, value in rows)
+
+
+def run(scenario_ref: str, out_dir: str | None, figures: bool = True) -> int:
+    """Fly ``scenario_ref`` (a file or a built-in name) and write into ``out_dir``
+    (default ``results/<name>``). Returns the exit code (0 or 3)."""
+    scenario = load_scenario(scenario_ref)
+    out = Path(out_dir) if out_dir else Path("results") / scenario.name
+    loop = build_loop(scenario)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ConfigError(f"--out: cannot create {str(out)!r}: {err.strerror}") from None
+    for notice in loop.sim.notices:
+        print(f"note: {notice}")
+    flight = fly(scenario, loop, progress=ProgressBar(scenario.name))
+    if len(flight.log.time) == 0:
+        metrics = {"scenario": scenario.name, "completed": False}
+    else:
+        metrics = compute_metrics(flight.log, scenario, flight.wall_time_s)
+        metrics["completed"] = flight.diverged is None
+        write_log(out / "log.parquet", flight.log, scenario)
+    if flight.diverged is not None:
+        metrics["diverged"] = str(flight.diverged)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if figures and len(flight.log.time) > 1:
+        write_figures(flight.log, scenario, out)
+    print(f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s")
+    if len(flight.log.time):
+        print(summary_table(metrics))
+    print(f"results in {out}/ (metrics.json, log.parquet{', figures' if figures else ''})")
+    if flight.diverged is not None:
+        print(f"tetherlift: {flight.diverged} (partial results written)", file=sys.stderr)
+        return 3
+    return 0

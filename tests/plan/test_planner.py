@@ -1,0 +1,73 @@
+"""The admittance planner in closed loop: F1 equalises the tensions (with this package's
+sign, not the printed one), and the team reaches the target and stops."""
+
+import numpy as np
+import pytest
+
+from tests.conftest import PAPER_UAVS, paper_simulator
+from tetherlift.loop import ClosedLoop
+from tetherlift.observation import make_observation_arrays
+from tetherlift.plan.planner import FormationPlanner, PlannerGains
+
+
+def j1_of(log):
+    gamma = np.linalg.norm(log.tension, axis=2)
+    return np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
+
+
+def hover_with_f1(sign: int, seconds: float):
+    """The paper team hovering under F1 alone: the target is the start centroid, and the
+    spacing band is wide open."""
+    sim = paper_simulator("inextensible")
+    gains = PlannerGains(tension_sharing_sign=sign, spacing_min_m=1.0, spacing_max_m=100.0)
+    loop = ClosedLoop(sim, planner=gains, target=PAPER_UAVS.mean(axis=0), plan_start_s=2.0)
+    return loop.run(seconds)
+
+
+def test_j1_falls_under_f1_with_this_packages_sign():
+    log = hover_with_f1(+1, 20.0)
+    j1 = j1_of(log)
+    start = j1[np.argmax(log.planning)]
+    assert start > 20.0  # the paper's start shares the load unequally
+    assert j1[log.time > 15.0].mean() < 0.01 * start
+
+
+def test_the_printed_sign_of_f1_does_not_equalise_the_tensions():
+    log = hover_with_f1(-1, 8.0)
+    j1 = j1_of(log)
+    start = j1[np.argmax(log.planning)]
+    assert j1[log.time > 6.0].mean() > 0.5 * start
+
+
+def test_without_obstacles_the_team_reaches_the_target_stops_and_shares_the_load():
+    sim = paper_simulator("inextensible")
+    target = PAPER_UAVS.mean(axis=0) + np.array([6.0, 18.0, 1.0])
+    loop = ClosedLoop(sim, planner=PlannerGains(), target=target)
+    log = loop.run(45.0)
+    centroid = log.uav_pos[-1].mean(axis=0)
+    assert np.linalg.norm(centroid - target) < 0.05
+    assert np.linalg.norm(log.uav_vel[-1], axis=1).max() < 0.01
+    gamma = np.linalg.norm(log.tension[-1], axis=1)
+    assert (gamma.max() - gamma.min()) / gamma.mean() < 0.01
+    # the planner's reference is smooth enough to track
+    assert np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)[log.time > 5.0].max() < 0.3
+
+
+def test_the_planner_reads_observations_only():
+    planner = FormationPlanner(np.full(4, 0.3), PAPER_UAVS)
+    with pytest.raises(TypeError, match="Observation"):
+        planner.update(make_observation_arrays(4, 0), np.zeros((4, 3)), np.zeros((4, 3)))
+
+
+def test_the_python_planner_matches_the_compiled_loop_step():
+    from tetherlift.observation import Observation
+
+    planner = FormationPlanner(np.full(4, 0.3), PAPER_UAVS)
+    arrays = make_observation_arrays(4, 0)
+    arrays.uav_pos[:] = PAPER_UAVS
+    arrays.target[:] = [12.0, 70.0, 7.0]
+    tension = np.array([[1.0, 0.5, 20.0], [0.0, -1.0, 10.0], [-2.0, 0.0, 30.0], [0, 0, 0.0]])
+    ref = planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
+    assert np.allclose(ref.pos, PAPER_UAVS) and np.allclose(ref.vel, 0.0)
+    # F1 + F2 with p' = 0: acc = k1 (F1 - k3 grad J2); the slack cable's UAV climbs
+    assert ref.acc[3, 2] > 0.0
