@@ -1,14 +1,17 @@
-# Two entry points for a fresh machine: `make demo` (main job) and `make test` (the suite).
+# Two entry points for a fresh machine: `make run` (main job) and `make test` (the suite).
 VENV ?= .venv
 PYTHON ?= python3
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench lint
+.PHONY: run demo test bench lint
 
 $(BIN)/tetherlift: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
+
+run: $(BIN)/tetherlift
+	$(BIN)/tetherlift run paper-sim-4uav --out results/paper-sim-4uav
 
 demo: $(BIN)/tetherlift
 	$(BIN)/tetherlift demo
@@ -20,6 +23,7 @@ test: $(BIN)/tetherlift
 bench: $(BIN)/tetherlift
 	$(BIN)/tetherlift bench sim
 	$(BIN)/tetherlift bench flight
+	$(BIN)/tetherlift bench loop
 
 lint: $(BIN)/tetherlift
 	$(BIN)/ruff check .
