@@ -1,8 +1,6 @@
 """Scenario files: validation errors name the field; the built-ins meet the paper's claims;
 random feasible layouts the planner was not tuned for."""
 
-import math
-
 import pytest
 
 from tetherlift.analysis.metrics import compute_metrics
@@ -108,18 +106,14 @@ def test_random_scenarios_are_reproducible_and_feasible():
         assert s.payload.mass * GRAVITY_M_S2 < 0.6 * 3.0 * len(s.uavs) * s.uav.mass * GRAVITY_M_S2
 
 
-def test_the_planner_reaches_the_target_on_random_layouts_it_was_not_tuned_for():
-    """Ten seeded layouts (3-8 UAVs, payloads, cables, obstacles), default gains. Measured:
-    7 of 10 reach the target without a collision; the others lose the load sharing in the
-    first seconds (see the README's known limits)."""
-    successes = 0
-    for seed in range(10):
-        scenario = random_scenario(seed)
-        flight = fly(scenario)
-        m = compute_metrics(flight.log, scenario, flight.wall_time_s)
-        ok = flight.diverged is None and m["reached_target"] and m["collisions"] == 0
-        successes += ok
-        if ok:
-            assert math.isfinite(m["tension_spread_final"])
-            assert m["tension_spread_final"] < 0.05
-    assert successes >= 7
+@pytest.mark.parametrize("seed", range(10))
+def test_the_planner_reaches_the_target_on_random_layouts_it_was_not_tuned_for(seed):
+    """Seeded layouts (3-8 UAVs, masses, rings, cables, targets, cylinders), default gains."""
+    scenario = random_scenario(seed)
+    flight = fly(scenario)
+    assert flight.diverged is None
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s)
+    assert m["reached_target"]
+    assert m["collisions"] == 0
+    assert m["payload_in_hull_fraction"] >= 0.99
+    assert m["tension_spread_final"] < 0.05

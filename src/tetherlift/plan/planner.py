@@ -75,6 +75,9 @@ class PlannerGains:
     spacing_spring_per_s : stiffness of V_ij beyond d_max (|grad| per metre of stretch), 1/s.
     obstacle_range_m : clearance at which V_obs activates, m.
     obstacle_push_m_s : |grad V_obs| at half that clearance, m/s.
+    share_speed_m_s : the largest steady speed F1 alone may ask of a UAV (it caps |F1| at
+        ``share_speed (k2 + k1 k3) / k1``): a slack cable's UAV then tightens it gently
+        instead of snapping it taut under a heavy payload. ``None``: no cap, as in (7).
     max_speed_m_s, max_accel_m_s2 : limits on |p_i^d'| and |p_i^d''| (a planner must not ask
         more than the team can fly; the admittance model alone would turn a large tension
         imbalance into metres per second squared).
@@ -97,6 +100,7 @@ class PlannerGains:
     spacing_spring_per_s: float = 2.0
     obstacle_range_m: float = 3.0
     obstacle_push_m_s: float = 40.0
+    share_speed_m_s: float | None = 0.5
     max_speed_m_s: float = 3.0
     max_accel_m_s2: float = 1.5
     plan_every: int = 1
@@ -132,6 +136,12 @@ class PlannerGains:
             )
         if not 0.0 < self.slack_blend < 1.0:
             raise ConfigError(f"planner.slack_blend: must be in (0, 1), got {self.slack_blend!r}")
+        if self.share_speed_m_s is not None and not (
+            math.isfinite(self.share_speed_m_s) and self.share_speed_m_s > 0
+        ):
+            raise ConfigError(
+                f"planner.share_speed_m_s: must be > 0 or null, got {self.share_speed_m_s!r}"
+            )
         if int(self.plan_every) != self.plan_every or self.plan_every < 1:
             raise ConfigError(f"planner.plan_every: must be an integer >= 1, got {self.plan_every}")
         lo, hi = self.spacing_min_m, self.spacing_max_m
@@ -168,6 +178,7 @@ class PlannerParams(NamedTuple):
     spacing_spring: float  # 1/(m s)
     obstacle_range: float  # m
     obstacle_gain: float  # m^3/s
+    max_share: float  # N, cap on |F1_i|
     max_speed: float  # m/s
     max_accel: float  # m/s^2
 
@@ -246,6 +257,9 @@ def make_planner_params(
         spacing_spring=float(gains.spacing_spring_per_s),
         obstacle_range=float(gains.obstacle_range_m),
         obstacle_gain=_repulsion_gain(gains.obstacle_push_m_s, gains.obstacle_range_m),
+        max_share=math.inf
+        if gains.share_speed_m_s is None
+        else gains.share_speed_m_s * (gains.k2 + gains.k1 * gains.k3) / gains.k1,
         max_speed=float(gains.max_speed_m_s),
         max_accel=float(gains.max_accel_m_s2),
     )
@@ -371,8 +385,8 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
 
 @kernel
 def _tension_sharing(pp, tension_est, tension_rate_est, ps):
-    """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; returns the
-    rate of Gamma_ave, and leaves each Gamma_i' in ps.jerk[:, 0] as scratch."""
+    """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; leaves the
+    rate of each F1 magnitude (zero while capped) in ps.jerk[:, 0] as scratch."""
     n = tension_est.shape[0]
     mean = 0.0
     for i in range(n):
@@ -380,11 +394,9 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         mean += math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
     mean /= n
     lift = pp.slack_blend * mean
-    j1 = 0.0
     mean_rate = 0.0
     for i in range(n):
         t = tension_est[i]
-        gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         ux, uy, uz = t[0], t[1], t[2] + lift
         norm = math.sqrt(ux * ux + uy * uy + uz * uz)
         if norm > 1e-9:
@@ -394,17 +406,22 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         ps.direction[i, 0] = ux
         ps.direction[i, 1] = uy
         ps.direction[i, 2] = uz
-        share = pp.sign * (mean - gamma)
-        ps.force1[i, 0] = share * ux
-        ps.force1[i, 1] = share * uy
-        ps.force1[i, 2] = share * uz
-        j1 += (gamma - mean) * (gamma - mean)
         r = tension_rate_est[i]
-        rate = ux * r[0] + uy * r[1] + uz * r[2]
+        rate = ux * r[0] + uy * r[1] + uz * r[2]  # Gamma_i', direction held
         ps.jerk[i, 0] = rate
         mean_rate += rate
+    mean_rate /= n
+    j1 = 0.0
+    for i in range(n):
+        t = tension_est[i]
+        gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+        j1 += (gamma - mean) * (gamma - mean)
+        raw = pp.sign * (mean - gamma)
+        share = min(max(raw, -pp.max_share), pp.max_share)
+        for a in range(3):
+            ps.force1[i, a] = share * ps.direction[i, a]
+        ps.jerk[i, 0] = pp.sign * (mean_rate - ps.jerk[i, 0]) if share == raw else 0.0
     ps.cost[0] = j1
-    return mean_rate / n
 
 
 @kernel
@@ -453,9 +470,9 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         ps.cost[1] = cost_gradient(
             pp, ps.pos, obs.obstacle_center, obs.obstacle_radius, obs.target, ps.grad, scratch
         )
-        mean_rate = _tension_sharing(pp, tension_est, tension_rate_est, ps)
+        _tension_sharing(pp, tension_est, tension_rate_est, ps)
         for i in range(n):
-            share_rate = pp.sign * (mean_rate - ps.jerk[i, 0])
+            share_rate = ps.jerk[i, 0]
             for a in range(3):
                 f2 = -pp.k3 * (ps.vel[i, a] + ps.grad[i, a])
                 acc = pp.k1 * (ps.force1[i, a] + f2) - pp.k2 * ps.vel[i, a]
