@@ -117,3 +117,25 @@ def test_the_planner_reaches_the_target_on_random_layouts_it_was_not_tuned_for(s
     assert m["collisions"] == 0
     assert m["payload_in_hull_fraction"] >= 0.99
     assert m["tension_spread_final"] < 0.05
+
+
+def test_the_paper_mission_holds_up_under_motion_capture_noise_and_delay():
+    """1 mm, 5 mm/s, 1 mrad, 5 mrad/s white noise and a 5 ms delay (measured: spread 0.037,
+    estimator RMS 0.64 N; 0.16 and 1.36 N without the planner's tension filter)."""
+    data = load_scenario("paper-sim-4uav").model_dump()
+    data["sensors"] = {
+        "position_noise_m": 0.001,
+        "velocity_noise_m_s": 0.005,
+        "attitude_noise_rad": 0.001,
+        "rate_noise_rad_s": 0.005,
+        "delay_steps": 5,
+        "seed": 3,
+    }
+    scenario = validate_scenario(data)
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s)
+    assert m["reached_target"] and m["collisions"] == 0
+    assert m["payload_in_hull_fraction"] >= 0.99
+    assert m["tension_spread_final"] < 0.05
+    assert m["J1_final"] <= 0.1 * m["J1_initial"]
+    assert m["estimator_rms_N"] < 0.02 * scenario.payload.mass * GRAVITY_M_S2

@@ -65,6 +65,10 @@ class PlannerGains:
     k1 : 1/M_d, 1/kg.  k2 : D_d/M_d, 1/s.  k3 : gain of (9), N s/m.  c : team weight of (3).
     tension_sharing_sign : +1 (this package's F1, see the module docstring) or -1 (as printed).
     slack_blend : eps of the regularised cable direction (dimensionless).
+    tension_filter_s : time constant of a first-order low-pass on the estimated tensions
+        before F1 (0: none, F1' then uses the observer's rate estimate). The load sharing
+        settles over seconds; the filter keeps measurement noise that passes through the
+        observer out of the desired accelerations.
     approach_speed_m_s : steady cruise speed towards the target (sets V_tar's gain).
     target_knee_m : distance from the target inside which the pull becomes linear (V_tar).
     spacing_min_m, spacing_max_m : the band [d_min, d_max] of UAV distances where V_ij = 0,
@@ -90,6 +94,7 @@ class PlannerGains:
     c: float = 0.5
     tension_sharing_sign: int = 1
     slack_blend: float = 0.05
+    tension_filter_s: float = 0.1
     approach_speed_m_s: float = 1.5
     target_knee_m: float = 3.0
     spacing_min_m: float | None = None
@@ -134,6 +139,10 @@ class PlannerGains:
                 f"spacing_max_fraction, got {self.spacing_min_fraction} and "
                 f"{self.spacing_max_fraction}"
             )
+        if not (math.isfinite(self.tension_filter_s) and self.tension_filter_s >= 0.0):
+            raise ConfigError(
+                f"planner.tension_filter_s: must be >= 0, got {self.tension_filter_s!r}"
+            )
         if not 0.0 < self.slack_blend < 1.0:
             raise ConfigError(f"planner.slack_blend: must be in (0, 1), got {self.slack_blend!r}")
         if self.share_speed_m_s is not None and not (
@@ -169,6 +178,7 @@ class PlannerParams(NamedTuple):
     c: float
     sign: float
     slack_blend: float
+    tension_filter: float  # s, 0 for none
     target_gain: float  # m/s
     target_knee: float  # m
     body_radius: np.ndarray  # (n,) m
@@ -196,6 +206,8 @@ class PlannerState(NamedTuple):
     grad_prev: np.ndarray  # (n, 3) m/s, at the one before
     direction: np.ndarray  # (n, 3) regularised cable directions u_i
     force1: np.ndarray  # (n, 3) N, F1
+    tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
+    tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
     cost: np.ndarray  # (2,) J1 (N^2, of the estimated tensions), J2 (m^2/s)
 
 
@@ -248,6 +260,7 @@ def make_planner_params(
         c=float(gains.c),
         sign=float(gains.tension_sharing_sign),
         slack_blend=float(gains.slack_blend),
+        tension_filter=float(gains.tension_filter_s),
         target_gain=gains.target_gain_m_s,
         target_knee=float(gains.target_knee_m),
         body_radius=radius,
@@ -279,6 +292,8 @@ def make_planner_state(n: int) -> PlannerState:
         grad_prev=f((n, 3)),
         direction=f((n, 3)),
         force1=f((n, 3)),
+        tension_f=f((n, 3)),
+        tension_f_rate=f((n, 3)),
         cost=f(2),
     )
 
@@ -425,6 +440,25 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
 
 
 @kernel
+def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
+    """Low-pass the tension estimates into ps.tension_f (rate: the filter output's own
+    derivative), or copy them with the observer's rates when the filter is off."""
+    tau = pp.tension_filter
+    for i in range(tension_est.shape[0]):
+        for a in range(3):
+            raw = tension_est[i, a]
+            if tau <= 0.0:
+                ps.tension_f[i, a] = raw
+                ps.tension_f_rate[i, a] = tension_rate_est[i, a]
+                continue
+            if first:
+                ps.tension_f[i, a] = raw
+            else:
+                ps.tension_f[i, a] += min(period / tau, 1.0) * (raw - ps.tension_f[i, a])
+            ps.tension_f_rate[i, a] = (raw - ps.tension_f[i, a]) / tau
+
+
+@kernel
 def _limit_motion(pp, vel, acc, jerk):
     """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
     component that would grow the magnitude: the derivative of the saturated vector) and stop
@@ -470,7 +504,8 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         ps.cost[1] = cost_gradient(
             pp, ps.pos, obs.obstacle_center, obs.obstacle_radius, obs.target, ps.grad, scratch
         )
-        _tension_sharing(pp, tension_est, tension_rate_est, ps)
+        _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
+        _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
             share_rate = ps.jerk[i, 0]
             for a in range(3):
