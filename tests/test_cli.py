@@ -110,3 +110,22 @@ def test_bench_loop_prints_json_lines(capsys):
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "loop" and row["n_uavs"] == 4 and row["n_obstacles"] == 6
     assert row["us_per_step"] > 0.0
+
+
+def test_animation_has_one_frame_per_requested_sample(tmp_path):
+    from PIL import Image
+
+    from tetherlift.analysis.animation import write_animation
+    from tetherlift.scenarios.config import load_scenario
+    from tetherlift.scenarios.mission import fly
+
+    scenario = load_scenario("paper-sim-4uav")
+    data = scenario.model_dump()
+    data["duration"] = 2.0
+    from tetherlift.scenarios.config import validate_scenario
+
+    short = validate_scenario(data)
+    flight = fly(short)
+    path = write_animation(flight.log, short, tmp_path / "a.gif", max_frames=6)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 6

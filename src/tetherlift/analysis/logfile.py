@@ -65,7 +65,7 @@ def write_log(path: Path, log: RunLog, scenario: Scenario) -> None:
     """Write the log to ``path`` as Parquet, with the scenario in the file's metadata."""
     table = pa.table(log_columns(log))
     meta = {b"tetherlift.scenario": yaml.safe_dump(scenario.model_dump(mode="json")).encode()}
-    pq.write_table(table.replace_schema_metadata(meta), path)
+    pq.write_table(table.replace_schema_metadata(meta), path, compression="zstd")
 
 
 def read_log(path: Path) -> pa.Table:

@@ -30,6 +30,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
     run.add_argument("--out", default=None, help="output directory (default results/NAME)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
+    run.add_argument("--animate", action="store_true", help="also write animation.gif")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
@@ -54,7 +55,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             from tetherlift.cli import run
 
-            return run.run(args.scenario, args.out, figures=not args.no_figures)
+            return run.run(
+                args.scenario, args.out, figures=not args.no_figures, animate=args.animate
+            )
         if args.command == "scenarios":
             from tetherlift.scenarios.config import builtin_names
 

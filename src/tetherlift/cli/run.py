@@ -2,6 +2,7 @@
 
 DIR receives ``metrics.json`` (see :mod:`tetherlift.analysis.metrics`), ``log.parquet``
 (see :mod:`tetherlift.analysis.logfile`) and the figures of :mod:`tetherlift.analysis.figures`.
+``--animate`` adds ``animation.gif`` (:mod:`tetherlift.analysis.animation`).
 A diverged run still writes the log and metrics up to the divergence, then exits 3.
 """
 
@@ -76,7 +77,7 @@ def summary_table(metrics: dict) -> str:
     return "\n".join(f"  {label:<{width}}  {value}" for label, value in rows)
 
 
-def run(scenario_ref: str, out_dir: str | None, figures: bool = True) -> int:
+def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: bool = False) -> int:
     """Fly ``scenario_ref`` (a file or a built-in name) and write into ``out_dir``
     (default ``results/<name>``). Returns the exit code (0 or 3)."""
     scenario = load_scenario(scenario_ref)
@@ -100,10 +101,16 @@ def run(scenario_ref: str, out_dir: str | None, figures: bool = True) -> int:
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if figures and len(flight.log.time) > 1:
         write_figures(flight.log, scenario, out)
+    if animate and len(flight.log.time) > 1:
+        from tetherlift.analysis.animation import write_animation
+
+        write_animation(flight.log, scenario, out / "animation.gif")
     print(f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s")
     if len(flight.log.time):
         print(summary_table(metrics))
-    print(f"results in {out}/ (metrics.json, log.parquet{', figures' if figures else ''})")
+    made = ["metrics.json", "log.parquet"] + (["figures"] if figures else [])
+    made += ["animation.gif"] if animate else []
+    print(f"results in {out}/ ({', '.join(made)})")
     if flight.diverged is not None:
         print(f"tetherlift: {flight.diverged} (partial results written)", file=sys.stderr)
         return 3
