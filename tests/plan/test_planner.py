@@ -71,3 +71,28 @@ def test_the_python_planner_matches_the_compiled_loop_step():
     assert np.allclose(ref.pos, PAPER_UAVS) and np.allclose(ref.vel, 0.0)
     # F1 + F2 with p' = 0: acc = k1 (F1 - k3 grad J2); the slack cable's UAV climbs
     assert ref.acc[3, 2] > 0.0
+
+
+def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
+    """Sensor -> FormationPlanner -> FlightStack -> Simulator.step, one Python call each per
+    step (how a user swaps in their own controller), gives the compiled loop's trajectory."""
+    from tetherlift.control import FlightStack
+    from tetherlift.sim.sensors import Sensor
+
+    target = (12.0, 70.0, 7.0)
+    steps = 400
+    compiled = ClosedLoop(paper_simulator(), planner=PlannerGains(), target=target)
+    log = compiled.run(steps * 1e-3, log_every=1)
+
+    sim = paper_simulator()
+    sensor = Sensor(sim, target=target)
+    stack = FlightStack(sim.team)
+    planner = FormationPlanner(sim.team.body_radius, sim.state.uav_position)
+    for _ in range(steps):
+        observation = sensor.observe()
+        ref = planner.update(observation, stack.state.tension_est, stack.state.tension_rate_est)
+        thrust, torque = stack.update(observation, ref)
+        sensor.record_commands(thrust, torque)
+        state = sim.step(thrust, torque)
+    np.testing.assert_allclose(state.uav_position, log.uav_pos[-1], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ref.pos, log.ref_pos[-1], rtol=0, atol=1e-9)

@@ -27,15 +27,6 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def inside_convex(hull: np.ndarray, point: np.ndarray) -> bool:
-    """Whether ``point`` (2,) lies inside (or on) the counter-clockwise convex ``hull``."""
-    if len(hull) < 3:
-        return False
-    edge = np.roll(hull, -1, axis=0) - hull
-    to_point = np.asarray(point) - hull
-    return bool(np.all(edge[:, 0] * to_point[:, 1] - edge[:, 1] * to_point[:, 0] >= -1e-12))
-
-
 def pair_distances(positions: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int]]]:
     """Distances of every UAV pair i < j over time: (K, n(n-1)/2) m from (K, n, 3), and the
     pairs."""
@@ -43,3 +34,13 @@ def pair_distances(positions: np.ndarray) -> tuple[np.ndarray, list[tuple[int, i
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
     i, j = np.array(pairs).T
     return np.linalg.norm(positions[:, i] - positions[:, j], axis=2), pairs
+
+
+def inside_hulls(points: np.ndarray, query: np.ndarray) -> np.ndarray:
+    """Whether each ``query[k]`` (K, 2) lies inside the convex hull of ``points[k]`` (K, n, 2),
+    vectorised over k: a point is inside exactly when the bearings to the points leave no
+    angular gap wider than pi."""
+    d = points - query[:, None, :]
+    bearing = np.sort(np.arctan2(d[..., 1], d[..., 0]), axis=1)
+    gaps = np.diff(bearing, axis=1, append=bearing[:, :1] + 2.0 * np.pi)
+    return gaps.max(axis=1) <= np.pi + 1e-12

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from tetherlift.analysis.geometry import convex_hull, inside_convex, pair_distances
+from tetherlift.analysis.geometry import inside_hulls, pair_distances
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.vehicles import GRAVITY_M_S2
@@ -68,12 +68,7 @@ def obstacle_clearance(log: RunLog, scenario: Scenario) -> np.ndarray:
 
 def payload_in_hull(log: RunLog) -> np.ndarray:
     """(K,) bool: the payload's xy inside the UAVs' convex polygon."""
-    return np.array(
-        [
-            inside_convex(convex_hull(p[:, :2]), q[:2])
-            for p, q in zip(log.uav_pos, log.payload_pos, strict=True)
-        ]
-    )
+    return inside_hulls(log.uav_pos[:, :, :2], log.payload_pos[:, :2])
 
 
 def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict:
