@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN := $(VENV)/bin
 
-.PHONY: run demo test bench lint
+.PHONY: run demo test bench lint clean-cache
 
 $(BIN)/tetherlift: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,3 +28,8 @@ bench: $(BIN)/tetherlift
 lint: $(BIN)/tetherlift
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+
+# numba's on-disk cache does not notice edits to a kernel defined in another module than the
+# kernel that inlines it (numba issue #1833): clear it after editing kernels.
+clean-cache:
+	find src -name '*.nbi' -delete -o -name '*.nbc' -delete

@@ -39,10 +39,12 @@ def test_the_printed_sign_of_f1_does_not_equalise_the_tensions():
     assert j1[log.time > 6.0].mean() > 0.5 * start
 
 
-def test_without_obstacles_the_team_reaches_the_target_stops_and_shares_the_load():
+@pytest.mark.parametrize("plan_every", [1, 10])
+def test_without_obstacles_the_team_reaches_the_target_stops_and_shares_the_load(plan_every):
+    """At the control rate and at a tenth of it (100 Hz planning)."""
     sim = paper_simulator("inextensible")
     target = PAPER_UAVS.mean(axis=0) + np.array([6.0, 18.0, 1.0])
-    loop = ClosedLoop(sim, planner=PlannerGains(), target=target)
+    loop = ClosedLoop(sim, planner=PlannerGains(plan_every=plan_every), target=target)
     log = loop.run(45.0)
     centroid = log.uav_pos[-1].mean(axis=0)
     assert np.linalg.norm(centroid - target) < 0.05
