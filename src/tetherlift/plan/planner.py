@@ -12,13 +12,18 @@ estimated tension, u_i the estimated cable direction (payload towards UAV i). Th
 ``sign = +1``: a UAV whose cable carries more than the average yields towards the pull (its
 desired position moves towards the payload) and a slack one moves away from it, which is what
 an admittance law does. The printed (7) (``v_i = -T_i / Gamma_i``) is ``sign = -1``; the tests
-fly both and J1 grows under the printed sign and falls under this one.
+fly both: J1 falls by over 99 % under this sign and stays above half its start under the
+printed one.
 The direction must stay defined when a cable is slack (T^_i near 0), so it is regularised:
 
     u_i = (T^_i + eps Gamma_ave e_z) / |T^_i + eps Gamma_ave e_z|,
 
 which is the cable direction when the cable carries much more than eps Gamma_ave, and straight
 up (climbing tightens a slack cable, the payload being below) when it carries nothing.
+Two additions to (7): F1 acts on the estimates low-passed over ``tension_filter_s`` (noise in
+the measured velocities passes straight into T^), and |F1_i| is capped so that F1 alone never
+asks for more than ``share_speed_m_s`` (a heavy payload's imbalance in newtons would otherwise
+ask for metres per second and snap slack cables taut).
 
 F2 (9), formation and transport, N. ``F2_i = -k3 (p_i^d' - Dp_i)``, ``Dp_i = -grad_i J2`` (8),
 k3 in N s/m, where J2 (m^2/s) is the cost of (3) with the potentials of
@@ -34,7 +39,9 @@ Both orders of each pair count, as in (3), so grad_i of the V_ij sum is ``2 sum_
 Feed-forward: the flight stack needs p_d''' (jerk). Differentiating (5) gives
 ``p_d''' = k1 (F1' + F2') - k2 p_d''`` with ``F2' = -k3 (p_d'' + d/dt grad J2)``; d/dt grad J2
 is the backward difference of the planner's own gradient over one planning step, and
-``F1'`` uses the observer's tension-rate estimate (``Gamma_i' = u_i . Td^_i``, u_i held).
+``F1'`` uses the rate of the filtered estimates (``Gamma_i' = u_i . T_f'``, u_i held; the
+observer's Td^ when the filter is off), zero while F1 is capped. Both are then limited with
+the desired acceleration (``max_accel_m_s2``) and speed (``max_speed_m_s``).
 
 Cruise speed: in steady flight without F1, ``|p_c^d'| = k1 k3 c a / (k2 + k1 k3)`` where a is
 the target bowl's gain, so the gain is set from ``approach_speed_m_s``.
@@ -206,6 +213,7 @@ class PlannerState(NamedTuple):
     grad_prev: np.ndarray  # (n, 3) m/s, at the one before
     direction: np.ndarray  # (n, 3) regularised cable directions u_i
     force1: np.ndarray  # (n, 3) N, F1
+    share_rate: np.ndarray  # (n,) N/s, rate of each |F1| (0 while capped)
     tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
     tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
     cost: np.ndarray  # (2,) J1 (N^2, of the estimated tensions), J2 (m^2/s)
@@ -292,6 +300,7 @@ def make_planner_state(n: int) -> PlannerState:
         grad_prev=f((n, 3)),
         direction=f((n, 3)),
         force1=f((n, 3)),
+        share_rate=f(n),
         tension_f=f((n, 3)),
         tension_f_rate=f((n, 3)),
         cost=f(2),
@@ -401,7 +410,7 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
 @kernel
 def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; leaves the
-    rate of each F1 magnitude (zero while capped) in ps.jerk[:, 0] as scratch."""
+    rate of each F1 magnitude (zero while capped) in ps.share_rate."""
     n = tension_est.shape[0]
     mean = 0.0
     for i in range(n):
@@ -423,7 +432,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         ps.direction[i, 2] = uz
         r = tension_rate_est[i]
         rate = ux * r[0] + uy * r[1] + uz * r[2]  # Gamma_i', direction held
-        ps.jerk[i, 0] = rate
+        ps.share_rate[i] = rate
         mean_rate += rate
     mean_rate /= n
     j1 = 0.0
@@ -435,7 +444,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         share = min(max(raw, -pp.max_share), pp.max_share)
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
-        ps.jerk[i, 0] = pp.sign * (mean_rate - ps.jerk[i, 0]) if share == raw else 0.0
+        ps.share_rate[i] = pp.sign * (mean_rate - ps.share_rate[i]) if share == raw else 0.0
     ps.cost[0] = j1
 
 
@@ -507,7 +516,7 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
-            share_rate = ps.jerk[i, 0]
+            share_rate = ps.share_rate[i]
             for a in range(3):
                 f2 = -pp.k3 * (ps.vel[i, a] + ps.grad[i, a])
                 acc = pp.k1 * (ps.force1[i, a] + f2) - pp.k2 * ps.vel[i, a]
