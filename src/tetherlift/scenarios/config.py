@@ -4,7 +4,8 @@ A scenario is one YAML mapping. These fields are fixed (SI units): ``name``, ``d
 (s), ``uav.mass`` (kg, every UAV), ``uavs`` (initial positions, m), ``payload.mass`` (kg),
 ``payload.position`` (m), ``cables.lengths`` (m), ``obstacles`` (each ``center`` [x, y] m,
 ``radius`` m, optional ``velocity`` [vx, vy] m/s), ``target`` [x, y, z] m, and the optional
-``ground``. The rest have defaults: the UAV airframe, the cable model, the take-off, the gains
+``ground``. The rest have defaults: the UAV airframe, the cable model, the take-off (or a
+``hold`` of the start formation) before the planner starts, the gains
 of the planner (``planner``, the fields of :class:`~tetherlift.plan.planner.PlannerGains`) and
 of the flight stack (``control``, those of :class:`~tetherlift.control.gains.ControlGains`),
 motion-capture noise (``sensors``), the arrival tolerance and the logging rate.
