@@ -17,6 +17,7 @@ payload) next to the team's estimates, for analysis only: nothing in the log flo
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -300,19 +301,12 @@ class ClosedLoop:
         """What the team saw at the last step."""
         return Observation.snapshot(self.obs)
 
-    def run(self, seconds: float, log_every: int = 10) -> RunLog:
-        """Advance ``seconds`` of closed-loop flight; log every ``log_every`` steps."""
-        if not seconds > 0.0:
-            raise ConfigError(f"duration: must be > 0 s, got {seconds}")
-        if int(log_every) < 1:
-            raise ConfigError(f"log_every: must be >= 1, got {log_every}")
+    def _advance(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         sim = self.sim
-        n_steps = round(seconds / sim.dt)
-        log = make_log(n_steps // int(log_every) + 1, sim.n, len(sim.obstacles))
         model, st = sim.arrays
         end_step = int(st.step[0]) + n_steps
         script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
-        status = run_steps(
+        return run_steps(
             model,
             st,
             sim.workspace,
@@ -328,9 +322,29 @@ class ClosedLoop:
             self._scratch,
             self._f_ext,
             log,
-            int(log_every),
+            log_every,
             n_steps,
         )
+
+    def compile(self) -> float:
+        """Compile the loop (or load it from numba's disk cache) without advancing; returns
+        the seconds it took. :meth:`run` does this on its first call anyway; calling it first
+        keeps compilation out of a timing."""
+        t0 = time.perf_counter()
+        self._advance(0, make_log(1, self.sim.n, len(self.sim.obstacles)), 1)
+        return time.perf_counter() - t0
+
+    def run(self, seconds: float, log_every: int = 10) -> RunLog:
+        """Advance ``seconds`` of closed-loop flight; log every ``log_every`` steps."""
+        if not seconds > 0.0:
+            raise ConfigError(f"duration: must be > 0 s, got {seconds}")
+        if int(log_every) < 1:
+            raise ConfigError(f"log_every: must be >= 1, got {log_every}")
+        sim = self.sim
+        n_steps = round(seconds / sim.dt)
+        log = make_log(n_steps // int(log_every) + 1, sim.n, len(sim.obstacles))
+        status = self._advance(n_steps, log, int(log_every))
+        st = sim.arrays[1]
         result = RunLog.from_arrays(log)
         if status == STATUS_CONTROL_NONFINITE:
             err = SimulationDiverged(int(st.step[0]), float(st.time[0]), "the control command")

@@ -98,3 +98,14 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
         state = sim.step(thrust, torque)
     np.testing.assert_allclose(state.uav_position, log.uav_pos[-1], rtol=0, atol=1e-9)
     np.testing.assert_allclose(ref.pos, log.ref_pos[-1], rtol=0, atol=1e-9)
+
+
+def test_compiling_the_loop_does_not_advance_it():
+    sim = paper_simulator()
+    loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
+    before = sim.state
+    assert loop.compile() >= 0.0
+    after = sim.state
+    assert after.time == before.time == 0.0 and after.step == 0
+    np.testing.assert_array_equal(after.uav_position, before.uav_position)
+    assert not loop.planner_state.started[0]

@@ -95,6 +95,7 @@ def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: b
     else:
         metrics = compute_metrics(flight.log, scenario, flight.wall_time_s)
         metrics["completed"] = flight.diverged is None
+        metrics["compile_time_s"] = flight.compile_time_s
         write_log(out / "log.parquet", flight.log, scenario)
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)
@@ -105,7 +106,10 @@ def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: b
         from tetherlift.analysis.animation import write_animation
 
         write_animation(flight.log, scenario, out / "animation.gif")
-    print(f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s")
+    print(
+        f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s "
+        f"(compiling or loading the compiled loop took {flight.compile_time_s:.1f} s before)"
+    )
     if len(flight.log.time):
         print(summary_table(metrics))
     made = ["metrics.json", "log.parquet"] + (["figures"] if figures else [])

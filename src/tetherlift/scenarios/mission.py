@@ -107,12 +107,14 @@ def build_loop(scenario: Scenario) -> ClosedLoop:
 @dataclass
 class Flight:
     """What one run produced: the log (complete, or up to the divergence), timings, and the
-    divergence if there was one."""
+    divergence if there was one. ``wall_time_s`` is the flight alone; compiling the loop (or
+    loading it from numba's cache) took ``compile_time_s`` before it."""
 
     scenario: Scenario
     loop: ClosedLoop
     log: RunLog
     wall_time_s: float
+    compile_time_s: float
     diverged: SimulationDiverged | None = None
 
     @property
@@ -128,6 +130,7 @@ def fly(
     """Fly the scenario for its duration; ``progress(simulated_s, duration_s)`` after each
     chunk. A divergence ends the flight early and is returned, not raised."""
     loop = build_loop(scenario) if loop is None else loop
+    compile_s = loop.compile()
     logs: list[RunLog] = []
     done_s = 0.0
     diverged = None
@@ -144,4 +147,4 @@ def fly(
         if progress is not None:
             progress(done_s, scenario.duration)
     wall = time.perf_counter() - t0
-    return Flight(scenario, loop, RunLog.concatenate(logs), wall, diverged)
+    return Flight(scenario, loop, RunLog.concatenate(logs), wall, compile_s, diverged)
