@@ -74,7 +74,8 @@ class LogArrays(NamedTuple):
     impulse: np.ndarray  # (K, n) N s, slack-to-taut impulse at the end of the step
     saturated: np.ndarray  # (K, n, 3) bool: thrust, tilt, torque limit active
     obstacle_center: np.ndarray  # (K, m, 2) m, as observed
-    cost: np.ndarray  # (K, 2) the planner's J1 (N^2, estimated tensions) and J2 (m^2/s)
+    cost: np.ndarray  # (K, 5) the planner's J1 (N^2, estimated tensions), J2 and J2's spacing,
+    # obstacle and target parts (m^2/s)
     planning: np.ndarray  # (K,) bool, the planner (not a scripted reference) was in charge
 
 
@@ -100,7 +101,7 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         impulse=f((rows, n)),
         saturated=np.zeros((rows, n, 3), dtype=np.bool_),
         obstacle_center=f((rows, m, 2)),
-        cost=f((rows, 2)),
+        cost=f((rows, 5)),
         planning=np.zeros(rows, dtype=np.bool_),
     )
 
@@ -132,8 +133,8 @@ def _write_log(log, st, obs, ref, cs, ps, planning):
     for k in range(obs.obstacle_center.shape[0]):
         log.obstacle_center[row, k, 0] = obs.obstacle_center[k, 0]
         log.obstacle_center[row, k, 1] = obs.obstacle_center[k, 1]
-    log.cost[row, 0] = ps.cost[0]
-    log.cost[row, 1] = ps.cost[1]
+    for k in range(ps.cost.shape[0]):
+        log.cost[row, k] = ps.cost[k]
     log.planning[row] = planning
     log.count[0] = row + 1
 

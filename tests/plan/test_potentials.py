@@ -15,8 +15,11 @@ TARGET = np.array([12.0, 70.0, 7.0])
 
 
 def j2_and_gradient(params, pos):
-    grad = np.zeros_like(pos)
-    j2 = cost_gradient(params, pos, OBSTACLE_CENTER, OBSTACLE_RADIUS, TARGET, grad, np.zeros(3))
+    grad, parts = np.zeros_like(pos), np.zeros(3)
+    j2 = cost_gradient(
+        params, pos, OBSTACLE_CENTER, OBSTACLE_RADIUS, TARGET, grad, np.zeros(3), parts
+    )
+    assert j2 == pytest.approx(parts.sum())
     return j2, grad
 
 

@@ -5,7 +5,8 @@
 * ``fig7_polygon.png``: the UAVs' convex polygon at the snapshots and the payload's path.
 * ``fig8_distances.png``: UAV distances d_ij (true) against the desired d_ij^d.
 * ``fig9_tensions.png``: cable tension magnitudes, true and estimated.
-* ``fig10_cost.png``: the cost J = J1 + J2, with J1 (of the estimated tensions) and J2.
+* ``fig10_cost.png``: the cost J = J1 + J2, with J1 (of the estimated tensions), J2, and J2's
+  spacing and obstacle parts (they rise when a potential activates).
 """
 
 from __future__ import annotations
@@ -120,9 +121,11 @@ def plot_cost(log: RunLog, scenario: Scenario, path: Path) -> None:
     ax.semilogy(t, np.maximum(j1 + j2, floor), color="k", lw=1.4, label="J = J1 + J2")
     ax.semilogy(t, np.maximum(j1, floor), lw=1.0, label="J1 (estimated tensions) [N^2]")
     ax.semilogy(t, np.maximum(j2, floor), lw=1.0, label="J2 [m^2/s]")
+    for part, label in ((2, "spacing"), (3, "obstacles")):
+        ax.semilogy(t, np.maximum(log.cost[k, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
     ax.set_xlabel("t [s]")
     ax.set_title("Planning cost")
-    ax.legend()
+    ax.legend(loc="lower left", fontsize=8)
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

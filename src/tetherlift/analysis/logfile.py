@@ -5,7 +5,8 @@ Columns (SI units, world frame): ``time_s``; per UAV i, ``uav{i}_{x,y,z}`` (true
 ``uav{i}_{roll,pitch,yaw}`` and ``uav{i}_{roll,pitch,yaw}_d`` (desired), ``tension{i}_{x,y,z}``
 (true) and ``tension_est{i}_{x,y,z}`` (the observer's), ``tension{i}_N`` and
 ``tension_est{i}_N`` (magnitudes), ``thrust{i}_N``, ``taut{i}``; ``payload_{x,y,z}``; per
-obstacle k, ``obstacle{k}_{x,y}``; ``J1_est``, ``J2``, ``J_est`` (the planner's costs),
+obstacle k, ``obstacle{k}_{x,y}``; ``J1_est``, ``J2``, ``J_est`` (the planner's costs) and
+J2's parts ``J2_spacing``, ``J2_obstacles``, ``J2_target``;
 ``J1_true`` (J1 of the true tensions) and ``planning``. Metadata: the scenario as YAML.
 """
 
@@ -55,6 +56,9 @@ def log_columns(log: RunLog) -> dict[str, np.ndarray]:
     gamma = np.linalg.norm(log.tension, axis=2)
     cols["J1_est"] = log.cost[:, 0]
     cols["J2"] = log.cost[:, 1]
+    cols["J2_spacing"] = log.cost[:, 2]
+    cols["J2_obstacles"] = log.cost[:, 3]
+    cols["J2_target"] = log.cost[:, 4]
     cols["J_est"] = log.cost[:, 0] + log.cost[:, 1]
     cols["J1_true"] = np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
     cols["planning"] = log.planning

@@ -216,7 +216,8 @@ class PlannerState(NamedTuple):
     share_rate: np.ndarray  # (n,) N/s, rate of each |F1| (0 while capped)
     tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
     tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
-    cost: np.ndarray  # (2,) J1 (N^2, of the estimated tensions), J2 (m^2/s)
+    cost: np.ndarray  # (5,) J1 (N^2, estimated tensions), J2 and its spacing, obstacle and
+    # target parts (m^2/s)
 
 
 def _repulsion_gain(push_m_s: float, range_m):
@@ -303,7 +304,7 @@ def make_planner_state(n: int) -> PlannerState:
         share_rate=f(n),
         tension_f=f((n, 3)),
         tension_f_rate=f((n, 3)),
-        cost=f(2),
+        cost=f(5),
     )
 
 
@@ -324,12 +325,14 @@ def _obstacle_term(pp, x, y, margin, centers, radii, weight, out):
 
 
 @kernel
-def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3):
-    """J2 at desired positions ``pos`` (n, 3) m; writes grad J2 (n, 3) m/s into ``grad`` and
-    returns J2 (m^2/s). ``acc3`` is a (3,) scratch array."""
+def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3, parts):
+    """J2 at desired positions ``pos`` (n, 3) m; writes grad J2 (n, 3) m/s into ``grad``,
+    J2's spacing, obstacle and target parts (m^2/s) into ``parts`` (3,), and returns J2.
+    ``acc3`` is a (3,) scratch array."""
     n = pos.shape[0]
     c = pp.c
-    j2 = 0.0
+    spacing = 0.0
+    obstacles = 0.0
     for i in range(n):
         for a in range(3):
             grad[i, a] = 0.0
@@ -350,7 +353,7 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
                 pp.spacing_spring,
             )
             if dv != 0.0 or v != 0.0:
-                j2 += 2.0 * v
+                spacing += 2.0 * v
                 s = 2.0 * dv / max(d, 1e-12)
                 grad[i, 0] += s * dx
                 grad[i, 1] += s * dy
@@ -376,7 +379,7 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
             1.0 - c,
             acc3,
         )
-        j2 += acc3[0]
+        obstacles += acc3[0]
         grad[i, 0] += acc3[1]
         grad[i, 1] += acc3[2]
         cx += pos[i, 0]
@@ -396,7 +399,7 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
     acc3[1] = 0.0
     acc3[2] = 0.0
     _obstacle_term(pp, cx, cy, 0.0, obstacle_center, obstacle_radius, 1.0, acc3)
-    j2 += c * n * (v_tar + acc3[0])
+    obstacles += c * n * acc3[0]
     gx = c * (dv_tar * ex * inv + acc3[1])
     gy = c * (dv_tar * ey * inv + acc3[2])
     gz = c * dv_tar * ez * inv
@@ -404,7 +407,10 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3)
         grad[i, 0] += gx
         grad[i, 1] += gy
         grad[i, 2] += gz
-    return j2
+    parts[0] = spacing
+    parts[1] = obstacles
+    parts[2] = c * n * v_tar
+    return spacing + obstacles + parts[2]
 
 
 @kernel
@@ -511,7 +517,14 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
             for a in range(3):
                 ps.grad_prev[i, a] = ps.grad[i, a]
         ps.cost[1] = cost_gradient(
-            pp, ps.pos, obs.obstacle_center, obs.obstacle_radius, obs.target, ps.grad, scratch
+            pp,
+            ps.pos,
+            obs.obstacle_center,
+            obs.obstacle_radius,
+            obs.target,
+            ps.grad,
+            scratch,
+            ps.cost[2:],
         )
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
