@@ -12,7 +12,8 @@ from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
 from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
 from tetherlift.observation import Observation, ObservationArrays
-from tetherlift.sim import Simulator, UavTeam
+from tetherlift.plan.planner import PlannerGains, PlannerParams, PlannerState
+from tetherlift.sim import Cables, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import Sensor
 
 PACKAGE = Path(tetherlift.__file__).parent
@@ -46,14 +47,34 @@ def test_team_side_code_never_imports_the_simulator(part):
             )
 
 
-@pytest.mark.parametrize("kind", [Observation, ObservationArrays, ControlParams, ControlState])
-def test_the_stack_types_have_no_payload_or_cable_fields(kind):
+@pytest.mark.parametrize(
+    "kind",
+    [
+        Observation,
+        ObservationArrays,
+        ControlParams,
+        ControlState,
+        PlannerGains,
+        PlannerParams,
+        PlannerState,
+    ],
+)
+def test_the_team_side_types_have_no_payload_or_cable_fields(kind):
     fields = (
         [f.name for f in dataclasses.fields(kind)]
         if dataclasses.is_dataclass(kind)
         else list(kind._fields)
     )
-    allowed = {"tension_est", "tension_rate_est"}  # the stack's own estimates
+    # the team's own estimates, and the planner's settings and filtered copies of them
+    allowed = {
+        "tension_est",
+        "tension_rate_est",
+        "tension_f",
+        "tension_f_rate",
+        "tension_filter",
+        "tension_filter_s",
+        "tension_sharing_sign",
+    }
     for name in fields:
         if name in allowed:
             continue
@@ -106,3 +127,23 @@ def test_the_stack_refuses_the_true_state():
         stack.update(Sensor(sim).obs, ref)
     with pytest.raises(TypeError, match="Observation"):
         stack.update(sim, ref)
+
+
+def test_the_planner_sees_different_payloads_only_through_the_estimates():
+    """Same UAV start, different payload and cables: the same first desired motion."""
+    from tetherlift.loop import ClosedLoop
+
+    refs = []
+    for payload_kg, cables in ((6.0, PAPER_CABLES), (2.0, [c + 0.5 for c in PAPER_CABLES])):
+        sim = Simulator(
+            UavTeam.build(4, mass=4.0),
+            Payload(payload_kg),
+            Cables.build(cables),
+            uav_positions=PAPER_UAVS,
+            payload_position=None,
+        )
+        loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
+        log = loop.run(0.001, log_every=1)
+        refs.append((log.ref_pos[0].copy(), loop.planner_state.acc.copy()))
+    np.testing.assert_array_equal(refs[0][0], refs[1][0])
+    np.testing.assert_array_equal(refs[0][1], refs[1][1])
