@@ -129,3 +129,38 @@ def test_animation_has_one_frame_per_requested_sample(tmp_path):
     path = write_animation(flight.log, short, tmp_path / "a.gif", max_frames=6)
     with Image.open(path) as gif:
         assert gif.n_frames == 6
+
+
+def test_sweep_flies_every_grid_point_and_writes_a_table(tmp_path, capsys):
+    import csv
+
+    out = tmp_path / "sweep"
+    args = ["sweep", "paper-sim-4uav", "--set", "duration=3", "--set", "planner.c=0.3,0.7"]
+    assert main([*args, "--set", "payload.mass=2,6", "--out", str(out), "--jobs", "2"]) == EXIT_OK
+    rows = json.loads((out / "sweep.json").read_text())
+    assert [(r["planner.c"], r["payload.mass"]) for r in rows] == [
+        (0.3, 2),
+        (0.3, 6),
+        (0.7, 2),
+        (0.7, 6),
+    ]
+    assert all(r["completed"] and r["duration_s"] == 3.0 for r in rows)
+    # the payload weights differ as set, and so do the runs
+    assert [r["payload_weight_N"] for r in rows[:2]] == [2 * 9.81, 6 * 9.81]
+    assert rows[0]["max_tension_N"] != rows[2]["max_tension_N"]
+    with (out / "sweep.csv").open() as f:
+        assert len(list(csv.DictReader(f))) == 4
+    assert "4 points" in capsys.readouterr().out
+
+
+def test_sweep_names_a_bad_axis(tmp_path, capsys):
+    for setting, message in (
+        ("planner.c", "expected FIELD=VALUE"),
+        ("cables.lengths.9=3", "cables.lengths.9: no such list entry"),
+        ("payload.mass=-1", "payload.mass: Input should be greater than 0"),
+        ("payload.colour=red", "payload.colour: unknown field"),
+    ):
+        code = main(["sweep", "paper-sim-4uav", "--set", setting, "--out", str(tmp_path)])
+        assert code == EXIT_BAD_INPUT
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], err

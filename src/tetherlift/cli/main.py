@@ -31,6 +31,18 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="output directory (default results/NAME)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--animate", action="store_true", help="also write animation.gif")
+    sweep = sub.add_parser("sweep", help="fly a scenario over a grid of field values")
+    sweep.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
+    sweep.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        default=[],
+        metavar="FIELD=V1,V2",
+        help="a sweep axis, e.g. planner.c=0.3,0.5,0.7 (repeat for a grid)",
+    )
+    sweep.add_argument("--out", default=None, help="output directory (default results/NAME-sweep)")
+    sweep.add_argument("--jobs", type=int, default=1, help="parallel processes")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
@@ -58,6 +70,10 @@ def main(argv: list[str] | None = None) -> int:
             return run.run(
                 args.scenario, args.out, figures=not args.no_figures, animate=args.animate
             )
+        if args.command == "sweep":
+            from tetherlift.cli import sweep
+
+            return sweep.run(args.scenario, args.settings, args.out, args.jobs)
         if args.command == "scenarios":
             from tetherlift.scenarios.config import builtin_names
 
