@@ -119,6 +119,7 @@ class Flight:
 
     @property
     def simulated_s(self) -> float:
+        """Simulated time at the last logged sample, s."""
         return float(self.log.time[-1]) if len(self.log.time) else 0.0
 
 
@@ -132,19 +133,22 @@ def fly(
     loop = build_loop(scenario) if loop is None else loop
     compile_s = loop.compile()
     logs: list[RunLog] = []
-    done_s = 0.0
+    dt = scenario.dt
+    total_steps = round(scenario.duration / dt)
+    chunk_steps = max(1, round(CHUNK_S / dt))
+    done_steps = 0
     diverged = None
     t0 = time.perf_counter()
-    while done_s < scenario.duration - 1e-9:
-        chunk = min(CHUNK_S, scenario.duration - done_s)
+    while done_steps < total_steps:
+        steps = min(chunk_steps, total_steps - done_steps)
         try:
-            logs.append(loop.run(chunk, log_every=scenario.log_every))
+            logs.append(loop.run(steps * dt, log_every=scenario.log_every))
         except SimulationDiverged as err:
             logs.append(err.partial_log)
             diverged = err
             break
-        done_s += chunk
+        done_steps += steps
         if progress is not None:
-            progress(done_s, scenario.duration)
+            progress(done_steps * dt, total_steps * dt)
     wall = time.perf_counter() - t0
     return Flight(scenario, loop, RunLog.concatenate(logs), wall, compile_s, diverged)
