@@ -59,7 +59,7 @@ def plot_formation(log: RunLog, scenario: Scenario, path: Path) -> None:
     for i in range(log.uav_pos.shape[1]):
         ax.plot(log.uav_pos[:, i, 0], log.uav_pos[:, i, 1], lw=0.6, color="0.6")
     _plan_view(ax, log, scenario, with_obstacles=True)
-    ax.set_title(f"{scenario.name}: formation (o UAVs, squares payload) and obstacles")
+    ax.set_title(f"{scenario.name}\nformation (o UAVs, squares payload), obstacles", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -70,7 +70,7 @@ def plot_polygon(log: RunLog, scenario: Scenario, path: Path) -> None:
     ax.plot(log.payload_pos[:, 0], log.payload_pos[:, 1], color="k", lw=1.0, label="payload")
     _plan_view(ax, log, scenario, with_obstacles=False)
     ax.legend(loc="lower right")
-    ax.set_title(f"{scenario.name}: UAVs' convex polygon and the payload")
+    ax.set_title(f"{scenario.name}\nthe UAVs' convex polygon and the payload", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
