@@ -29,12 +29,8 @@ from tetherlift.control.stack import FlightStack, stack_update
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation, make_observation_arrays
-from tetherlift.plan.planner import (
-    PlannerGains,
-    make_planner_params,
-    make_planner_state,
-    plan_step,
-)
+from tetherlift.plan.gains import PlannerGains, make_planner_params
+from tetherlift.plan.planner import make_planner_state, plan_step
 from tetherlift.plan.scripted import (
     FormationTransition,
     FormationTranslation,
@@ -269,6 +265,7 @@ class ClosedLoop:
         self.obs = make_observation_arrays(sim.n, len(sim.obstacles))
         self.base = sim.state.uav_position.copy()
         self.reference = reference
+        self._profile_rows = None
         self.delta = np.zeros_like(self.base) if reference is None else reference.delta(self.base)
         self.ref = hold_reference(self.base)
         self.obs.target[:] = as_array("target", target, (3,))
@@ -293,9 +290,13 @@ class ClosedLoop:
         self._scratch = np.zeros(3)
 
     def _profile(self, n_steps: int) -> np.ndarray:
+        """The scripted profile covering steps 0..n_steps, computed once and extended only
+        when a later run needs more of it."""
         if self.reference is None:
             return hold_profile()
-        return self.reference.profile(self.sim.dt, n_steps)
+        if self._profile_rows is None or self._profile_rows.shape[0] <= n_steps:
+            self._profile_rows = self.reference.profile(self.sim.dt, n_steps)
+        return self._profile_rows
 
     @property
     def observation(self) -> Observation:

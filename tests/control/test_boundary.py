@@ -12,7 +12,8 @@ from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
 from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
 from tetherlift.observation import Observation, ObservationArrays
-from tetherlift.plan.planner import PlannerGains, PlannerParams, PlannerState
+from tetherlift.plan.gains import PlannerGains, PlannerParams
+from tetherlift.plan.planner import PlannerState
 from tetherlift.sim import Cables, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import Sensor
 

@@ -7,7 +7,8 @@ import pytest
 from tests.conftest import PAPER_UAVS, paper_simulator
 from tetherlift.loop import ClosedLoop
 from tetherlift.observation import make_observation_arrays
-from tetherlift.plan.planner import FormationPlanner, PlannerGains
+from tetherlift.plan.gains import PlannerGains
+from tetherlift.plan.planner import FormationPlanner
 
 
 def j1_of(log):

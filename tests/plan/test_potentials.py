@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tetherlift.plan.planner import PlannerGains, cost_gradient, make_planner_params
+from tetherlift.plan.gains import PlannerGains, make_planner_params
+from tetherlift.plan.planner import cost_gradient
 from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
 
 START = np.array([[5.0, 3.0, 5.0], [4.0, -4.0, 5.0], [-6.0, -6.0, 5.0], [-1.0, 7.0, 5.0]])

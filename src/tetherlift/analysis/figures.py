@@ -27,6 +27,12 @@ from tetherlift.scenarios.config import Scenario
 SNAPSHOTS = 8
 
 
+def _save(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def _snapshot_rows(log: RunLog) -> np.ndarray:
     planned = np.flatnonzero(log.planning)
     start = planned[0] if planned.size else 0
@@ -60,9 +66,7 @@ def plot_formation(log: RunLog, scenario: Scenario, path: Path) -> None:
         ax.plot(log.uav_pos[:, i, 0], log.uav_pos[:, i, 1], lw=0.6, color="0.6")
     _plan_view(ax, log, scenario, with_obstacles=True)
     ax.set_title(f"{scenario.name}\nformation (o UAVs, squares payload), obstacles", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_polygon(log: RunLog, scenario: Scenario, path: Path) -> None:
@@ -71,9 +75,7 @@ def plot_polygon(log: RunLog, scenario: Scenario, path: Path) -> None:
     _plan_view(ax, log, scenario, with_obstacles=False)
     ax.legend(loc="lower right")
     ax.set_title(f"{scenario.name}\nthe UAVs' convex polygon and the payload", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_distances(log: RunLog, scenario: Scenario, path: Path) -> None:
@@ -90,9 +92,7 @@ def plot_distances(log: RunLog, scenario: Scenario, path: Path) -> None:
     if len(pairs) <= 10:
         ax.legend(ncol=5, fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_tensions(log: RunLog, scenario: Scenario, path: Path) -> None:
@@ -108,9 +108,7 @@ def plot_tensions(log: RunLog, scenario: Scenario, path: Path) -> None:
     ax.set_title("Cable tensions: true (solid) and estimated (dashed)")
     ax.legend(ncol=4, fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_cost(log: RunLog, scenario: Scenario, path: Path) -> None:
@@ -127,9 +125,7 @@ def plot_cost(log: RunLog, scenario: Scenario, path: Path) -> None:
     ax.set_title("Planning cost")
     ax.legend(loc="lower left", fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 FIGURES = {

@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from tetherlift.loop import ClosedLoop
-from tetherlift.plan.planner import PlannerGains
+from tetherlift.plan.gains import PlannerGains
 from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
 
 DEFAULT_SIZES = (4, 8, 32, 128)
@@ -93,16 +93,22 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     }
 
 
+def _best_run_s(loop: ClosedLoop, steps: int, repeats: int) -> float:
+    """The fastest of ``repeats`` closed-loop runs of ``steps`` steps, s."""
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        loop.run(steps * loop.sim.dt, log_every=steps)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def bench_flight(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     """Time closed-loop steps (simulator, motion capture, flight stack) for n UAVs holding."""
     sim, _, _ = held_ring(n)
     loop = ClosedLoop(sim)
     loop.run(5.0, log_every=1000)  # compile / load from cache, and let the observer converge
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        loop.run(steps * sim.dt, log_every=steps)
-        best = min(best, time.perf_counter() - t0)
+    best = _best_run_s(loop, steps, repeats)
     state = sim.state
     error = np.linalg.norm(state.uav_position - loop.ref.pos, axis=1)
     return {
@@ -133,11 +139,7 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
     loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0))
     loop.run(5.0, log_every=1000)  # compile / load from cache; the team starts to cruise
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        loop.run(steps * sim.dt, log_every=steps)
-        best = min(best, time.perf_counter() - t0)
+    best = _best_run_s(loop, steps, repeats)
     state = sim.state
     return {
         "bench": "loop",

@@ -18,7 +18,7 @@ import numpy as np
 from tetherlift.control.gains import ControlGains
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.loop import ClosedLoop, RunLog
-from tetherlift.plan.planner import PlannerGains
+from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
 from tetherlift.scenarios.config import Scenario
 from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
