@@ -31,6 +31,7 @@ from tetherlift.jit import kernel
 from tetherlift.observation import Observation, make_observation_arrays
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.planner import make_planner_state, plan_step
+from tetherlift.plan.routing import reroute
 from tetherlift.plan.scripted import (
     FormationTransition,
     FormationTranslation,
@@ -43,6 +44,7 @@ from tetherlift.sim.simulator import Simulator
 from tetherlift.validation import as_array
 
 STATUS_CONTROL_NONFINITE = 200
+STATUS_REPLAN = 201  # the planner stalled and asks for a route (not an error)
 
 
 class LogArrays(NamedTuple):
@@ -73,6 +75,9 @@ class LogArrays(NamedTuple):
     cost: np.ndarray  # (K, 5) the planner's J1 (N^2, estimated tensions), J2 and J2's spacing,
     # obstacle and target parts (m^2/s)
     planning: np.ndarray  # (K,) bool, the planner (not a scripted reference) was in charge
+    payload_est: np.ndarray  # (K, 3) m, the planner's estimate of the payload's position
+    route_index: np.ndarray  # (K,) int64, the waypoint the planner flies to (count: target)
+    stalls: np.ndarray  # (K,) int64, stalls the planner has noticed so far
 
 
 def make_log(rows: int, n: int, m: int) -> LogArrays:
@@ -99,6 +104,9 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         obstacle_center=f((rows, m, 2)),
         cost=f((rows, 5)),
         planning=np.zeros(rows, dtype=np.bool_),
+        payload_est=f((rows, 3)),
+        route_index=np.zeros(rows, dtype=np.int64),
+        stalls=np.zeros(rows, dtype=np.int64),
     )
 
 
@@ -132,6 +140,10 @@ def _write_log(log, st, obs, ref, cs, ps, planning):
     for k in range(ps.cost.shape[0]):
         log.cost[row, k] = ps.cost[k]
     log.planning[row] = planning
+    for c in range(3):
+        log.payload_est[row, c] = ps.payload_est[c]
+    log.route_index[row] = ps.route_index[0]
+    log.stalls[row] = ps.stalls[0]
     log.count[0] = row + 1
 
 
@@ -157,8 +169,10 @@ def run_steps(
 ):
     """Run ``n_steps`` closed-loop steps. ``script`` is (base, delta, profile) of the scripted
     reference, in charge before step ``plan_start_step``; the planner (pp, ps) from then on.
-    Returns 0, or the first non-zero status (a simulator status, or STATUS_CONTROL_NONFINITE
-    when a command was not finite); the state stays at the last good step."""
+    Returns 0, STATUS_REPLAN after a step in which the planner stalled (the caller routes and
+    runs the remaining steps), or the first error status (a simulator status, or
+    STATUS_CONTROL_NONFINITE when a command was not finite); the state then stays at the last
+    good step."""
     n = st.uav_pos.shape[0]
     base, delta, profile = script
     for _ in range(n_steps):
@@ -180,6 +194,8 @@ def run_steps(
             return status
         if st.step[0] % log_every == 0:
             _write_log(log, st, obs, ref, cs, ps, planning)
+        if ps.replan[0]:
+            return STATUS_REPLAN
     return 0
 
 
@@ -207,6 +223,9 @@ class RunLog:
     obstacle_center: np.ndarray
     cost: np.ndarray
     planning: np.ndarray
+    payload_est: np.ndarray
+    route_index: np.ndarray
+    stalls: np.ndarray
 
     @classmethod
     def from_arrays(cls, log: LogArrays) -> RunLog:
@@ -239,8 +258,13 @@ class ClosedLoop:
     plan_start_s : when the planner takes over, s (default: when the scripted reference ends,
         or at once); it starts at rest from the reference it takes over.
     target : (3,) m, the transport target written into every observation.
+    waypoints : (k, 3) m, points the planner flies through in order before the target.
     disturbance_force : (n, 3) N, a constant world-frame force on each UAV (wind), unknown to
         the team; default none.
+
+    ``notices`` lists what the set-up adapted or warns about (the simulator's start, the
+    planner's bands, gain conditions that are not met); ``planner_gains`` every number the
+    planner flies with, derived defaults included.
 
     ``run(seconds)`` advances and returns the log of that stretch; it can be called again to
     continue (for example after :meth:`Simulator.set_payload_mass`). If the simulation
@@ -258,6 +282,7 @@ class ClosedLoop:
         plan_start_s: float | None = None,
         target=(0.0, 0.0, 0.0),
         disturbance_force=None,
+        waypoints=(),
     ) -> None:
         self.sim = sim
         self.stack = FlightStack(sim.team, gains, sim.dt)
@@ -277,17 +302,20 @@ class ClosedLoop:
         if planner is None:
             self.plan_start_step = np.iinfo(np.int64).max
             idle = PlannerGains(spacing_min_m=1e6, spacing_max_m=1e9)  # never consulted
-            self.planner_params = make_planner_params(idle, sim.team.body_radius, handover, sim.dt)
+            setup = make_planner_params(idle, sim.team, handover, sim.dt)
+            self.planner_gains = None
         else:
             start_s = scripted_end_s if plan_start_s is None else plan_start_s
             if not start_s >= 0.0:
                 raise ConfigError(f"plan_start_s: must be >= 0 s, got {start_s}")
             self.plan_start_step = round(start_s / sim.dt)
-            self.planner_params = make_planner_params(
-                planner, sim.team.body_radius, handover, sim.dt
-            )
-        self.planner_state = make_planner_state(sim.n)
-        self._scratch = np.zeros(3)
+            setup = make_planner_params(planner, sim.team, handover, sim.dt)
+            self.planner_gains = setup.gains
+        self.planner_params = setup.params
+        self.notices = [*sim.notices, *self.stack.notices, *(setup.notices if planner else [])]
+        route = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+        self.planner_state = make_planner_state(sim.n, as_array("waypoints", route, route.shape))
+        self._scratch = np.zeros(6)
 
     def _profile(self, n_steps: int) -> np.ndarray:
         """The scripted profile covering steps 0..n_steps, computed once and extended only
@@ -304,6 +332,16 @@ class ClosedLoop:
         return Observation.snapshot(self.obs)
 
     def _advance(self, n_steps: int, log: LogArrays, log_every: int) -> int:
+        """Run ``n_steps`` steps, routing whenever the planner stalls; returns the status."""
+        end_step = int(self.sim.arrays[1].step[0]) + n_steps
+        while True:
+            remaining = end_step - int(self.sim.arrays[1].step[0])
+            status = self._run_steps(remaining, log, log_every)
+            if status != STATUS_REPLAN:
+                return status
+            reroute(self.planner_params, self.planner_state, self.obs)
+
+    def _run_steps(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         sim = self.sim
         model, st = sim.arrays
         end_step = int(st.step[0]) + n_steps

@@ -66,8 +66,12 @@ def test_the_team_side_types_have_no_payload_or_cable_fields(kind):
         if dataclasses.is_dataclass(kind)
         else list(kind._fields)
     )
-    # the team's own estimates, and the planner's settings and filtered copies of them
+    # the team's own estimates, and the planner's settings and filtered copies of them (the
+    # payload position the planner estimates from the tension directions is one)
     allowed = {
+        "payload_est",
+        "payload_offset",
+        "taut_floor",
         "tension_est",
         "tension_rate_est",
         "tension_f",

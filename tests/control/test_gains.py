@@ -11,6 +11,7 @@ from tetherlift.control import (
     check_gains,
     condition_margins,
 )
+from tetherlift.control.gains import gain_notices
 from tetherlift.vehicles import UavTeam
 
 # The paper's K1 = K2 = 20 p' read literally (the default L2 is 100, see control.gains).
@@ -40,22 +41,38 @@ def test_paper_gains_satisfy_both_conditions(gains, l2, roots):
 
 
 @pytest.mark.parametrize(
-    ("gains", "condition", "field"),
+    ("gains", "reason", "field"),
     [
-        (ControlGains(observer_l1_per_s=(20.0, -1.0, 20.0)), "(17)", "observer_l1_per_s[1]"),
-        (ControlGains(observer_l2_per_s2=(20.0, 20.0, 0.0)), "(17)", "observer_l2_per_s2[2]"),
-        (ControlGains(observer_l1_per_s=0.1, observer_l2_per_s2=1.0), "(17)", "observer gains"),
-        (ControlGains(position_r=(1.0, 0.0, 0.8)), "(19)", "position_r[1]"),
-        (ControlGains(position_r=(1.0, 0.01, 0.8)), "(19)", "min(R_p)"),
-        (ControlGains(position_c=(2.0, 2.0, 0.0)), "(19)", "position_c[2]"),
+        (ControlGains(observer_l1_per_s=(20.0, -1.0, 20.0)), "not Hurwitz", "observer_l1_per_s[1]"),
+        (
+            ControlGains(observer_l2_per_s2=(20.0, 20.0, 0.0)),
+            "not Hurwitz",
+            "observer_l2_per_s2[2]",
+        ),
+        (ControlGains(position_r=(1.0, 0.0, 0.8)), "Theorem 2", "position_r[1]"),
+        (ControlGains(position_c=(2.0, 2.0, 0.0)), "Theorem 2", "position_c[2]"),
         (ControlGains(attitude_r=(5.0, 5.0, -1.0)), "Theorem 3", "attitude_r[2]"),
     ],
 )
-def test_violations_are_refused_naming_the_condition(gains, condition, field):
+def test_certainly_unstable_gains_are_refused_by_name(gains, reason, field):
     with pytest.raises(GainConditionError) as err:
         check_gains(gains, 4.0)
-    assert condition in str(err.value)
+    assert reason in str(err.value)
     assert field in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("gains", "condition"),
+    [
+        (ControlGains(observer_l1_per_s=0.1, observer_l2_per_s2=1.0), "(17)"),
+        (ControlGains(position_r=(1.0, 0.01, 0.8)), "(19)"),
+    ],
+)
+def test_unmet_sufficient_conditions_warn_with_their_margin(gains, condition):
+    margins = check_gains(gains, 4.0)  # not refused
+    notices = gain_notices(margins, 4.0)
+    assert any(condition in n and "warning" in n for n in notices)
+    assert gain_notices(check_gains(ControlGains(), 4.0), 4.0) == []
 
 
 def test_condition_19_depends_on_the_uav_mass():
@@ -63,14 +80,17 @@ def test_condition_19_depends_on_the_uav_mass():
     # 1 / (4 * 0.8 * m^2) = 0.3125 for a 1 kg UAV: (19) fails; faster observer gains restore it,
     # and at 0.5 kg (1.25 > 1) no observer gains can.
     assert condition_margins(LITERAL_PAPER_GAINS, 1.0).observer_margin > 0.0
-    with pytest.raises(GainConditionError, match=r"\(19\).*1\.0 kg"):
-        check_gains(LITERAL_PAPER_GAINS, 1.0)
+    assert condition_margins(LITERAL_PAPER_GAINS, 1.0).combined_margin < 0.0
+    notices = gain_notices(check_gains(LITERAL_PAPER_GAINS, 1.0), 1.0)
+    assert len(notices) == 1 and "(19)" in notices[0] and "1 kg" in notices[0]
     fast = ControlGains(observer_l1_per_s=40.0, observer_l2_per_s2=400.0)
-    check_gains(fast, 1.0)
-    with pytest.raises(GainConditionError, match=r"\(19\)"):
-        check_gains(fast, 0.5)
+    assert condition_margins(fast, 1.0).combined_margin > 0.0
+    assert condition_margins(fast, 0.5).combined_margin < 0.0
 
 
-def test_the_flight_stack_checks_its_gains():
-    with pytest.raises(GainConditionError, match=r"\(17\)"):
+def test_the_flight_stack_refuses_unstable_gains_and_flies_a_40_g_team_with_a_warning():
+    with pytest.raises(GainConditionError, match="not Hurwitz"):
         FlightStack(UavTeam.build(4), ControlGains(observer_l1_per_s=-5.0))
+    stack = FlightStack(UavTeam.build(4, mass=0.04, inertia=(1.4e-5, 1.4e-5, 2.2e-5)))
+    assert stack.margins.combined_margin < 0.0
+    assert any("(19)" in n for n in stack.notices)

@@ -9,6 +9,7 @@ from tetherlift.loop import ClosedLoop
 from tetherlift.observation import make_observation_arrays
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.planner import FormationPlanner
+from tetherlift.vehicles import UavTeam
 
 
 def j1_of(log):
@@ -20,7 +21,9 @@ def hover_with_f1(sign: int, seconds: float):
     """The paper team hovering under F1 alone: the target is the start centroid, and the
     spacing band is wide open."""
     sim = paper_simulator("inextensible")
-    gains = PlannerGains(tension_sharing_sign=sign, spacing_min_m=1.0, spacing_max_m=100.0)
+    gains = PlannerGains(
+        tension_sharing_sign=sign, spacing_min_m=1.0, spacing_max_m=100.0, share_scale=1.0
+    )
     loop = ClosedLoop(sim, planner=gains, target=PAPER_UAVS.mean(axis=0), plan_start_s=2.0)
     return loop.run(seconds)
 
@@ -57,7 +60,7 @@ def test_without_obstacles_the_team_reaches_the_target_stops_and_shares_the_load
 
 
 def test_the_planner_reads_observations_only():
-    planner = FormationPlanner(np.full(4, 0.3), PAPER_UAVS)
+    planner = FormationPlanner(UavTeam.build(4, mass=4.0), PAPER_UAVS)
     with pytest.raises(TypeError, match="Observation"):
         planner.update(make_observation_arrays(4, 0), np.zeros((4, 3)), np.zeros((4, 3)))
 
@@ -65,7 +68,7 @@ def test_the_planner_reads_observations_only():
 def test_the_python_planner_matches_the_compiled_loop_step():
     from tetherlift.observation import Observation
 
-    planner = FormationPlanner(np.full(4, 0.3), PAPER_UAVS)
+    planner = FormationPlanner(UavTeam.build(4, mass=4.0), PAPER_UAVS)
     arrays = make_observation_arrays(4, 0)
     arrays.uav_pos[:] = PAPER_UAVS
     arrays.target[:] = [12.0, 70.0, 7.0]
@@ -90,7 +93,7 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
     sim = paper_simulator()
     sensor = Sensor(sim, target=target)
     stack = FlightStack(sim.team)
-    planner = FormationPlanner(sim.team.body_radius, sim.state.uav_position)
+    planner = FormationPlanner(sim.team, sim.state.uav_position)
     for _ in range(steps):
         observation = sensor.observe()
         ref = planner.update(observation, stack.state.tension_est, stack.state.tension_rate_est)

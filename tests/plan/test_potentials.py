@@ -5,9 +5,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tetherlift.plan.footprint import footprint_term, swept_center
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.planner import cost_gradient
 from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
+from tetherlift.vehicles import UavTeam
 
 START = np.array([[5.0, 3.0, 5.0], [4.0, -4.0, 5.0], [-6.0, -6.0, 5.0], [-1.0, 7.0, 5.0]])
 OBSTACLE_CENTER = np.array([[2.0, 9.0], [-3.0, -2.0], [8.0, 0.5]])
@@ -15,42 +17,108 @@ OBSTACLE_RADIUS = np.array([2.0, 1.0, 1.5])
 TARGET = np.array([12.0, 70.0, 7.0])
 
 
-def j2_and_gradient(params, pos):
+# static: a moving cylinder's swept point is held in the footprint's gradient (see
+# plan.footprint), which finite differences of the value would not hold
+OBSTACLE_VELOCITY = np.zeros((3, 2))
+OFFSET = np.array([0.4, -0.7])  # the payload's estimated xy offset from the centroid
+TEAM = UavTeam.build(4, mass=4.0)
+
+
+def params():
+    return make_planner_params(PlannerGains(), TEAM, START, 1e-3).params
+
+
+def j2_and_gradient(pp, pos):
     grad, parts = np.zeros_like(pos), np.zeros(3)
     j2 = cost_gradient(
-        params, pos, OBSTACLE_CENTER, OBSTACLE_RADIUS, TARGET, grad, np.zeros(3), parts
+        pp,
+        pos,
+        OBSTACLE_CENTER,
+        OBSTACLE_VELOCITY,
+        OBSTACLE_RADIUS,
+        TARGET,
+        OFFSET,
+        grad,
+        np.zeros(3),
+        np.zeros(5),
+        parts,
     )
     assert j2 == pytest.approx(parts.sum())
     return j2, grad
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-2.5, 2.5), min_size=12, max_size=12))
-def test_cost_gradient_matches_finite_differences(offsets):
-    params = make_planner_params(PlannerGains(), np.full(4, 0.3), START, 1e-3)
-    pos = START + np.array(offsets).reshape(4, 3)
-    _, grad = j2_and_gradient(params, pos)
-    h = 1e-6
-    numeric = np.zeros_like(pos)
-    for i in range(4):
+def footprint_value(pp, pos):
+    """The footprint terms of J2 alone (moving cylinders as seen from the centroid)."""
+    c = pos[:, :2].mean(axis=0)
+    total = 0.0
+    for k in range(len(OBSTACLE_RADIUS)):
+        qx, qy = swept_center(*OBSTACLE_CENTER[k], *OBSTACLE_VELOCITY[k], pp.obstacle_horizon, *c)
+        total += footprint_term(
+            pp,
+            pos,
+            OFFSET,
+            qx,
+            qy,
+            OBSTACLE_RADIUS[k],
+            0.3,
+            pp.c * 4,
+            np.zeros((4, 3)),
+            np.zeros(5),
+        )
+    return total
+
+
+def numeric_gradient(f, pos, h=1e-6):
+    out = np.zeros_like(pos)
+    for i in range(pos.shape[0]):
         for a in range(3):
             up, down = pos.copy(), pos.copy()
             up[i, a] += h
             down[i, a] -= h
-            numeric[i, a] = (j2_and_gradient(params, up)[0] - j2_and_gradient(params, down)[0]) / (
-                2 * h
-            )
-    assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-5 * (1.0 + np.abs(numeric).max()))
+            out[i, a] = (f(up) - f(down)) / (2 * h)
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-2.5, 2.5), min_size=12, max_size=12))
+def test_cost_gradient_matches_finite_differences(offsets):
+    """Every term is the exact gradient of its potential, except the footprint's, whose part
+    that sums to zero over the team (its shape) is applied at 1/n of its weight."""
+    pp = params()
+    pos = START + np.array(offsets).reshape(4, 3)
+    _, grad = j2_and_gradient(pp, pos)
+    total = numeric_gradient(lambda p: j2_and_gradient(pp, p)[0], pos)
+    foot = numeric_gradient(lambda p: footprint_value(pp, p), pos)
+    common = foot.mean(axis=0, keepdims=True)
+    expected = total - foot + common + (foot - common) / 4.0
+    scale = 1.0 + np.abs(total).max()
+    np.testing.assert_allclose(grad, expected, rtol=1e-5, atol=1e-5 * scale)
 
 
 def test_every_term_of_j2_is_exercised_by_the_gradient_check():
-    # The start formation with the offsets above reaches the obstacles' range, the spacing
-    # walls and the target bowl: each term contributes.
-    params = make_planner_params(PlannerGains(), np.full(4, 0.3), START, 1e-3)
+    """Each part of J2 (spacing, obstacles per UAV and for the footprint, target) is active
+    at the squeezed start, so the finite-difference check above sees each."""
+    pp = params()
     squeezed = START * np.array([0.4, 0.4, 1.0])
-    _, grad_squeezed = j2_and_gradient(params, squeezed)
-    _, grad_start = j2_and_gradient(params, START)
-    assert not np.allclose(grad_squeezed, grad_start)
+    parts = np.zeros(3)
+    grad = np.zeros_like(squeezed)
+    cost_gradient(
+        pp,
+        squeezed,
+        OBSTACLE_CENTER,
+        OBSTACLE_VELOCITY,
+        OBSTACLE_RADIUS,
+        TARGET,
+        OFFSET,
+        grad,
+        np.zeros(3),
+        np.zeros(5),
+        parts,
+    )
+    assert np.all(parts > 0.0)  # spacing, obstacles and target
+    assert footprint_value(pp, squeezed) > 0.0
+    individual = parts[1] - footprint_value(pp, squeezed)
+    assert individual > 0.0
 
 
 @pytest.mark.parametrize("rho0", [0.3, 3.0])
@@ -71,11 +139,17 @@ def test_repulsion_vanishes_outside_its_range_and_grows_without_bound_near_conta
 
 
 def test_spacing_band_is_flat_inside_and_pushes_back_outside():
-    args = (0.6, 3.0, 9.0, 5.0, 2.0)  # contact, d_min, d_max, repel gain, spring
+    args = (0.6, 3.0, 9.0, 5.0, 5.0, 2.0, 0.0)  # contact, d_min, d_max, rest, gains (no shape)
     for d in (3.0, 5.0, 9.0):
-        assert spacing_band(d, *args) == (0.0, 0.0)
-    assert spacing_band(2.0, *args)[1] < 0.0  # too close: the cost falls as d grows
-    assert spacing_band(10.0, *args) == pytest.approx((1.0, 2.0))  # spring 2/2 * 1^2
+        assert spacing_band(d, d, *args) == (0.0, 0.0, 0.0)
+    assert spacing_band(2.0, 2.0, *args)[1] < 0.0  # too close: the cost falls as d grows
+    assert spacing_band(10.0, 10.0, *args) == pytest.approx((1.0, 0.0, 2.0))  # 2/2 * 1^2
+    # the spring acts on the horizontal distance: a UAV may climb above its neighbour
+    assert spacing_band(12.0, 9.0, *args) == (0.0, 0.0, 0.0)
+    # the weak shape spring pulls back towards the start distance (rest = 5 m)
+    shaped = (0.6, 3.0, 9.0, 5.0, 5.0, 2.0, 0.1)
+    assert spacing_band(4.0, 4.0, *shaped)[2] == pytest.approx(-0.1)
+    assert spacing_band(6.0, 6.0, *shaped)[2] == pytest.approx(0.1)
 
 
 def test_target_pull_is_bounded_by_its_gain_and_linear_near_the_target():

@@ -34,7 +34,7 @@ def write_animation(
         for sign in (-1.0, 1.0)
     ]
     everything = np.concatenate(
-        [xy.reshape(-1, 2), log.payload_pos[:, :2], [scenario.target[:2]], *[[p] for p in static]]
+        [xy.reshape(-1, 2), log.payload_pos[:, :2], [scenario.goal[:2]], *[[p] for p in static]]
     )
     margin = 0.1 * np.ptp(everything, axis=0).max()
     low, high = everything.min(axis=0) - margin, everything.max(axis=0) + margin
@@ -47,7 +47,7 @@ def write_animation(
     ax.grid(alpha=0.3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.plot(*scenario.target[:2], "*", color="crimson", ms=12)
+    ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12)
     circles = [
         ax.add_patch(Circle(log.obstacle_center[0, k], o.radius, color="0.5", alpha=0.5))
         for k, o in enumerate(scenario.obstacles)

@@ -53,7 +53,7 @@ def _plan_view(ax, log: RunLog, scenario: Scenario, with_obstacles: bool) -> Non
             for j, spec in enumerate(scenario.obstacles):
                 centre = log.obstacle_center[k, j]
                 ax.add_patch(Circle(centre, spec.radius, color=colour, alpha=0.25, lw=0))
-    ax.plot(*scenario.target[:2], "*", color="crimson", ms=12, label="target")
+    ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12, label="target")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")

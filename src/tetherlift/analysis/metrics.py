@@ -8,8 +8,14 @@ Every metric is computed at the logged samples (every ``log_every`` steps). Defi
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
-* ``collisions``: how many times a UAV came into contact with a cylinder or with another UAV
-  (a contact counts once, when it starts).
+* ``min_cable_clearance_m``, ``min_payload_clearance_m``: the same for the cables (the
+  segments from the UAVs to the payload) and the payload (``None`` without cylinders).
+* ``collisions``: contact episodes of every part of the tethered system (a contact counts
+  once, when it starts): ``collisions_by_kind`` splits them into ``uav_obstacle``,
+  ``uav_uav``, ``cable_obstacle`` and ``payload_obstacle``
+  (see :mod:`tetherlift.analysis.contacts`).
+* ``obstacle_in_polygon_s``: how long some cylinder's centre was inside the UAVs' xy polygon
+  (the team split around it, the failure of the paper's Fig. 4 left).
 * ``payload_in_hull_fraction``: share of the samples of the planned flight with the
   payload's xy inside the convex polygon of the UAVs' xy.
 * ``tension_spread_initial`` / ``_final``: (max - min) / mean of the true tension magnitudes,
@@ -23,6 +29,9 @@ carried).
 * ``tracking_rms_m``: RMS of |p_i - p_i^d| over all UAVs and samples.
 * ``estimator_rms_N``: RMS of |T^_i - T_i| over all UAVs after the first 2 s.
 * ``slack_events``: taut-to-slack transitions of any cable.
+* ``stalled``, ``stalls``: whether (and how often) the planner noticed the team stalling
+  short of its goal (it then routes around the cylinders); ``waypoints``: every waypoint it
+  flew to before the target, given or routed (m).
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ import math
 
 import numpy as np
 
+from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
 from tetherlift.analysis.geometry import inside_hulls, pair_distances
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -38,14 +48,6 @@ from tetherlift.vehicles import GRAVITY_M_S2
 
 FINAL_WINDOW_S = 5.0
 ESTIMATOR_SKIP_S = 2.0
-
-
-def _onsets(flags: np.ndarray) -> int:
-    """How many times each column of a (K, ...) boolean array turns True (a True first
-    sample counts)."""
-    f = flags.reshape(flags.shape[0], -1)
-    started = f[0].sum()
-    return int(started + np.sum(f[1:] & ~f[:-1]))
 
 
 def _spread(gamma: np.ndarray) -> np.ndarray:
@@ -57,13 +59,8 @@ def _j1(gamma: np.ndarray) -> np.ndarray:
     return np.sum((gamma - gamma.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
 
 
-def obstacle_clearance(log: RunLog, scenario: Scenario) -> np.ndarray:
-    """(K, n, m) m: each UAV body's gap to each cylinder's surface in the xy plane."""
-    radii = np.array([o.radius for o in scenario.obstacles])
-    if radii.size == 0:
-        return np.full((len(log.time), len(scenario.uavs), 0), np.inf)
-    d = np.linalg.norm(log.uav_pos[:, :, None, :2] - log.obstacle_center[:, None, :, :], axis=3)
-    return d - radii[None, None, :] - scenario.uav.body_radius
+def _min_or_none(values: np.ndarray) -> float | None:
+    return float(values.min()) if values.size else None
 
 
 def payload_in_hull(log: RunLog) -> np.ndarray:
@@ -71,13 +68,16 @@ def payload_in_hull(log: RunLog) -> np.ndarray:
     return inside_hulls(log.uav_pos[:, :, :2], log.payload_pos[:, :2])
 
 
-def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict:
-    """All metrics of the run as a JSON-ready dict (see the module docstring)."""
+def compute_metrics(
+    log: RunLog, scenario: Scenario, wall_time_s: float, waypoints: list | None = None
+) -> dict:
+    """All metrics of the run as a JSON-ready dict (see the module docstring); ``waypoints``
+    (m) are those the planner flew to, when known (``Flight.waypoints``)."""
     t = log.time
     gamma = np.linalg.norm(log.tension, axis=2)
     centroid = log.uav_pos.mean(axis=1)
     centroid_speed = np.linalg.norm(log.uav_vel.mean(axis=1), axis=1)
-    off_target = np.linalg.norm(centroid - np.array(scenario.target), axis=1)
+    off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
     within = off_target <= scenario.target_tolerance
     reached = bool(within[-1] and centroid_speed[-1] <= scenario.settle_speed)
     arrival = None
@@ -88,8 +88,9 @@ def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict
     planned = log.planning if log.planning.any() else np.ones_like(log.planning)
     first = int(np.argmax(planned))
     separation, _ = pair_distances(log.uav_pos)
-    contact_uav = separation < 2.0 * scenario.uav.body_radius
-    clearance = obstacle_clearance(log, scenario)
+    clearances = system_clearances(log, scenario)
+    episodes = contact_episodes(clearances)
+    sample_s = scenario.dt * scenario.log_every
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
@@ -103,7 +104,10 @@ def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict
         "final_distance_to_target_m": float(off_target[-1]),
         "duration_s": simulated,
         "min_uav_separation_m": float(separation.min()),
-        "min_obstacle_clearance_m": float(clearance.min()) if clearance.size else None,
+        "min_obstacle_clearance_m": _min_or_none(clearances["uav_obstacle"]),
+        "min_cable_clearance_m": _min_or_none(clearances["cable_obstacle"]),
+        "min_payload_clearance_m": _min_or_none(clearances["payload_obstacle"]),
+        "obstacle_in_polygon_s": float(obstacle_in_polygon(log).sum() * sample_s),
         "payload_in_hull_fraction": float(payload_in_hull(log)[planned].mean()),
         "tension_spread_initial": float(_spread(gamma[first])),
         "tension_spread_final": float(_spread(gamma[final]).mean()),
@@ -116,7 +120,11 @@ def compute_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict
         "payload_weight_N": weight,
         "max_tension_N": float(gamma.max()),
         "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),
-        "collisions": _onsets(clearance < 0.0) + _onsets(contact_uav),
+        "collisions": sum(episodes.values()),
+        "collisions_by_kind": episodes,
+        "stalled": bool(log.stalls[-1] > 0),
+        "stalls": int(log.stalls[-1]),
+        "waypoints": scenario.waypoints if waypoints is None else waypoints,
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
     }

@@ -93,7 +93,7 @@ def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: b
     if len(flight.log.time) == 0:
         metrics = {"scenario": scenario.name, "completed": False}
     else:
-        metrics = compute_metrics(flight.log, scenario, flight.wall_time_s)
+        metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
         metrics["completed"] = flight.diverged is None
         metrics["compile_time_s"] = flight.compile_time_s
         write_log(out / "log.parquet", flight.log, scenario)

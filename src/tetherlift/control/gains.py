@@ -49,7 +49,7 @@ AXES = ("x", "y", "z")
 
 
 class GainConditionError(ConfigError):
-    """The configured gains violate condition (17) or (19); the message says which and why."""
+    """The configured gains are certainly unstable; the message says which and why."""
 
 
 @dataclass(frozen=True)
@@ -149,11 +149,13 @@ def _require_positive_gains(gains: ControlGains, names: tuple[str, ...], why: st
 
 
 def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> ConditionMargins:
-    """Refuse gains that violate (17), (19) or Theorem 3's positivity, naming the condition.
+    """Refuse gains that are certainly unstable, naming the field; return the margins of the
+    sufficient conditions (17) and (19), which :func:`gain_notices` reports but never enforces.
 
-    With the control step ``dt`` (s), also refuse observer gains too fast for it: the
-    forward-Euler observer's error matrix ``I + dt L`` must have spectral radius below 1.
-    Returns the margins when every condition holds.
+    Refused: an observer matrix L that is not Hurwitz (L1 or L2 <= 0 on an axis), a
+    non-positive C_p, R_p, C_a or R_a (Theorems 2 and 3 need them positive), and, with the
+    control step ``dt`` (s), observer gains too fast for it (the forward-Euler observer's error
+    matrix ``I + dt L`` must have spectral radius below 1).
     """
     l1 = np.array(gains.observer_l1_per_s)
     l2 = np.array(gains.observer_l2_per_s2)
@@ -163,17 +165,10 @@ def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> Condi
         if bad.size:
             k = int(bad[0])
             raise GainConditionError(
-                f"control.{name}[{k}]: condition (17) fails: the observer error matrix "
-                f"L = [[-L1, I], [-L2, 0]] is not Hurwitz on axis {AXES[k]} (needs L1 > 0 and "
-                f"L2 > 0, got L1 = {l1[k]}, L2 = {l2[k]}; max Re(eig L) = "
-                f"{np.max(margins.observer_eigenvalues.real):.3g})"
+                f"control.{name}[{k}]: the observer error matrix L = [[-L1, I], [-L2, 0]] is "
+                f"not Hurwitz on axis {AXES[k]} (needs L1 > 0 and L2 > 0, got L1 = {l1[k]}, "
+                f"L2 = {l2[k]}; max Re(eig L) = {np.max(margins.observer_eigenvalues.real):.3g})"
             )
-    if margins.observer_margin <= 0.0:
-        raise GainConditionError(
-            "control.observer gains: condition (17) fails: 1 - ||P gamma||_2 = "
-            f"{margins.observer_margin:.3f} <= 0 (P solves L^T P + P L = -I); raise L1 "
-            "relative to sqrt(L2) to damp the observer"
-        )
     if dt is not None:
         radius = float(np.max(np.abs(1.0 + dt * margins.observer_eigenvalues)))
         if radius >= 1.0:
@@ -182,15 +177,25 @@ def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> Condi
                 f"discrete observer's error matrix I + dt L has spectral radius {radius:.3f} "
                 ">= 1 (keep dt * L1 well below 2)"
             )
-    _require_positive_gains(gains, ("position_c", "position_r"), "condition (19) fails: Theorem 2")
-    if margins.combined_margin <= 0.0:
-        m_min = float(np.min(np.asarray(uav_mass, dtype=float)))
-        r_min = float(np.min(gains.position_r))
-        raise GainConditionError(
-            "control gains: condition (19) fails: 1 - ||P gamma||_2 = "
-            f"{margins.observer_margin:.3f} must exceed 1/(4 min(R_p) m^2) = "
-            f"{1.0 / (4.0 * r_min * m_min * m_min):.3f} for a UAV of {m_min} kg; use faster "
-            "observer gains or a larger R_p"
-        )
+    _require_positive_gains(gains, ("position_c", "position_r"), "Theorem 2")
     _require_positive_gains(gains, ("attitude_c", "attitude_r"), "Theorem 3")
     return margins
+
+
+def gain_notices(margins: ConditionMargins, uav_mass) -> list[str]:
+    """Warnings for the sufficient conditions (17) and (19) that the gains do not meet, each
+    with its margin (flying on is allowed: neither condition is necessary)."""
+    notices = []
+    if margins.observer_margin <= 0.0:
+        notices.append(
+            "warning: condition (17) is not met: 1 - ||P gamma||_2 = "
+            f"{margins.observer_margin:.3f} <= 0 (a sufficient condition; flying anyway)"
+        )
+    if margins.combined_margin <= 0.0:
+        m_min = float(np.min(np.asarray(uav_mass, dtype=float)))
+        notices.append(
+            f"warning: condition (19) is not met for a UAV of {m_min:g} kg: margin "
+            f"{margins.combined_margin:.3g} (1 - ||P gamma||_2 - 1/(4 min(R_p) m^2); a "
+            "sufficient condition in SI units, not a necessary one; flying anyway)"
+        )
+    return notices

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.control.attitude import attitude_law
-from tetherlift.control.gains import ControlGains, check_gains
+from tetherlift.control.gains import ControlGains, check_gains, gain_notices
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.position import position_law
 from tetherlift.control.reference import ReferenceArrays
@@ -189,7 +189,8 @@ class FlightStack:
     Parameters
     ----------
     team : the UAVs' own parameters (mass, inertia, actuator limits).
-    gains : :class:`ControlGains`; checked against (17) and (19) here.
+    gains : :class:`ControlGains`; refused if certainly unstable; ``margins`` holds those of
+        the sufficient conditions (17) and (19), ``notices`` warns of those not met.
     dt : s, the control step.
 
     ``update(observation, reference)`` returns ``(thrust (n,) N, torque (n, 3) N m)``; the
@@ -201,6 +202,7 @@ class FlightStack:
             raise ConfigError(f"team: expected a UavTeam, got {type(team).__name__}")
         self.gains = ControlGains() if gains is None else gains
         self.margins = check_gains(self.gains, team.mass, dt)
+        self.notices = gain_notices(self.margins, team.mass)
         self.n = team.n
         self.params = make_params(team, self.gains, dt)
         self.state = make_control_state(team.n)

@@ -1,54 +1,96 @@
-"""Gains of the formation planner, and their packing for the compiled kernels.
+"""Gains of the formation planner, the defaults it derives from the team, and their packing
+for the compiled kernels.
 
-Defaults are the paper's Section V (k1, k2, k3, c) and potentials sized for its 10-m scale;
-:mod:`tetherlift.plan.planner` gives the laws they enter.
+k1, k2, k3 and c default to the paper's Section V. Every other length, speed, acceleration and
+rate left at ``None`` is derived from what the team knows at the start (:class:`TeamScale`):
+its own formation (the radius R of the start formation about its centroid), body radius and
+thrust limit, never the payload or the cables. The scaling is Froude's: a cable-suspended
+load swings with a time scale sqrt(L / g), and the team's size stands in for the unknown
+cable length L, so speeds scale as sqrt(g R) and lengths as R:
+
+======================  ===========================================  ==================
+field                   default                                      paper team (R 6.9 m)
+======================  ===========================================  ==================
+approach_speed_m_s      0.18 sqrt(g R) (cruise speed)                1.48 m/s
+max_speed_m_s           2 x cruise                                   2.96 m/s
+max_accel_m_s2          min(0.15 g, 0.25 (thrust/weight - 1) g)      1.47 m/s^2
+target_knee_m           0.5 R                                        3.5 m
+obstacle_range_m        0.45 R, at least 2 body radii                3.1 m
+obstacle_push_m_s       25 x cruise                                  37 m/s
+spacing_push_m_s        25 x cruise                                  37 m/s
+spacing_spring_per_s    8 x cruise / R                               1.7 1/s
+share_speed_m_s         cruise / 3                                   0.49 m/s
+obstacle_horizon_s      R / cruise                                   4.7 s
+waypoint_radius_m       0.5 R                                        3.5 m
+stall_window_s          4 R / cruise, at least 4 s                   18.7 s
+======================  ===========================================  ==================
 
 Cruise speed: in steady flight without F1, ``|p_c^d'| = k1 k3 c a / (k2 + k1 k3)`` where a is
 the target bowl's gain, so the gain is set from ``approach_speed_m_s``.
+
+Tension sharing (F1, (7)) is in newtons. A UAV whose desired position moves at v feels its
+cable's tension change at about ``m w^2 v`` per second, w^2 the stiffness per unit mass of its
+position loop (about C_p R_p, 1/s^2), so the sharing loop's rate is ``w^2 m v / dGamma``: a
+fixed gain in m/s per newton is a thousand times faster on a 25 kg airframe than on a 40 g
+one, and the heavy team's cables snap between slack and taut. By default F1 is therefore
+scaled per UAV by ``kappa_i = share_gain (k2 + k1 k3) / (k1 m_i g)``: an imbalance of one UAV
+weight asks ``share_gain_m_s`` (3.3 m/s, which is the printed law, kappa = 1, on the paper's
+4 kg UAVs), and the loop's rate, ``w^2 share_gain / g``, is the same at every scale.
+``share_scale`` fixes kappa instead (1 is (7) as printed).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import NamedTuple
 
 import numpy as np
 
 from tetherlift.errors import ConfigError
 from tetherlift.validation import as_array, require_non_negative, require_positive
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
+
+FROUDE = 0.18  # cruise speed / sqrt(g R)
+MAX_ACCEL_G = 0.15  # default acceleration limit, in g
+TAUT_FLOOR_WEIGHT = 0.05  # a cable carrying less (in UAV weights) says nothing of the payload
+SHARE_GAIN_M_S = 3.3  # F1's speed per UAV weight of imbalance: (7) on the paper's 4 kg UAVs
+SHAPE_SPRING_FRACTION = 0.01  # the spring towards the start shape, in spacing springs
+FOOTPRINT_SOFTNESS = 0.05  # temperature of the footprint's soft support function, in R
 
 
 @dataclass(frozen=True)
 class PlannerGains:
-    """Parameters of the planner; defaults are the paper's Section V (k1, k2, k3, c) and
-    potentials sized for its 10-m scale.
+    """Parameters of the planner (``None``: derived from the team, see the module docstring).
 
     Attributes
     ----------
     k1 : 1/M_d, 1/kg.  k2 : D_d/M_d, 1/s.  k3 : gain of (9), N s/m.  c : team weight of (3).
-    tension_sharing_sign : +1 (this package's F1, see the module docstring) or -1 (as printed).
+    tension_sharing_sign : +1 (this package's F1, see :mod:`tetherlift.plan.planner`) or -1
+        (as printed).
     slack_blend : eps of the regularised cable direction (dimensionless).
     tension_filter_s : time constant of a first-order low-pass on the estimated tensions
-        before F1 (0: none, F1' then uses the observer's rate estimate). The load sharing
-        settles over seconds; the filter keeps measurement noise that passes through the
-        observer out of the desired accelerations.
+        before F1 and the payload estimate (0: none, F1' then uses the observer's rate).
     approach_speed_m_s : steady cruise speed towards the target (sets V_tar's gain).
     target_knee_m : distance from the target inside which the pull becomes linear (V_tar).
     spacing_min_m, spacing_max_m : the band [d_min, d_max] of UAV distances where V_ij = 0,
         the same for every pair; ``None`` gives each pair its own band around its distance
         in the start formation, ``spacing_min_fraction`` and ``spacing_max_fraction`` of it
-        (so the formation can shrink and stretch, but a squeezed formation opens up again).
+        (a lower edge that would not clear the bodies is moved up, and said in the notices).
     spacing_push_m_s : |grad| of the inner wall of V_ij halfway between contact and d_min, m/s.
     spacing_spring_per_s : stiffness of V_ij beyond d_max (|grad| per metre of stretch), 1/s.
     obstacle_range_m : clearance at which V_obs activates, m.
     obstacle_push_m_s : |grad V_obs| at half that clearance, m/s.
-    share_speed_m_s : the largest steady speed F1 alone may ask of a UAV (it caps |F1| at
-        ``share_speed (k2 + k1 k3) / k1``): a slack cable's UAV then tightens it gently
-        instead of snapping it taut under a heavy payload. ``None``: no cap, as in (7).
-    max_speed_m_s, max_accel_m_s2 : limits on |p_i^d'| and |p_i^d''| (a planner must not ask
-        more than the team can fly; the admittance model alone would turn a large tension
-        imbalance into metres per second squared).
+    obstacle_horizon_s : a moving cylinder is avoided as the path it sweeps over this time.
+    share_speed_m_s : the largest steady speed F1 alone may ask of a UAV. ``0``: no cap.
+    share_gain_m_s : the steady speed F1 asks for an imbalance of one UAV weight (3.3 m/s by
+        default, see the module docstring).
+    share_scale : a fixed scale of F1 (1: the printed (7) in newtons) instead of
+        ``share_gain_m_s``.
+    max_speed_m_s, max_accel_m_s2 : limits on |p_i^d'| and |p_i^d''|.
+    waypoint_radius_m : an intermediate waypoint counts as passed within this distance.
+    stall_window_s : the team has stalled when its distance to the current waypoint has not
+        fallen by a tenth of R for this long; it then routes around the cylinders it knows.
     plan_every : planning period in control steps (1: every step).
     """
 
@@ -59,22 +101,36 @@ class PlannerGains:
     tension_sharing_sign: int = 1
     slack_blend: float = 0.05
     tension_filter_s: float = 0.1
-    approach_speed_m_s: float = 1.5
-    target_knee_m: float = 3.0
+    approach_speed_m_s: float | None = None
+    target_knee_m: float | None = None
     spacing_min_m: float | None = None
     spacing_max_m: float | None = None
     spacing_min_fraction: float = 0.5
     spacing_max_fraction: float = 1.25
-    spacing_push_m_s: float = 40.0
-    spacing_spring_per_s: float = 2.0
-    obstacle_range_m: float = 3.0
-    obstacle_push_m_s: float = 40.0
-    share_speed_m_s: float | None = 0.5
-    max_speed_m_s: float = 3.0
-    max_accel_m_s2: float = 1.5
+    spacing_push_m_s: float | None = None
+    spacing_spring_per_s: float | None = None
+    obstacle_range_m: float | None = None
+    obstacle_push_m_s: float | None = None
+    obstacle_horizon_s: float | None = None
+    share_speed_m_s: float | None = None
+    share_gain_m_s: float | None = None
+    share_scale: float | None = None
+    max_speed_m_s: float | None = None
+    max_accel_m_s2: float | None = None
+    waypoint_radius_m: float | None = None
+    stall_window_s: float | None = None
     plan_every: int = 1
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            field = f"planner.{f.name}"
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(f"{field}: must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError(f"{field}: must be finite, got {value!r}")
         for name in (
             "k1",
             "k2",
@@ -85,11 +141,20 @@ class PlannerGains:
             "spacing_spring_per_s",
             "obstacle_range_m",
             "obstacle_push_m_s",
+            "share_gain_m_s",
+            "share_scale",
             "max_speed_m_s",
             "max_accel_m_s2",
+            "waypoint_radius_m",
+            "stall_window_s",
         ):
-            field = f"planner.{name}"
-            require_positive(field, as_array(field, getattr(self, name), ()))
+            if getattr(self, name) is not None:
+                field = f"planner.{name}"
+                require_positive(field, as_array(field, getattr(self, name), ()))
+        for name in ("tension_filter_s", "share_speed_m_s", "obstacle_horizon_s"):
+            if getattr(self, name) is not None:
+                field = f"planner.{name}"
+                require_non_negative(field, as_array(field, getattr(self, name), ()))
         if not 0.0 < self.c < 1.0:
             raise ConfigError(f"planner.c: must be in (0, 1), got {self.c!r}")
         if self.tension_sharing_sign not in (1, -1):
@@ -102,13 +167,8 @@ class PlannerGains:
                 f"spacing_max_fraction, got {self.spacing_min_fraction} and "
                 f"{self.spacing_max_fraction}"
             )
-        field = "planner.tension_filter_s"
-        require_non_negative(field, as_array(field, self.tension_filter_s, ()))
         if not 0.0 < self.slack_blend < 1.0:
             raise ConfigError(f"planner.slack_blend: must be in (0, 1), got {self.slack_blend!r}")
-        if self.share_speed_m_s is not None:
-            field = "planner.share_speed_m_s"
-            require_positive(field, as_array(field, self.share_speed_m_s, ()))
         if int(self.plan_every) != self.plan_every or self.plan_every < 1:
             raise ConfigError(f"planner.plan_every: must be an integer >= 1, got {self.plan_every}")
         lo, hi = self.spacing_min_m, self.spacing_max_m
@@ -120,9 +180,61 @@ class PlannerGains:
     @property
     def target_gain_m_s(self) -> float:
         """|grad V_tar| far from the target, m/s (from the cruise speed, see the module)."""
+        if self.approach_speed_m_s is None:
+            raise ValueError("approach_speed_m_s is derived from the team: resolve the gains")
         return (
             self.approach_speed_m_s * (self.k2 + self.k1 * self.k3) / (self.k1 * self.k3 * self.c)
         )
+
+
+class TeamScale(NamedTuple):
+    """What the derived defaults are made of, from the team's own start."""
+
+    radius_m: float  # RMS xy distance of the start formation from its centroid (>= 4 bodies)
+    body_radius_m: float  # the largest body radius
+    weight_n: float  # the lightest UAV's weight
+    thrust_to_weight: float  # the smallest thrust limit over weight
+
+
+def team_scale(team: UavTeam, start_positions) -> TeamScale:
+    """The :class:`TeamScale` of a team starting (at rest) at ``start_positions`` (n, 3) m."""
+    p = np.asarray(start_positions, dtype=float)[:, :2]
+    body = float(np.max(team.body_radius))
+    spread = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
+    weight = team.mass * GRAVITY_M_S2
+    return TeamScale(
+        radius_m=max(spread, 4.0 * body),
+        body_radius_m=body,
+        weight_n=float(np.min(weight)),
+        thrust_to_weight=float(np.min(team.thrust_max / weight)),
+    )
+
+
+def resolve_gains(gains: PlannerGains, scale: TeamScale) -> PlannerGains:
+    """``gains`` with every ``None`` replaced by its default for a team of this scale."""
+    radius = scale.radius_m
+    cruise = (
+        FROUDE * math.sqrt(GRAVITY_M_S2 * radius)
+        if gains.approach_speed_m_s is None
+        else gains.approach_speed_m_s
+    )
+    derived = {
+        "approach_speed_m_s": cruise,
+        "max_speed_m_s": 2.0 * cruise,
+        "max_accel_m_s2": GRAVITY_M_S2
+        * min(MAX_ACCEL_G, 0.25 * max(scale.thrust_to_weight - 1.0, 0.04)),
+        "target_knee_m": 0.5 * radius,
+        "obstacle_range_m": max(0.45 * radius, 2.0 * scale.body_radius_m),
+        "obstacle_push_m_s": 25.0 * cruise,
+        "spacing_push_m_s": 25.0 * cruise,
+        "spacing_spring_per_s": 8.0 * cruise / radius,
+        "share_speed_m_s": cruise / 3.0,
+        "share_gain_m_s": SHARE_GAIN_M_S,
+        "obstacle_horizon_s": radius / cruise,
+        "waypoint_radius_m": 0.5 * radius,
+        "stall_window_s": max(4.0, 4.0 * radius / cruise),
+    }
+    return replace(gains, **{k: v for k, v in derived.items() if getattr(gains, k) is None})
 
 
 class PlannerParams(NamedTuple):
@@ -144,11 +256,23 @@ class PlannerParams(NamedTuple):
     spacing_max: np.ndarray  # (n, n) m, upper edge
     spacing_gain: np.ndarray  # (n, n) m^3/s, repulsion gain of each pair's inner wall
     spacing_spring: float  # 1/(m s)
+    spacing_rest: np.ndarray  # (n, n) m, each pair's horizontal distance at the start
+    spacing_shape: float  # 1/(m s), the weak spring towards it
     obstacle_range: float  # m
     obstacle_gain: float  # m^3/s
+    obstacle_horizon: float  # s
+    footprint_softness: float  # m, temperature of the footprint's soft support function
+    share_gain: float  # m/s per UAV weight of imbalance, or 0 when share_scale is fixed
+    share_scale: float  # dimensionless scale of F1 when fixed
+    weight: np.ndarray  # (n,) N, each UAV's weight
+    taut_floor: float  # N, tension below which a cable does not locate the payload
     max_share: float  # N, cap on |F1_i|
     max_speed: float  # m/s
     max_accel: float  # m/s^2
+    waypoint_radius: float  # m
+    stall_window: int  # control steps without progress that make a stall
+    stall_progress: float  # m, the progress that resets the stall clock
+    route_clearance: float  # m, the radius of the team's footprint for routing
 
 
 def _repulsion_gain(push_m_s: float, range_m):
@@ -156,63 +280,105 @@ def _repulsion_gain(push_m_s: float, range_m):
     return push_m_s * range_m**3 / 4.0
 
 
-def spacing_bands(gains: PlannerGains, start_positions) -> tuple[np.ndarray, np.ndarray]:
+def spacing_bands(
+    gains: PlannerGains, body_radius, start_positions
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Each pair's band edges (n, n) m: the configured ones, or fractions of the start
-    distances."""
+    distances; a lower edge that does not clear the two bodies is moved halfway between
+    contact and the start distance. Returns the edges and a notice per adapted pair."""
     p = np.asarray(start_positions, dtype=float)
+    radius = np.asarray(body_radius, dtype=float)
     d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
     lo = gains.spacing_min_fraction * d if gains.spacing_min_m is None else gains.spacing_min_m
     hi = gains.spacing_max_fraction * d if gains.spacing_max_m is None else gains.spacing_max_m
     lo = np.broadcast_to(np.asarray(lo, dtype=float), d.shape).copy()
     hi = np.broadcast_to(np.asarray(hi, dtype=float), d.shape).copy()
-    return lo, hi
+    contact = radius[:, None] + radius[None, :]
+    notices = []
+    n = len(radius)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if lo[i, j] > contact[i, j] and hi[i, j] > max(lo[i, j], d[i, j]):
+                continue
+            if d[i, j] <= contact[i, j]:
+                raise ConfigError(
+                    f"uavs: UAVs {i + 1} and {j + 1} start {d[i, j]:.3f} m apart, their bodies "
+                    f"overlap (contact at {contact[i, j]:.3f} m)"
+                )
+            new_lo = min(max(lo[i, j], contact[i, j] + 0.5 * (d[i, j] - contact[i, j])), d[i, j])
+            new_hi = max(hi[i, j], d[i, j] * gains.spacing_max_fraction)
+            notices.append(
+                f"planner: the spacing band of UAVs {i + 1} and {j + 1} "
+                f"[{lo[i, j]:.3f}, {hi[i, j]:.3f}] m does not fit their start distance "
+                f"{d[i, j]:.3f} m and body contact {contact[i, j]:.3f} m; flying "
+                f"[{new_lo:.3f}, {new_hi:.3f}] m"
+            )
+            lo[i, j] = lo[j, i] = new_lo
+            hi[i, j] = hi[j, i] = new_hi
+    return lo, hi, notices
+
+
+class PlannerSetup(NamedTuple):
+    """The planner for one team: its resolved gains, packed numbers and start notices."""
+
+    gains: PlannerGains
+    params: PlannerParams
+    notices: list[str]
 
 
 def make_planner_params(
-    gains: PlannerGains, body_radius, start_positions, dt: float
-) -> PlannerParams:
-    """Pack the gains for a team with these body radii (n,) m starting at ``start_positions``."""
-    radius = np.asarray(body_radius, dtype=float).copy()
-    lo, hi = spacing_bands(gains, start_positions)
+    gains: PlannerGains, team: UavTeam, start_positions, dt: float
+) -> PlannerSetup:
+    """Resolve and pack the gains for ``team`` starting at ``start_positions`` (n, 3) m."""
+    start = as_array("start_positions", start_positions, (team.n, 3))
+    scale = team_scale(team, start)
+    g = resolve_gains(gains, scale)
+    radius = np.asarray(team.body_radius, dtype=float).copy()
+    lo, hi, notices = spacing_bands(g, radius, start)
     contact = radius[:, None] + radius[None, :]
     off = ~np.eye(len(radius), dtype=bool)
-    if np.any(lo[off] >= hi[off]):
-        raise ConfigError("planner.spacing_min_m: must be below spacing_max_m")
-    if np.any(lo[off] <= contact[off]):
-        i, j = np.argwhere((lo <= contact) & off)[0]
+    if g.k2 * dt * g.plan_every >= 1.0:
         raise ConfigError(
-            f"planner.spacing_min_m: the band of UAVs {i} and {j} starts at {lo[i, j]:.3f} m, "
-            f"not above the contact distance of their bodies ({contact[i, j]:.3f} m); the start "
-            "formation is too tight for spacing_min_fraction, or spacing_min_m is too small"
-        )
-    if gains.k2 * dt * gains.plan_every >= 1.0:
-        raise ConfigError(
-            f"planner.plan_every: k2 x planning period = {gains.k2 * dt * gains.plan_every:.2f}"
+            f"planner.plan_every: k2 x planning period = {g.k2 * dt * g.plan_every:.2f}"
             " must stay below 1 for the admittance model to integrate stably"
         )
     wall = np.where(off, lo - contact, 1.0)
-    return PlannerParams(
+    centred = start[:, :2] - start[:, :2].mean(axis=0)
+    params = PlannerParams(
         dt=float(dt),
-        plan_every=int(gains.plan_every),
-        k1=float(gains.k1),
-        k2=float(gains.k2),
-        k3=float(gains.k3),
-        c=float(gains.c),
-        sign=float(gains.tension_sharing_sign),
-        slack_blend=float(gains.slack_blend),
-        tension_filter=float(gains.tension_filter_s),
-        target_gain=gains.target_gain_m_s,
-        target_knee=float(gains.target_knee_m),
+        plan_every=int(g.plan_every),
+        k1=float(g.k1),
+        k2=float(g.k2),
+        k3=float(g.k3),
+        c=float(g.c),
+        sign=float(g.tension_sharing_sign),
+        slack_blend=float(g.slack_blend),
+        tension_filter=float(g.tension_filter_s),
+        target_gain=g.target_gain_m_s,
+        target_knee=float(g.target_knee_m),
         body_radius=radius,
         spacing_min=lo,
         spacing_max=hi,
-        spacing_gain=_repulsion_gain(gains.spacing_push_m_s, wall),
-        spacing_spring=float(gains.spacing_spring_per_s),
-        obstacle_range=float(gains.obstacle_range_m),
-        obstacle_gain=_repulsion_gain(gains.obstacle_push_m_s, gains.obstacle_range_m),
+        spacing_gain=_repulsion_gain(g.spacing_push_m_s, wall),
+        spacing_spring=float(g.spacing_spring_per_s),
+        spacing_rest=np.linalg.norm(start[:, None, :2] - start[None, :, :2], axis=2),
+        spacing_shape=SHAPE_SPRING_FRACTION * float(g.spacing_spring_per_s),
+        obstacle_range=float(g.obstacle_range_m),
+        obstacle_gain=_repulsion_gain(g.obstacle_push_m_s, g.obstacle_range_m),
+        obstacle_horizon=float(g.obstacle_horizon_s),
+        footprint_softness=FOOTPRINT_SOFTNESS * scale.radius_m,
+        share_gain=0.0 if g.share_scale is not None else float(g.share_gain_m_s),
+        share_scale=1.0 if g.share_scale is None else float(g.share_scale),
+        weight=np.asarray(team.mass, dtype=float) * GRAVITY_M_S2,
+        taut_floor=TAUT_FLOOR_WEIGHT * scale.weight_n,
         max_share=math.inf
-        if gains.share_speed_m_s is None
-        else gains.share_speed_m_s * (gains.k2 + gains.k1 * gains.k3) / gains.k1,
-        max_speed=float(gains.max_speed_m_s),
-        max_accel=float(gains.max_accel_m_s2),
+        if g.share_speed_m_s == 0.0
+        else g.share_speed_m_s * (g.k2 + g.k1 * g.k3) / g.k1,
+        max_speed=float(g.max_speed_m_s),
+        max_accel=float(g.max_accel_m_s2),
+        waypoint_radius=float(g.waypoint_radius_m),
+        stall_window=max(1, round(g.stall_window_s / dt)),
+        stall_progress=0.1 * scale.radius_m,
+        route_clearance=float(np.max(np.linalg.norm(centred, axis=1))) + scale.body_radius_m,
     )
+    return PlannerSetup(g, params, notices)

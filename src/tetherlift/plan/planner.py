@@ -32,8 +32,17 @@ k3 in N s/m, where J2 (m^2/s) is the cost of (3) with the potentials of
     J2 = sum_i sum_j V_ij(d_ij) + (1 - c) sum_i sum_k V_obs(rho_ik)
          + c n [V_tar(p_c - p_t) + sum_k V_obs(rho_ck)],
 
-d_ij = |p_i^d - p_j^d| (3D), rho_ik = |w_i^d - q_k| - r_k - r_body,i the clearance of UAV i's
-body to cylinder k in the xy plane, rho_ck = |w_c^d - q_k| - r_k that of the desired centroid.
+d_ij = |p_i^d - p_j^d| (3D; the band's springs act on the horizontal distance),
+rho_ik = |w_i^d - q_k| - r_k - r_body,i the clearance of UAV i's body to cylinder k in the xy
+plane, and rho_ck the clearance of the team's footprint (its UAVs and the payload estimated
+from the tension directions) to cylinder k, see :mod:`tetherlift.plan.footprint`. A moving
+cylinder counts as the path it sweeps over ``obstacle_horizon_s``.
+
+Waypoints and stalls: the planner flies to each waypoint of its route in turn (passed within
+``waypoint_radius_m``), then to the observation's target. When the desired centroid has not
+come closer to its goal for ``stall_window_s``, it has stalled in a local minimum of J2: it
+sets ``replan`` and the caller inserts a route around the cylinders
+(:mod:`tetherlift.plan.routing`).
 Both orders of each pair count, as in (3), so grad_i of the V_ij sum is ``2 sum_j V_ij'``.
 
 Feed-forward: the flight stack needs p_d''' (jerk). Differentiating (5) gives
@@ -56,12 +65,14 @@ import numpy as np
 from tetherlift.control.reference import ReferenceArrays
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation
+from tetherlift.plan.footprint import estimate_payload, footprint_term, swept_center
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.potentials import repulsion, spacing_band, target_bowl
+from tetherlift.plan.routing import reroute
 
 
 class PlannerState(NamedTuple):
-    """The desired state the planner integrates, and what it produced last."""
+    """The desired state the planner integrates, what it produced last, and its route."""
 
     started: np.ndarray  # (1,) bool
     steps: np.ndarray  # (1,) int64, control steps since the planner started
@@ -76,13 +87,30 @@ class PlannerState(NamedTuple):
     share_rate: np.ndarray  # (n,) N/s, rate of each |F1| (0 while capped)
     tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
     tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
+    payload_est: np.ndarray  # (3,) m, the payload position estimated from the tensions
+    payload_offset: np.ndarray  # (2,) m, its xy offset from the UAVs' centroid
+    route: np.ndarray  # (W, 3) m, waypoints flown before the target
+    route_count: np.ndarray  # (1,) int64, waypoints in ``route``
+    route_index: np.ndarray  # (1,) int64, the waypoint flown to now (count: the target)
+    best_distance: np.ndarray  # (1,) m, closest the centroid came to the current goal
+    since_progress: np.ndarray  # (1,) int64, control steps since it last came closer
+    stalls: np.ndarray  # (1,) int64, stalls noticed
+    replan: np.ndarray  # (1,) bool, a stall asks for a route (see plan.routing)
+    soft: np.ndarray  # (n + 1,) scratch of the footprint's support function
     cost: np.ndarray  # (5,) J1 (N^2, estimated tensions), J2 and its spacing, obstacle and
     # target parts (m^2/s)
 
 
-def make_planner_state(n: int) -> PlannerState:
-    """A planner that has not started (it starts from the reference it takes over)."""
+ROUTE_CAPACITY = 64  # waypoints a route may add to the given ones
+
+
+def make_planner_state(n: int, waypoints=()) -> PlannerState:
+    """A planner that has not started (it starts from the reference it takes over), with
+    the ``waypoints`` (k, 3) m to fly in order before the target."""
     f = np.zeros
+    given = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+    route = f((len(given) + ROUTE_CAPACITY, 3))
+    route[: len(given)] = given
     return PlannerState(
         started=np.zeros(1, dtype=np.bool_),
         steps=np.zeros(1, dtype=np.int64),
@@ -97,17 +125,37 @@ def make_planner_state(n: int) -> PlannerState:
         share_rate=f(n),
         tension_f=f((n, 3)),
         tension_f_rate=f((n, 3)),
+        payload_est=f(3),
+        payload_offset=f(2),
+        route=route,
+        route_count=np.array([len(given)], dtype=np.int64),
+        route_index=np.zeros(1, dtype=np.int64),
+        best_distance=np.full(1, np.inf),
+        since_progress=np.zeros(1, dtype=np.int64),
+        stalls=np.zeros(1, dtype=np.int64),
+        replan=np.zeros(1, dtype=np.bool_),
+        soft=f(n + 1),
         cost=f(5),
     )
 
 
 @kernel
-def _obstacle_term(pp, x, y, margin, centers, radii, weight, out):
+def _obstacle_term(pp, x, y, margin, centers, velocities, radii, weight, out):
     """Add ``weight`` x the V_obs sum at the xy point (x, y) with clearance margin ``margin``
-    (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,) accumulator."""
+    (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,) accumulator.
+    Moving cylinders count as the path they sweep (see :mod:`tetherlift.plan.footprint`)."""
     for k in range(radii.shape[0]):
-        dx = x - centers[k, 0]
-        dy = y - centers[k, 1]
+        qx, qy = swept_center(
+            centers[k, 0],
+            centers[k, 1],
+            velocities[k, 0],
+            velocities[k, 1],
+            pp.obstacle_horizon,
+            x,
+            y,
+        )
+        dx = x - qx
+        dy = y - qy
         dist = math.sqrt(dx * dx + dy * dy)
         v, dv = repulsion(dist - radii[k] - margin, pp.obstacle_range, pp.obstacle_gain)
         if dv != 0.0 or v != 0.0:
@@ -118,10 +166,23 @@ def _obstacle_term(pp, x, y, margin, centers, radii, weight, out):
 
 
 @kernel
-def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3, parts):
-    """J2 at desired positions ``pos`` (n, 3) m; writes grad J2 (n, 3) m/s into ``grad``,
-    J2's spacing, obstacle and target parts (m^2/s) into ``parts`` (3,), and returns J2.
-    ``acc3`` is a (3,) scratch array."""
+def cost_gradient(
+    pp,
+    pos,
+    obstacle_center,
+    obstacle_velocity,
+    obstacle_radius,
+    target,
+    payload_offset,
+    grad,
+    acc3,
+    soft,
+    parts,
+):
+    """J2 at desired positions ``pos`` (n, 3) m towards ``target`` (3,) m, with the payload's
+    estimated xy offset from the centroid ``payload_offset`` (2,) m; writes grad J2 (n, 3)
+    m/s into ``grad``, J2's spacing, obstacle and target parts (m^2/s) into ``parts`` (3,),
+    and returns J2. ``acc3`` (3,) and ``soft`` (n + 1,) are scratch."""
     n = pos.shape[0]
     c = pp.c
     spacing = 0.0
@@ -129,35 +190,41 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3,
     for i in range(n):
         for a in range(3):
             grad[i, a] = 0.0
-    # V_ij over ordered pairs: each unordered pair counted twice.
+    # V_ij over ordered pairs: each unordered pair counted twice. The wall acts on the 3D
+    # distance, the spring on the horizontal one (a UAV may climb or sink to share the load).
     for i in range(n):
         for j in range(i + 1, n):
             dx = pos[i, 0] - pos[j, 0]
             dy = pos[i, 1] - pos[j, 1]
             dz = pos[i, 2] - pos[j, 2]
-            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            flat = math.sqrt(dx * dx + dy * dy)
+            d = math.sqrt(flat * flat + dz * dz)
             contact = pp.body_radius[i] + pp.body_radius[j]
-            v, dv = spacing_band(
+            v, dv, dv_flat = spacing_band(
                 d,
+                flat,
                 contact,
                 pp.spacing_min[i, j],
                 pp.spacing_max[i, j],
+                pp.spacing_rest[i, j],
                 pp.spacing_gain[i, j],
                 pp.spacing_spring,
+                pp.spacing_shape,
             )
-            if dv != 0.0 or v != 0.0:
-                spacing += 2.0 * v
-                s = 2.0 * dv / max(d, 1e-12)
-                grad[i, 0] += s * dx
-                grad[i, 1] += s * dy
-                grad[i, 2] += s * dz
-                grad[j, 0] -= s * dx
-                grad[j, 1] -= s * dy
-                grad[j, 2] -= s * dz
+            spacing += 2.0 * v
+            s = 2.0 * dv / max(d, 1e-12)
+            s_flat = 2.0 * dv_flat / max(flat, 1e-12)
+            grad[i, 0] += (s + s_flat) * dx
+            grad[i, 1] += (s + s_flat) * dy
+            grad[i, 2] += s * dz
+            grad[j, 0] -= (s + s_flat) * dx
+            grad[j, 1] -= (s + s_flat) * dy
+            grad[j, 2] -= s * dz
     # Each UAV's own obstacle potential, weight (1 - c).
     cx = 0.0
     cy = 0.0
     cz = 0.0
+    margin = 0.0
     for i in range(n):
         acc3[0] = 0.0
         acc3[1] = 0.0
@@ -168,6 +235,7 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3,
             pos[i, 1],
             pp.body_radius[i],
             obstacle_center,
+            obstacle_velocity,
             obstacle_radius,
             1.0 - c,
             acc3,
@@ -178,23 +246,32 @@ def cost_gradient(pp, pos, obstacle_center, obstacle_radius, target, grad, acc3,
         cx += pos[i, 0]
         cy += pos[i, 1]
         cz += pos[i, 2]
+        margin = max(margin, pp.body_radius[i])
     cx /= n
     cy /= n
     cz /= n
-    # The team terms c n [V_tar(p_c) + sum_k V_obs(w_c)]; d p_c / d p_i = I / n.
+    # The team terms c n [V_tar(p_c) + sum_k V_obs(footprint_k)]; d p_c / d p_i = I / n.
+    for k in range(obstacle_radius.shape[0]):
+        qx, qy = swept_center(
+            obstacle_center[k, 0],
+            obstacle_center[k, 1],
+            obstacle_velocity[k, 0],
+            obstacle_velocity[k, 1],
+            pp.obstacle_horizon,
+            cx,
+            cy,
+        )
+        obstacles += footprint_term(
+            pp, pos, payload_offset, qx, qy, obstacle_radius[k], margin, c * n, grad, soft
+        )
     ex = cx - target[0]
     ey = cy - target[1]
     ez = cz - target[2]
     dist = math.sqrt(ex * ex + ey * ey + ez * ez)
     v_tar, dv_tar = target_bowl(dist, pp.target_gain, pp.target_knee)
     inv = 1.0 / max(dist, 1e-12)
-    acc3[0] = 0.0
-    acc3[1] = 0.0
-    acc3[2] = 0.0
-    _obstacle_term(pp, cx, cy, 0.0, obstacle_center, obstacle_radius, 1.0, acc3)
-    obstacles += c * n * acc3[0]
-    gx = c * (dv_tar * ex * inv + acc3[1])
-    gy = c * (dv_tar * ey * inv + acc3[2])
+    gx = c * dv_tar * ex * inv
+    gy = c * dv_tar * ey * inv
     gz = c * dv_tar * ez * inv
     for i in range(n):
         grad[i, 0] += gx
@@ -239,11 +316,15 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         t = tension_est[i]
         gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (gamma - mean) * (gamma - mean)
-        raw = pp.sign * (mean - gamma)
+        kappa = pp.share_scale
+        if pp.share_gain > 0.0:
+            kappa = pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight[i])
+        raw = pp.sign * kappa * (mean - gamma)
         share = min(max(raw, -pp.max_share), pp.max_share)
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
-        ps.share_rate[i] = pp.sign * (mean_rate - ps.share_rate[i]) if share == raw else 0.0
+        rate = pp.sign * kappa * (mean_rate - ps.share_rate[i])
+        ps.share_rate[i] = rate if share == raw else 0.0
     ps.cost[0] = j1
 
 
@@ -287,13 +368,72 @@ def _limit_motion(pp, vel, acc, jerk):
 
 
 @kernel
+def _update_payload_offset(pp, obs, ps):
+    """Re-estimate the payload from the filtered tensions and keep its xy offset from the
+    observed centroid (held while no cable carries enough to say where it is)."""
+    n = obs.uav_pos.shape[0]
+    weight = estimate_payload(obs.uav_pos, ps.tension_f, pp.route_clearance, ps.payload_est)
+    if weight <= n * pp.taut_floor:
+        return
+    ox = ps.payload_est[0]
+    oy = ps.payload_est[1]
+    for i in range(n):
+        ox -= obs.uav_pos[i, 0] / n
+        oy -= obs.uav_pos[i, 1] / n
+    reach = math.sqrt(ox * ox + oy * oy)
+    scale = 1.0 if reach <= 2.0 * pp.route_clearance else 2.0 * pp.route_clearance / reach
+    ps.payload_offset[0] = scale * ox
+    ps.payload_offset[1] = scale * oy
+
+
+@kernel
+def _current_goal(ps, target, out):
+    """The point flown to now: the route's current waypoint, or the target."""
+    k = ps.route_index[0]
+    for a in range(3):
+        out[a] = ps.route[k, a] if k < ps.route_count[0] else target[a]
+
+
+@kernel
+def _watch_progress(pp, ps, goal):
+    """Pass an intermediate waypoint within ``waypoint_radius``; notice a stall (the
+    centroid has not come ``stall_progress`` closer to the goal for ``stall_window`` steps,
+    outside the target's knee) and ask for a route."""
+    n = ps.pos.shape[0]
+    dist2 = 0.0
+    for a in range(3):
+        centroid = 0.0
+        for i in range(n):
+            centroid += ps.pos[i, a] / n
+        dist2 += (centroid - goal[a]) * (centroid - goal[a])
+    dist = math.sqrt(dist2)
+    intermediate = ps.route_index[0] < ps.route_count[0]
+    if intermediate and dist <= pp.waypoint_radius:
+        ps.route_index[0] += 1
+        ps.best_distance[0] = math.inf
+        ps.since_progress[0] = 0
+        return
+    if dist < ps.best_distance[0] - pp.stall_progress:
+        ps.best_distance[0] = dist
+        ps.since_progress[0] = 0
+        return
+    ps.since_progress[0] += pp.plan_every
+    if ps.since_progress[0] >= pp.stall_window and dist > pp.target_knee:
+        ps.stalls[0] += 1
+        ps.replan[0] = True
+        ps.since_progress[0] = 0
+        ps.best_distance[0] = dist
+
+
+@kernel
 def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
     """One control step of the planner for the whole team.
 
-    Reads the observation (obstacles, target) and the estimated tensions T^ (n, 3) N and
-    their rates (n, 3) N/s only. On its first call it starts from ``ref`` (the desired
-    positions it takes over, at rest). Writes the desired state of this step into ``ref``
-    (pos, vel, acc, jerk) and then integrates it one step. ``scratch`` is a (3,) array.
+    Reads the observation (UAV positions, obstacles, target) and the estimated tensions T^
+    (n, 3) N and their rates (n, 3) N/s only. On its first call it starts from ``ref`` (the
+    desired positions it takes over, at rest). Writes the desired state of this step into
+    ``ref`` (pos, vel, acc, jerk) and then integrates it one step. ``scratch`` is a (6,)
+    array. A stall sets ``ps.replan`` (the caller routes, see :mod:`tetherlift.plan.routing`).
     """
     n = ps.pos.shape[0]
     if not ps.started[0]:
@@ -309,17 +449,25 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         for i in range(n):
             for a in range(3):
                 ps.grad_prev[i, a] = ps.grad[i, a]
+        _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
+        _update_payload_offset(pp, obs, ps)
+        goal = scratch[3:]
+        _current_goal(ps, obs.target, goal)
+        _watch_progress(pp, ps, goal)
+        _current_goal(ps, obs.target, goal)
         ps.cost[1] = cost_gradient(
             pp,
             ps.pos,
             obs.obstacle_center,
+            obs.obstacle_velocity,
             obs.obstacle_radius,
-            obs.target,
+            goal,
+            ps.payload_offset,
             ps.grad,
-            scratch,
+            scratch[:3],
+            ps.soft,
             ps.cost[2:],
         )
-        _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
             share_rate = ps.share_rate[i]
@@ -352,23 +500,28 @@ class FormationPlanner:
 
     Parameters
     ----------
-    body_radius : (n,) m, the UAVs' body radii (from their own airframes).
+    team : :class:`~tetherlift.vehicles.UavTeam`, the UAVs' own airframes (body radii,
+        masses and thrust limits set the derived defaults).
     start_positions : (n, 3) m, where the desired formation starts (at rest).
-    gains : :class:`PlannerGains`.
+    gains : :class:`PlannerGains` (``None`` fields derived from the team).
     dt : s, the control step.
+    waypoints : (k, 3) m, points to fly through in order before the observation's target.
 
     ``update(observation, tension_est, tension_rate_est)`` returns the
     :class:`~tetherlift.control.reference.ReferenceArrays` for this step. It reads an
-    :class:`~tetherlift.observation.Observation` (obstacles and target) and the estimated
-    tensions, nothing else.
+    :class:`~tetherlift.observation.Observation` (UAV positions, obstacles and target) and the
+    estimated tensions, nothing else. ``notices`` lists what the set-up adapted; ``gains``
+    holds every number it flies with.
     """
 
-    def __init__(self, body_radius, start_positions, gains: PlannerGains | None = None, dt=1e-3):
-        self.gains = PlannerGains() if gains is None else gains
+    def __init__(
+        self, team, start_positions, gains: PlannerGains | None = None, dt=1e-3, waypoints=()
+    ):
         start = np.asarray(start_positions, dtype=float)
+        setup = make_planner_params(PlannerGains() if gains is None else gains, team, start, dt)
+        self.gains, self.params, self.notices = setup
         self.n = start.shape[0]
-        self.params = make_planner_params(self.gains, body_radius, start, dt)
-        self.state = make_planner_state(self.n)
+        self.state = make_planner_state(self.n, waypoints)
         self.reference = ReferenceArrays(
             start.copy(),
             np.zeros_like(start),
@@ -376,7 +529,7 @@ class FormationPlanner:
             np.zeros_like(start),
             np.zeros(self.n),
         )
-        self._scratch = np.zeros(3)
+        self._scratch = np.zeros(6)
 
     def update(self, observation: Observation, tension_est, tension_rate_est) -> ReferenceArrays:
         """The desired state of every UAV for this step."""
@@ -387,13 +540,8 @@ class FormationPlanner:
             )
         t_est = np.ascontiguousarray(tension_est, dtype=float).reshape(self.n, 3)
         r_est = np.ascontiguousarray(tension_rate_est, dtype=float).reshape(self.n, 3)
-        plan_step(
-            self.params,
-            observation.pack(),
-            t_est,
-            r_est,
-            self.state,
-            self.reference,
-            self._scratch,
-        )
+        packed = observation.pack()
+        plan_step(self.params, packed, t_est, r_est, self.state, self.reference, self._scratch)
+        if self.state.replan[0]:
+            reroute(self.params, self.state, packed)
         return self.reference

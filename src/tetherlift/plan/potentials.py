@@ -13,7 +13,12 @@ The paper names V_ij, V_obs and V_tar without defining them. This package uses:
 * **Spacing band** V_ij on the distance d_ij (m) between two desired positions:
   repulsion on the clearance ``d - d_contact`` with range ``d_min - d_contact`` inside the band's
   lower edge ``d_min``, zero inside the band ``[d_min, d_max]``, and a spring
-  ``k_spring/2 (d - d_max)^2`` (k_spring in 1/(m s)) beyond its upper edge ``d_max``.
+  ``k_spring/2 (h - d_max)^2`` (k_spring in 1/(m s)) on their horizontal distance h beyond its
+  upper edge ``d_max``, plus a weak spring ``k_shape/2 (h - h_0)^2`` towards the pair's
+  horizontal distance h_0 in the start formation, so that a formation squeezed through a gap
+  opens up again instead of staying folded. The wall keeps bodies apart in 3D, while the
+  springs leave UAVs free to climb or sink (which is how a slack cable's UAV takes up its share
+  of the load).
 * **Target** V_tar on the error e = p_c - p_t (m), a pseudo-Huber bowl with gain ``a`` (m/s)
   and knee ``delta`` (m):
 
@@ -49,14 +54,21 @@ def repulsion(rho, rho0, gain):
 
 
 @kernel
-def spacing_band(d, d_contact, d_min, d_max, gain_repel, gain_spring):
-    """(V, dV/dd) of the spacing potential V_ij on the distance ``d`` (m) of two UAVs."""
+def spacing_band(d, flat, d_contact, d_min, d_max, rest, gain_repel, gain_spring, gain_shape):
+    """(V, dV/dd, dV/dflat) of the spacing potential V_ij at the distance ``d`` (m) of two UAVs
+    and their horizontal distance ``flat`` <= d (m): see the module docstring."""
+    value = 0.0
+    slope_d = 0.0
     if d < d_min:
-        return repulsion(d - d_contact, d_min - d_contact, gain_repel)
-    if d > d_max:
-        stretch = d - d_max
-        return 0.5 * gain_spring * stretch * stretch, gain_spring * stretch
-    return 0.0, 0.0
+        value, slope_d = repulsion(d - d_contact, d_min - d_contact, gain_repel)
+    offset = flat - rest
+    value += 0.5 * gain_shape * offset * offset
+    slope_flat = gain_shape * offset
+    if flat > d_max:
+        stretch = flat - d_max
+        value += 0.5 * gain_spring * stretch * stretch
+        slope_flat += gain_spring * stretch
+    return value, slope_d, slope_flat
 
 
 @kernel

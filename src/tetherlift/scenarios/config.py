@@ -3,8 +3,9 @@
 A scenario is one YAML mapping. These fields are fixed (SI units): ``name``, ``duration``
 (s), ``uav.mass`` (kg, every UAV), ``uavs`` (initial positions, m), ``payload.mass`` (kg),
 ``payload.position`` (m), ``cables.lengths`` (m), ``obstacles`` (each ``center`` [x, y] m,
-``radius`` m, optional ``velocity`` [vx, vy] m/s), ``target`` [x, y, z] m, and the optional
-``ground``. The rest have defaults: the UAV airframe, the cable model, the take-off (or a
+``radius`` m, optional ``velocity`` [vx, vy] m/s), ``target`` [x, y, z] m (or ``targets``, a
+list of waypoints flown in order, the last one the target), and the optional ``ground``.
+The rest have defaults: the UAV airframe, the cable model, the take-off (or a
 ``hold`` of the start formation) before the planner starts, the gains
 of the planner (``planner``, the fields of :class:`~tetherlift.plan.planner.PlannerGains`) and
 of the flight stack (``control``, those of :class:`~tetherlift.control.gains.ControlGains`),
@@ -103,7 +104,8 @@ class Scenario(_Strict):
     payload: PayloadSpec
     cables: CableSpec
     obstacles: list[ObstacleSpec] = []
-    target: Vec3
+    target: Vec3 | None = None
+    targets: list[Vec3] = []  # instead of target: waypoints flown in order, the last the target
     target_tolerance: Positive = 0.5  # m, the centroid must settle within this of the target
     settle_speed: Positive = 0.05  # m/s, ... moving slower than this
     ground: GroundSpec | None = None
@@ -118,12 +120,27 @@ class Scenario(_Strict):
     def _one_cable_per_uav(self) -> Scenario:
         if len(self.uavs) < 3:
             raise ValueError(f"uavs: need at least 3 UAVs, got {len(self.uavs)}")
+        if (self.target is None) == (not self.targets):
+            raise ValueError(
+                "target: give either target (one point) or targets (waypoints, the last one the "
+                "target)"
+            )
         if len(self.cables.lengths) != len(self.uavs):
             raise ValueError(
                 f"cables.lengths: {len(self.cables.lengths)} cables for {len(self.uavs)} UAVs; "
                 "need one per UAV"
             )
         return self
+
+    @property
+    def goal(self) -> tuple[float, float, float]:
+        """The transport target, m: ``target``, or the last of ``targets``."""
+        return self.target if self.target is not None else self.targets[-1]
+
+    @property
+    def waypoints(self) -> list[tuple[float, float, float]]:
+        """The waypoints flown before the target, m (all but the last of ``targets``)."""
+        return list(self.targets[:-1])
 
 
 def _field_path(loc: tuple) -> str:

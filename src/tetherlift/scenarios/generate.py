@@ -1,64 +1,151 @@
-"""A seeded generator of random feasible scenarios, for testing the planner on layouts it was
-not tuned for.
+"""A seeded generator of random feasible scenarios across scales and obstacle layouts, for
+testing the planner on missions it was not tuned for.
 
-Each draw varies the team size (3-8), UAV and payload masses, the start formation (a jittered
-ring of 2.5-6 m radius), the cable lengths, the target (25-45 m away in any direction) and up
-to four cylinders along the route. Feasible means: the payload is within every UAV's lift
-(at most 60 % of the team's spare thrust at hover), every cable reaches the payload hanging
-below the ring, and every cylinder stands beside the route (its surface at least half the
-ring radius off the route's centre line, so the team can pass by changing its formation) and
-clear of the start and the target.
+Every draw has a **class** of team (its scale) and a **layout** of cylinders:
+
+* classes: ``lab`` (UAVs of 0.04-1.5 kg, cables of 0.3-1.5 m), ``field`` (2-6 kg, 5-12 m,
+  the paper's scale) and ``heavy`` (15-30 kg, 15-25 m); 3 to 16 UAVs on a jittered ring
+  whose radius fits the cables and the bodies, a payload of 15-50 % of the spare thrust of
+  three UAVs (it starts hanging at rest, on three cables or fewer);
+* layouts: ``clear`` (up to three cylinders beside the route), ``slim`` (a slim cylinder
+  dead ahead, which passes between the UAVs unless the team goes round it as a whole),
+  ``cup`` (an arc of cylinders opening towards the team, a local minimum of the potentials)
+  and ``traffic`` (cylinders crossing the route, timed to meet the team).
+
+Lengths scale with the ring radius R: the target is 8-15 R away, cylinders are sized and
+placed in units of R. The duration allows for the route at the planner's default cruise
+speed (0.18 sqrt(g R)) with a margin, and the arrival tolerance is a tenth of R. The seed
+picks the class (``seed % 3``) and the layout (``seed // 3 % 4``) unless they are given.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, validate_scenario
+from tetherlift.vehicles import GRAVITY_M_S2
+
+CLASSES = {  # uav mass (kg), cable length (m), thrust to weight
+    "lab": ((0.04, 1.5), (0.3, 1.5), 2.5),
+    "field": ((2.0, 6.0), (5.0, 12.0), 4.0),
+    "heavy": ((15.0, 30.0), (15.0, 25.0), 2.5),
+}
+LAYOUTS = ("clear", "slim", "cup", "traffic")
 
 
-def random_scenario(seed: int) -> Scenario:
-    """A random feasible scenario; the same seed gives the same scenario."""
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(3, 9))
-    uav_mass = float(rng.uniform(2.0, 5.0))
-    radius = float(rng.uniform(2.5, 6.0))
-    angle = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-0.15, 0.15, n)
-    ring = radius * (1.0 + rng.uniform(-0.1, 0.1, n))
-    uavs = np.stack(
-        [ring * np.cos(angle), ring * np.sin(angle), 5.0 + rng.uniform(-0.3, 0.3, n)], axis=1
-    )
-    lengths = np.linalg.norm(uavs[:, :2], axis=1) + rng.uniform(1.5, 4.0, n)
-    payload_mass = float(rng.uniform(0.2, 0.6) * n * uav_mass * 0.6)
-    heading = rng.uniform(0.0, 2.0 * np.pi)
-    distance = float(rng.uniform(25.0, 45.0))
-    route = np.array([np.cos(heading), np.sin(heading)])
-    side = np.array([-route[1], route[0]])
-    target = [*(distance * route), float(rng.uniform(5.0, 8.0))]
-    obstacles = []
-    for _ in range(int(rng.integers(0, 5))):
-        r = float(rng.uniform(0.8, 2.0))
-        offset = rng.choice([-1.0, 1.0]) * (r + radius * rng.uniform(0.5, 1.5))
-        centre = rng.uniform(0.3, 0.75) * distance * route + offset * side
-        speed = float(rng.uniform(0.0, 0.2))
-        obstacles.append(
-            {
-                "center": centre.tolist(),
-                "radius": r,
-                "velocity": (speed * np.sign(offset) * side).tolist(),
-            }
+def _airframe(mass: float, thrust_to_weight: float) -> dict:
+    """A multirotor of this mass: body radius by the cube root of the mass (0.3 m at 4 kg),
+    inertia and torque limits from its size and thrust."""
+    body = 0.3 * (mass / 4.0) ** (1.0 / 3.0)
+    thrust = thrust_to_weight * mass * GRAVITY_M_S2
+    inertia = (0.25 * mass * body**2, 0.25 * mass * body**2, 0.45 * mass * body**2)
+    torque = (0.15 * thrust * body, 0.15 * thrust * body, 0.05 * thrust * body)
+    return {
+        "mass": mass,
+        "body_radius": body,
+        "inertia": list(inertia),
+        "thrust_to_weight": thrust_to_weight,
+        "torque_max": list(torque),
+    }
+
+
+def _cylinders(rng, layout: str, ring: float, distance: float, cruise: float) -> list[tuple]:
+    """(s, l, radius, v_s, v_l) of each cylinder in route coordinates (s along the route
+    from the start centroid, l to its left, m and m/s)."""
+    out = []
+    if layout == "slim":
+        out.append(
+            (
+                rng.uniform(0.4, 0.6) * distance,
+                rng.uniform(-0.1, 0.1) * ring,
+                rng.uniform(0.05, 0.15) * ring,
+                0.0,
+                0.0,
+            )
         )
+    elif layout == "cup":
+        centre = rng.uniform(0.45, 0.6) * distance
+        arc = rng.uniform(1.6, 2.0) * ring  # the team fits inside the cup
+        count = int(rng.integers(5, 8))
+        radius = rng.uniform(0.2, 0.3) * ring
+        for a in np.linspace(-0.5 * math.pi, 0.5 * math.pi, count):
+            out.append((centre + arc * math.cos(a), arc * math.sin(a), radius, 0.0, 0.0))
+    elif layout == "traffic":
+        for _ in range(int(rng.integers(1, 4))):
+            s = rng.uniform(0.3, 0.7) * distance
+            speed = rng.uniform(0.3, 0.8) * cruise
+            side = rng.choice([-1.0, 1.0])
+            lateral = min(speed * s / cruise, 5.0 * ring)
+            out.append((s, side * lateral, rng.uniform(0.2, 0.4) * ring, 0.0, -side * speed))
+    for _ in range(int(rng.integers(0, 4 if layout == "clear" else 2))):
+        radius = rng.uniform(0.15, 0.4) * ring
+        offset = rng.choice([-1.0, 1.0]) * (radius + ring * rng.uniform(1.6, 2.5))
+        out.append((rng.uniform(0.25, 0.75) * distance, offset, radius, 0.0, 0.0))
+    return out
+
+
+def random_scenario(
+    seed: int, team_class: str | None = None, layout: str | None = None
+) -> Scenario:
+    """A random feasible scenario; the same arguments give the same scenario."""
+    team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
+    layout = LAYOUTS[(seed // 3) % 4] if layout is None else layout
+    if team_class not in CLASSES:
+        raise ConfigError(f"team_class: one of {', '.join(CLASSES)}, got {team_class!r}")
+    if layout not in LAYOUTS:
+        raise ConfigError(f"layout: one of {', '.join(LAYOUTS)}, got {layout!r}")
+    rng = np.random.default_rng(seed)
+    (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
+    n = int(rng.integers(3, 17))
+    mass = float(math.exp(rng.uniform(math.log(mass_lo), math.log(mass_hi))))
+    uav = _airframe(mass, thrust_to_weight)
+    # neighbours at least four body radii apart: the ring needs that radius, the cables more
+    ring_min = 2.0 * uav["body_radius"] / math.sin(math.pi / n)
+    lengths = rng.uniform(max(cable_lo, ring_min / 0.7), max(cable_hi, ring_min / 0.6), n)
+    ring = float(rng.uniform(max(0.4 * lengths.min(), ring_min), 0.7 * lengths.min()))
+    angle = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-0.1, 0.1, n) * 2.0 * np.pi / n
+    radius = ring * (1.0 + rng.uniform(-0.05, 0.05, n))
+    height = float(lengths.max() + 1.0)
+    uavs = np.stack(
+        [
+            radius * np.cos(angle),
+            radius * np.sin(angle),
+            height + rng.uniform(-0.02, 0.02, n) * ring,
+        ],
+        axis=1,
+    )
+    # hanging at rest from the start, a point mass rests on three cables or fewer: those
+    # UAVs alone must lift it with margin
+    payload = float(rng.uniform(0.15, 0.5) * 3 * mass * (thrust_to_weight - 1.0))
+    cruise = 0.18 * math.sqrt(GRAVITY_M_S2 * ring)
+    distance = float(rng.uniform(8.0, 15.0) * ring)
+    heading = rng.uniform(0.0, 2.0 * np.pi)
+    route = np.array([math.cos(heading), math.sin(heading)])
+    left = np.array([-route[1], route[0]])
+    obstacles = []
+    for s, lateral, r, v_s, v_l in _cylinders(rng, layout, ring, distance, cruise):
+        centre = s * route + lateral * left
+        if min(np.linalg.norm(centre), np.linalg.norm(centre - distance * route)) < r + 1.6 * ring:
+            continue  # clear of the start and the target
+        velocity = v_s * route + v_l * left
+        obstacles.append({"center": centre.tolist(), "radius": r, "velocity": velocity.tolist()})
+    target = [*(distance * route), height + float(rng.uniform(-0.1, 0.3)) * ring]
     return validate_scenario(
         {
             "name": f"random-{seed}",
-            "description": f"random feasible scenario, seed {seed}",
-            "duration": distance / 1.5 + 38.0,
-            "uav": {"mass": uav_mass},
+            "description": f"random {team_class} team, {layout} layout, seed {seed}",
+            "duration": 1.6 * distance / cruise + 20.0 * ring / cruise + 10.0,
+            "uav": uav,
             "uavs": uavs.tolist(),
-            "payload": {"mass": payload_mass},
+            "payload": {"mass": payload},
             "cables": {"lengths": lengths.tolist()},
             "obstacles": obstacles,
             "target": target,
+            "target_tolerance": 0.1 * ring,
+            "settle_speed": 0.05 * cruise,
             "hold": 3.0,
         },
         source=f"random-{seed}",

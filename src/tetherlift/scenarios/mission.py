@@ -100,7 +100,8 @@ def build_loop(scenario: Scenario) -> ClosedLoop:
         reference=takeoff,
         planner=planner_gains(scenario),
         plan_start_s=plan_start_s,
-        target=scenario.target,
+        target=scenario.goal,
+        waypoints=scenario.waypoints,
     )
 
 
@@ -116,6 +117,13 @@ class Flight:
     wall_time_s: float
     compile_time_s: float
     diverged: SimulationDiverged | None = None
+
+    @property
+    def waypoints(self) -> list[list[float]]:
+        """Every waypoint the planner flew to before the target, m: the scenario's and those
+        its routing added."""
+        ps = self.loop.planner_state
+        return ps.route[: int(ps.route_count[0])].tolist()
 
     @property
     def simulated_s(self) -> float:

@@ -77,7 +77,7 @@ def fly_point(scenario: Scenario) -> dict:
     flight = fly(scenario)
     if len(flight.log.time) == 0:
         return {"completed": False, "diverged": str(flight.diverged)}
-    metrics = compute_metrics(flight.log, scenario, flight.wall_time_s)
+    metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     metrics["completed"] = flight.diverged is None
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)

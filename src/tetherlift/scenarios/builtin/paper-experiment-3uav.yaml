@@ -43,11 +43,3 @@ planner:
   k2: 11.0
   k3: 1.0
   c: 0.5
-  approach_speed_m_s: 0.2
-  target_knee_m: 0.4
-  obstacle_range_m: 0.35
-  obstacle_push_m_s: 4.0
-  spacing_push_m_s: 4.0
-  max_speed_m_s: 0.5
-  max_accel_m_s2: 0.5
-  spacing_min_fraction: 0.7
