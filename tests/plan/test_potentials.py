@@ -28,8 +28,8 @@ def params():
     return make_planner_params(PlannerGains(), TEAM, START, 1e-3).params
 
 
-def j2_and_gradient(pp, pos):
-    grad, parts = np.zeros_like(pos), np.zeros(3)
+def j2_and_gradient(pp, pos, parts=None):
+    grad, parts = np.zeros_like(pos), np.zeros(3) if parts is None else parts
     j2 = cost_gradient(
         pp,
         pos,
@@ -101,20 +101,7 @@ def test_every_term_of_j2_is_exercised_by_the_gradient_check():
     pp = params()
     squeezed = START * np.array([0.4, 0.4, 1.0])
     parts = np.zeros(3)
-    grad = np.zeros_like(squeezed)
-    cost_gradient(
-        pp,
-        squeezed,
-        OBSTACLE_CENTER,
-        OBSTACLE_VELOCITY,
-        OBSTACLE_RADIUS,
-        TARGET,
-        OFFSET,
-        grad,
-        np.zeros(3),
-        np.zeros(5),
-        parts,
-    )
+    j2_and_gradient(pp, squeezed, parts)
     assert np.all(parts > 0.0)  # spacing, obstacles and target
     assert footprint_value(pp, squeezed) > 0.0
     individual = parts[1] - footprint_value(pp, squeezed)
