@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tetherlift.plan.cost import cost_gradient
 from tetherlift.plan.footprint import footprint_term, swept_center
 from tetherlift.plan.gains import PlannerGains, make_planner_params
-from tetherlift.plan.planner import cost_gradient
 from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
 from tetherlift.vehicles import UavTeam
 
@@ -52,7 +52,7 @@ def footprint_value(pp, pos):
     c = pos[:, :2].mean(axis=0)
     total = 0.0
     for k in range(len(OBSTACLE_RADIUS)):
-        qx, qy = swept_center(*OBSTACLE_CENTER[k], *OBSTACLE_VELOCITY[k], pp.obstacle_horizon, *c)
+        qx, qy = swept_center(OBSTACLE_CENTER, OBSTACLE_VELOCITY, k, pp.obstacle_horizon, *c)
         total += footprint_term(
             pp,
             pos,

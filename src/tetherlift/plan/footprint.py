@@ -41,10 +41,12 @@ from tetherlift.plan.potentials import repulsion
 
 
 @kernel
-def swept_center(cx, cy, vx, vy, horizon, px, py):
-    """The point of the segment from (cx, cy) to (cx, cy) + horizon (vx, vy) (m) closest to
-    (px, py); a static cylinder's centre is itself."""
-    sx, sy = horizon * vx, horizon * vy
+def swept_center(centers, velocities, k, horizon, px, py):
+    """The point of the segment cylinder k's centre (``centers`` (m, 2) m) sweeps over
+    ``horizon`` s at its velocity (``velocities`` (m, 2) m/s) closest to (px, py) m; a static
+    cylinder's centre is itself."""
+    cx, cy = centers[k, 0], centers[k, 1]
+    sx, sy = horizon * velocities[k, 0], horizon * velocities[k, 1]
     len2 = sx * sx + sy * sy
     if len2 <= 0.0:
         return cx, cy

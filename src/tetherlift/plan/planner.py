@@ -52,7 +52,8 @@ is the backward difference of the planner's own gradient over one planning step,
 observer's Td^ when the filter is off), zero while F1 is capped. Both are then limited with
 the desired acceleration (``max_accel_m_s2``) and speed (``max_speed_m_s``).
 
-The gains and their packing for the kernels are in :mod:`tetherlift.plan.gains`.
+J2 and its gradient are in :mod:`tetherlift.plan.cost`, waypoints and stalls in
+:mod:`tetherlift.plan.progress`, the gains and their packing in :mod:`tetherlift.plan.gains`.
 """
 
 from __future__ import annotations
@@ -65,9 +66,10 @@ import numpy as np
 from tetherlift.control.reference import ReferenceArrays
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation
-from tetherlift.plan.footprint import estimate_payload, footprint_term, swept_center
+from tetherlift.plan.cost import cost_gradient
+from tetherlift.plan.footprint import estimate_payload
 from tetherlift.plan.gains import PlannerGains, make_planner_params
-from tetherlift.plan.potentials import repulsion, spacing_band, target_bowl
+from tetherlift.plan.progress import current_goal, watch_progress
 from tetherlift.plan.routing import reroute
 
 
@@ -137,150 +139,6 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
         soft=f(n + 1),
         cost=f(5),
     )
-
-
-@kernel
-def _obstacle_term(pp, x, y, margin, centers, velocities, radii, weight, out):
-    """Add ``weight`` x the V_obs sum at the xy point (x, y) with clearance margin ``margin``
-    (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,) accumulator.
-    Moving cylinders count as the path they sweep (see :mod:`tetherlift.plan.footprint`)."""
-    for k in range(radii.shape[0]):
-        qx, qy = swept_center(
-            centers[k, 0],
-            centers[k, 1],
-            velocities[k, 0],
-            velocities[k, 1],
-            pp.obstacle_horizon,
-            x,
-            y,
-        )
-        dx = x - qx
-        dy = y - qy
-        dist = math.sqrt(dx * dx + dy * dy)
-        v, dv = repulsion(dist - radii[k] - margin, pp.obstacle_range, pp.obstacle_gain)
-        if dv != 0.0 or v != 0.0:
-            inv = 1.0 / max(dist, 1e-12)
-            out[0] += weight * v
-            out[1] += weight * dv * dx * inv
-            out[2] += weight * dv * dy * inv
-
-
-@kernel
-def cost_gradient(
-    pp,
-    pos,
-    obstacle_center,
-    obstacle_velocity,
-    obstacle_radius,
-    target,
-    payload_offset,
-    grad,
-    acc3,
-    soft,
-    parts,
-):
-    """J2 at desired positions ``pos`` (n, 3) m towards ``target`` (3,) m, with the payload's
-    estimated xy offset from the centroid ``payload_offset`` (2,) m; writes grad J2 (n, 3)
-    m/s into ``grad``, J2's spacing, obstacle and target parts (m^2/s) into ``parts`` (3,),
-    and returns J2. ``acc3`` (3,) and ``soft`` (n + 1,) are scratch."""
-    n = pos.shape[0]
-    c = pp.c
-    spacing = 0.0
-    obstacles = 0.0
-    for i in range(n):
-        for a in range(3):
-            grad[i, a] = 0.0
-    # V_ij over ordered pairs: each unordered pair counted twice. The wall acts on the 3D
-    # distance, the spring on the horizontal one (a UAV may climb or sink to share the load).
-    for i in range(n):
-        for j in range(i + 1, n):
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
-            dz = pos[i, 2] - pos[j, 2]
-            flat = math.sqrt(dx * dx + dy * dy)
-            d = math.sqrt(flat * flat + dz * dz)
-            contact = pp.body_radius[i] + pp.body_radius[j]
-            v, dv, dv_flat = spacing_band(
-                d,
-                flat,
-                contact,
-                pp.spacing_min[i, j],
-                pp.spacing_max[i, j],
-                pp.spacing_rest[i, j],
-                pp.spacing_gain[i, j],
-                pp.spacing_spring,
-                pp.spacing_shape,
-            )
-            spacing += 2.0 * v
-            s = 2.0 * dv / max(d, 1e-12)
-            s_flat = 2.0 * dv_flat / max(flat, 1e-12)
-            grad[i, 0] += (s + s_flat) * dx
-            grad[i, 1] += (s + s_flat) * dy
-            grad[i, 2] += s * dz
-            grad[j, 0] -= (s + s_flat) * dx
-            grad[j, 1] -= (s + s_flat) * dy
-            grad[j, 2] -= s * dz
-    # Each UAV's own obstacle potential, weight (1 - c).
-    cx = 0.0
-    cy = 0.0
-    cz = 0.0
-    margin = 0.0
-    for i in range(n):
-        acc3[0] = 0.0
-        acc3[1] = 0.0
-        acc3[2] = 0.0
-        _obstacle_term(
-            pp,
-            pos[i, 0],
-            pos[i, 1],
-            pp.body_radius[i],
-            obstacle_center,
-            obstacle_velocity,
-            obstacle_radius,
-            1.0 - c,
-            acc3,
-        )
-        obstacles += acc3[0]
-        grad[i, 0] += acc3[1]
-        grad[i, 1] += acc3[2]
-        cx += pos[i, 0]
-        cy += pos[i, 1]
-        cz += pos[i, 2]
-        margin = max(margin, pp.body_radius[i])
-    cx /= n
-    cy /= n
-    cz /= n
-    # The team terms c n [V_tar(p_c) + sum_k V_obs(footprint_k)]; d p_c / d p_i = I / n.
-    for k in range(obstacle_radius.shape[0]):
-        qx, qy = swept_center(
-            obstacle_center[k, 0],
-            obstacle_center[k, 1],
-            obstacle_velocity[k, 0],
-            obstacle_velocity[k, 1],
-            pp.obstacle_horizon,
-            cx,
-            cy,
-        )
-        obstacles += footprint_term(
-            pp, pos, payload_offset, qx, qy, obstacle_radius[k], margin, c * n, grad, soft
-        )
-    ex = cx - target[0]
-    ey = cy - target[1]
-    ez = cz - target[2]
-    dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-    v_tar, dv_tar = target_bowl(dist, pp.target_gain, pp.target_knee)
-    inv = 1.0 / max(dist, 1e-12)
-    gx = c * dv_tar * ex * inv
-    gy = c * dv_tar * ey * inv
-    gz = c * dv_tar * ez * inv
-    for i in range(n):
-        grad[i, 0] += gx
-        grad[i, 1] += gy
-        grad[i, 2] += gz
-    parts[0] = spacing
-    parts[1] = obstacles
-    parts[2] = c * n * v_tar
-    return spacing + obstacles + parts[2]
 
 
 @kernel
@@ -387,45 +245,6 @@ def _update_payload_offset(pp, obs, ps):
 
 
 @kernel
-def _current_goal(ps, target, out):
-    """The point flown to now: the route's current waypoint, or the target."""
-    k = ps.route_index[0]
-    for a in range(3):
-        out[a] = ps.route[k, a] if k < ps.route_count[0] else target[a]
-
-
-@kernel
-def _watch_progress(pp, ps, goal):
-    """Pass an intermediate waypoint within ``waypoint_radius``; notice a stall (the
-    centroid has not come ``stall_progress`` closer to the goal for ``stall_window`` steps,
-    outside the target's knee) and ask for a route."""
-    n = ps.pos.shape[0]
-    dist2 = 0.0
-    for a in range(3):
-        centroid = 0.0
-        for i in range(n):
-            centroid += ps.pos[i, a] / n
-        dist2 += (centroid - goal[a]) * (centroid - goal[a])
-    dist = math.sqrt(dist2)
-    intermediate = ps.route_index[0] < ps.route_count[0]
-    if intermediate and dist <= pp.waypoint_radius:
-        ps.route_index[0] += 1
-        ps.best_distance[0] = math.inf
-        ps.since_progress[0] = 0
-        return
-    if dist < ps.best_distance[0] - pp.stall_progress:
-        ps.best_distance[0] = dist
-        ps.since_progress[0] = 0
-        return
-    ps.since_progress[0] += pp.plan_every
-    if ps.since_progress[0] >= pp.stall_window and dist > pp.target_knee:
-        ps.stalls[0] += 1
-        ps.replan[0] = True
-        ps.since_progress[0] = 0
-        ps.best_distance[0] = dist
-
-
-@kernel
 def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
     """One control step of the planner for the whole team.
 
@@ -452,9 +271,9 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _update_payload_offset(pp, obs, ps)
         goal = scratch[3:]
-        _current_goal(ps, obs.target, goal)
-        _watch_progress(pp, ps, goal)
-        _current_goal(ps, obs.target, goal)
+        current_goal(ps, obs.target, goal)
+        watch_progress(pp, ps, goal)
+        current_goal(ps, obs.target, goal)
         ps.cost[1] = cost_gradient(
             pp,
             ps.pos,
