@@ -87,7 +87,7 @@ def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: b
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ConfigError(f"--out: cannot create {str(out)!r}: {err.strerror}") from None
-    for notice in loop.sim.notices:
+    for notice in loop.notices:
         print(f"note: {notice}")
     flight = fly(scenario, loop, progress=ProgressBar(scenario.name))
     if len(flight.log.time) == 0:
