@@ -1,0 +1,53 @@
+"""Every part of the tethered system is checked against the cylinders: a cylinder that passes
+between two UAVs cuts a cable and sits inside the polygon while no UAV body touches it."""
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from tetherlift.analysis.contacts import (
+    contact_episodes,
+    obstacle_in_polygon,
+    segment_point_distance,
+    system_clearances,
+)
+
+
+def test_segment_point_distance_against_hand_values():
+    a, b = np.array([0.0, 0.0]), np.array([4.0, 0.0])
+    for p, d in (([2.0, 3.0], 3.0), ([-3.0, 4.0], 5.0), ([7.0, -4.0], 5.0)):
+        assert segment_point_distance(a, b, np.array(p)) == np.float64(d)
+
+
+def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
+    # Four UAVs on a 4 m square, the payload below the centre; a 0.3 m cylinder drives in
+    # along y = 0 to (1, 0), between the cables, and out again.
+    uavs = np.array([[2.0, 2.0, 5.0], [-2.0, 2.0, 5.0], [-2.0, -2.0, 5.0], [2.0, -2.0, 5.0]])
+    path = np.concatenate([np.linspace(6.0, 1.0, 6), np.linspace(1.0, 6.0, 6)])
+    k = len(path)
+    log = SimpleNamespace(
+        time=np.arange(k) * 0.1,
+        uav_pos=np.repeat(uavs[None], k, axis=0),
+        payload_pos=np.zeros((k, 3)),
+        obstacle_center=np.stack([path, np.zeros(k)], axis=1)[:, None, :],
+    )
+    scenario = SimpleNamespace(
+        obstacles=[SimpleNamespace(radius=0.3)], uav=SimpleNamespace(body_radius=0.2)
+    )
+    clearance = system_clearances(log, scenario)
+    row = int(np.argmin(path))
+    # at (1, 0) it is 1/sqrt(2) m from cables 1 and 4 (the diagonals to (2, +-2)), less 0.3
+    np.testing.assert_allclose(clearance["cable_obstacle"][row, [0, 3], 0], 0.5**0.5 - 0.3)
+    assert sum(contact_episodes(clearance).values()) == 0
+    inside = obstacle_in_polygon(log)
+    assert inside[row] and not inside[0]  # inside the polygon, touching nothing
+    # along the diagonal y = x instead: through cable 1 (one episode) and past UAV 1's body
+    # at (2, 2) twice, on the way in and out; the payload at the origin stays clear
+    log.obstacle_center[:, 0, 1] = path
+    episodes = contact_episodes(system_clearances(log, scenario))
+    assert episodes == {
+        "uav_obstacle": 2,
+        "uav_uav": 0,
+        "cable_obstacle": 1,
+        "payload_obstacle": 0,
+    }
