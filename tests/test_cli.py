@@ -53,6 +53,8 @@ def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
         "max_tension_N",
         "slack_events",
         "collisions",
+        "condition_17_margin",
+        "condition_19_margin",
         "wall_time_s",
         "real_time_factor",
     ):
@@ -63,6 +65,10 @@ def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
     assert {"time_s", "uav0_x", "tension_est2_N", "J1_true", "obstacle1_x"} <= set(
         table.schema.names
     )
+    for kind, count in metrics["collisions_by_kind"].items():
+        assert count == 0 and not any(table[f"contacts_{kind}"].to_numpy())
+    clearance = table["clearance_uav_obstacle_m"].to_numpy()
+    assert clearance.min() == metrics["min_obstacle_clearance_m"]
     for name in ("fig6_formation", "fig7_polygon", "fig8_distances", "fig9_tensions", "fig10_cost"):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert "payload inside the polygon" in capsys.readouterr().out

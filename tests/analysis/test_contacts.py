@@ -7,6 +7,7 @@ import numpy as np
 
 from tetherlift.analysis.contacts import (
     contact_episodes,
+    contact_events,
     obstacle_in_polygon,
     segment_point_distance,
     system_clearances,
@@ -51,3 +52,14 @@ def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
         "cable_obstacle": 1,
         "payload_obstacle": 0,
     }
+
+    # each contact says where: UAV 1's centre, and on cable 1 (from (2, 2) to the origin)
+    # the point nearest the cylinder's axis, which is the axis itself
+    firsts = [e for e in contact_events(log, scenario) if e.first]
+    assert [e.kind for e in firsts] == ["uav_obstacle", "uav_obstacle", "cable_obstacle"]
+    assert firsts[0].xy == (2.0, 2.0)
+    cables = [e for e in contact_events(log, scenario) if e.kind == "cable_obstacle"]
+    in_contact = system_clearances(log, scenario)["cable_obstacle"] < 0.0
+    assert len(cables) == np.sum(in_contact) > 2
+    for event in cables:  # the axis runs along the cable, so the nearest point is on it
+        np.testing.assert_allclose(event.xy, log.obstacle_center[event.sample, 0])

@@ -1,4 +1,6 @@
-"""A top-down animation of a run: UAVs, their polygon, the cables, the payload, obstacles.
+"""A top-down animation of a run: UAVs, their polygon, the cables, the payload, obstacles,
+and red crosses where anything is in contact at the frame's sample (see
+:func:`tetherlift.analysis.contacts.contact_events`).
 
 Written as a GIF with matplotlib's Pillow writer (Pillow comes with matplotlib). The run is
 sped up so the animation has at most ``max_frames`` frames.
@@ -16,6 +18,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.patches import Circle, Polygon
 
+from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -56,6 +59,10 @@ def write_animation(
     cables = [ax.plot([], [], color="0.3", lw=0.7)[0] for _ in range(xy.shape[1])]
     (uavs,) = ax.plot([], [], "o", color="tab:blue", ms=5)
     (payload,) = ax.plot([], [], "s", color="k", ms=5)
+    (contacts,) = ax.plot([], [], "x", color="red", ms=9, mew=2)
+    at_sample: dict[int, list] = {}
+    for event in contact_events(log, scenario):
+        at_sample.setdefault(event.sample, []).append(event.xy)
     title = ax.set_title("")
 
     def draw(k):
@@ -66,8 +73,11 @@ def write_animation(
             cable.set_data([p[0], log.payload_pos[k, 0]], [p[1], log.payload_pos[k, 1]])
         uavs.set_data(xy[k, :, 0], xy[k, :, 1])
         payload.set_data([log.payload_pos[k, 0]], [log.payload_pos[k, 1]])
-        title.set_text(f"{scenario.name}  t = {log.time[k]:5.1f} s")
-        return [*circles, hull, *cables, uavs, payload, title]
+        marks = np.array(at_sample.get(k, [])).reshape(-1, 2)
+        contacts.set_data(marks[:, 0], marks[:, 1])
+        touching = f"  {len(marks)} in contact" if len(marks) else ""
+        title.set_text(f"{scenario.name}  t = {log.time[k]:5.1f} s{touching}")
+        return [*circles, hull, *cables, uavs, payload, contacts, title]
 
     animation = FuncAnimation(fig, draw, frames=rows, blit=False)
     animation.save(path, writer=PillowWriter(fps=fps))

@@ -11,10 +11,13 @@ plane (m, negative when intersecting):
 * ``uav_uav`` (K, n(n-1)/2): the gap between two UAV bodies.
 
 An episode is a contact of one pair (a body and a cylinder, or two bodies) from the sample
-it starts to the sample it ends; :func:`contact_episodes` counts them per kind.
+it starts to the sample it ends; :func:`contact_episodes` counts them per kind, and
+:func:`contact_events` says where each contact is, sample by sample, for the log and figures.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,14 +28,19 @@ from tetherlift.scenarios.config import Scenario
 KINDS = ("uav_obstacle", "uav_uav", "cable_obstacle", "payload_obstacle")
 
 
-def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Distance (m) from points ``p`` to segments ``a``-``b`` in the plane, broadcast over
-    the leading axes (each of shape (..., 2))."""
+def closest_on_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The point (m) of each segment ``a``-``b`` closest to ``p`` in the plane, broadcast
+    over the leading axes (each of shape (..., 2))."""
     ab = b - a
     length2 = np.sum(ab * ab, axis=-1)
     s = np.sum((p - a) * ab, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
     s = np.clip(np.where(length2 > 0.0, s, 0.0), 0.0, 1.0)
-    return np.linalg.norm(a + s[..., None] * ab - p, axis=-1)
+    return a + s[..., None] * ab
+
+
+def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Distance (m) from points ``p`` to segments ``a``-``b`` in the plane (as above)."""
+    return np.linalg.norm(closest_on_segment(a, b, p) - p, axis=-1)
 
 
 def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
@@ -72,3 +80,43 @@ def obstacle_in_polygon(log: RunLog) -> np.ndarray:
     for k in range(m):
         inside |= inside_hulls(log.uav_pos[:, :, :2], log.obstacle_center[:, k])
     return inside
+
+
+class ContactEvent(NamedTuple):
+    """One pair in contact at one logged sample: its ``kind`` (one of :data:`KINDS`), the
+    ``sample`` index, ``first`` (the episode starts here) and where, ``xy`` (m, world): the
+    UAV, the cable's point nearest the cylinder axis, the payload, or the middle of two UAVs."""
+
+    kind: str
+    sample: int
+    first: bool
+    xy: tuple[float, float]
+
+
+def contact_events(log: RunLog, scenario: Scenario) -> list[ContactEvent]:
+    """Every contact of every kind at every logged sample, in kind then sample order."""
+    clearances = system_clearances(log, scenario)
+    uav = log.uav_pos[:, :, :2]
+    payload = log.payload_pos[:, :2]
+    _, pairs = pair_distances(log.uav_pos)
+    events = []
+    for kind in KINDS:
+        contact = clearances[kind] < 0.0
+        started = contact.copy()
+        started[1:] &= ~contact[:-1]
+        for index in zip(*np.nonzero(contact), strict=True):
+            k = index[0]
+            if kind == "uav_obstacle":
+                xy = uav[k, index[1]]
+            elif kind == "cable_obstacle":
+                i, j = index[1], index[2]
+                xy = closest_on_segment(uav[k, i], payload[k], log.obstacle_center[k, j])
+            elif kind == "payload_obstacle":
+                xy = payload[k]
+            else:
+                i, j = pairs[index[1]]
+                xy = 0.5 * (uav[k, i] + uav[k, j])
+            events.append(
+                ContactEvent(kind, int(k), bool(started[index]), (float(xy[0]), float(xy[1])))
+            )
+    return events

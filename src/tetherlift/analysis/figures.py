@@ -1,7 +1,8 @@
 """The figures of a run, matching the paper's Figs. 6-10.
 
 * ``fig6_formation.png``: the formation (UAVs, their polygon, the payload) at snapshots, with
-  the obstacles where they were at each snapshot, and the UAVs' paths.
+  the obstacles where they were at each snapshot, the UAVs' paths, and a red cross where each
+  contact episode began (UAV-cylinder, UAV-UAV, cable-cylinder, payload-cylinder).
 * ``fig7_polygon.png``: the UAVs' convex polygon at the snapshots and the payload's path.
 * ``fig8_distances.png``: UAV distances d_ij (true) against the desired d_ij^d.
 * ``fig9_tensions.png``: cable tension magnitudes, true and estimated.
@@ -20,6 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle, Polygon
 
+from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull, pair_distances
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -65,6 +67,10 @@ def plot_formation(log: RunLog, scenario: Scenario, path: Path) -> None:
     for i in range(log.uav_pos.shape[1]):
         ax.plot(log.uav_pos[:, i, 0], log.uav_pos[:, i, 1], lw=0.6, color="0.6")
     _plan_view(ax, log, scenario, with_obstacles=True)
+    starts = np.array([e.xy for e in contact_events(log, scenario) if e.first]).reshape(-1, 2)
+    if len(starts):
+        ax.plot(*starts.T, "x", color="red", ms=8, mew=2, label=f"contacts ({len(starts)})")
+        ax.legend(loc="lower right", fontsize=8)
     ax.set_title(f"{scenario.name}\nformation (o UAVs, squares payload), obstacles", fontsize=10)
     _save(fig, path)
 

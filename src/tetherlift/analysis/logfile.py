@@ -7,7 +7,10 @@ Columns (SI units, world frame): ``time_s``; per UAV i, ``uav{i}_{x,y,z}`` (true
 ``tension_est{i}_N`` (magnitudes), ``thrust{i}_N``, ``taut{i}``; ``payload_{x,y,z}``; per
 obstacle k, ``obstacle{k}_{x,y}``; ``J1_est``, ``J2``, ``J_est`` (the planner's costs) and
 J2's parts ``J2_spacing``, ``J2_obstacles``, ``J2_target``;
-``J1_true`` (J1 of the true tensions) and ``planning``. Metadata: the scenario as YAML.
+``J1_true`` (J1 of the true tensions) and ``planning``; per contact kind (see
+:mod:`tetherlift.analysis.contacts`), ``contacts_{kind}`` (pairs in contact) and
+``clearance_{kind}_m`` (the least clearance, negative when intersecting; NaN with no pair).
+Metadata: the scenario as YAML.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import yaml
 
+from tetherlift.analysis.contacts import KINDS, system_clearances
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -26,7 +30,7 @@ XYZ = ("x", "y", "z")
 EULER = ("roll", "pitch", "yaw")
 
 
-def log_columns(log: RunLog) -> dict[str, np.ndarray]:
+def log_columns(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     """The log flattened into named columns (see the module docstring)."""
     cols: dict[str, np.ndarray] = {"time_s": log.time}
     n = log.uav_pos.shape[1]
@@ -62,12 +66,19 @@ def log_columns(log: RunLog) -> dict[str, np.ndarray]:
     cols["J_est"] = log.cost[:, 0] + log.cost[:, 1]
     cols["J1_true"] = np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
     cols["planning"] = log.planning
+    clearances = system_clearances(log, scenario)
+    for kind in KINDS:
+        flat = clearances[kind].reshape(len(log.time), -1)
+        cols[f"contacts_{kind}"] = np.sum(flat < 0.0, axis=1)
+        cols[f"clearance_{kind}_m"] = (
+            flat.min(axis=1) if flat.shape[1] else np.full(len(log.time), np.nan)
+        )
     return cols
 
 
 def write_log(path: Path, log: RunLog, scenario: Scenario) -> None:
     """Write the log to ``path`` as Parquet, with the scenario in the file's metadata."""
-    table = pa.table(log_columns(log))
+    table = pa.table(log_columns(log, scenario))
     meta = {b"tetherlift.scenario": yaml.safe_dump(scenario.model_dump(mode="json")).encode()}
     pq.write_table(table.replace_schema_metadata(meta), path, compression="zstd")
 

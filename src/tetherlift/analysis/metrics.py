@@ -32,6 +32,9 @@ carried).
 * ``stalled``, ``stalls``: whether (and how often) the planner noticed the team stalling
   short of its goal (it then routes around the cylinders); ``waypoints``: every waypoint it
   flew to before the target, given or routed (m).
+* ``condition_17_margin``, ``condition_19_margin``: how far the flight-stack gains are inside
+  the paper's sufficient conditions (17) and (19), for the lightest UAV (negative: not met;
+  see :mod:`tetherlift.control.gains`).
 """
 
 from __future__ import annotations
@@ -42,8 +45,10 @@ import numpy as np
 
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
 from tetherlift.analysis.geometry import inside_hulls, pair_distances
+from tetherlift.control.gains import condition_margins
 from tetherlift.loop import RunLog
 from tetherlift.scenarios.config import Scenario
+from tetherlift.scenarios.mission import control_gains
 from tetherlift.vehicles import GRAVITY_M_S2
 
 FINAL_WINDOW_S = 5.0
@@ -95,6 +100,7 @@ def compute_metrics(
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
     weight = scenario.payload.mass * GRAVITY_M_S2
+    margins = condition_margins(control_gains(scenario), scenario.uav.mass)
     return {
         "scenario": scenario.name,
         "n_uavs": len(scenario.uavs),
@@ -125,6 +131,8 @@ def compute_metrics(
         "stalled": bool(log.stalls[-1] > 0),
         "stalls": int(log.stalls[-1]),
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
+        "condition_17_margin": margins.observer_margin,
+        "condition_19_margin": margins.combined_margin,
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
     }

@@ -20,12 +20,22 @@ from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_loop, fly
 
+
+def _by_kind(counts: dict) -> str:
+    return ", ".join(f"{kind} {count}" for kind, count in counts.items())
+
+
 SUMMARY = (
     ("reached_target", "target reached", "{}"),
     ("arrival_time_s", "arrival time [s]", "{:.1f}"),
     ("min_obstacle_clearance_m", "min obstacle clearance [m]", "{:.3f}"),
     ("min_uav_separation_m", "min UAV separation [m]", "{:.3f}"),
-    ("collisions", "collisions", "{}"),
+    ("collisions", "collisions (episodes)", "{}"),
+    ("collisions_by_kind", "  by kind", _by_kind),
+    ("min_cable_clearance_m", "min cable clearance [m]", "{:.3f}"),
+    ("min_payload_clearance_m", "min payload clearance [m]", "{:.3f}"),
+    ("obstacle_in_polygon_s", "obstacle inside the polygon [s]", "{:.2f}"),
+    ("stalls", "stalls (rerouted)", "{}"),
     ("payload_in_hull_fraction", "payload inside the polygon", "{:.1%}"),
     ("tension_spread_initial", "tension spread, initial", "{:.3f}"),
     ("tension_spread_final", "tension spread, final", "{:.4f}"),
@@ -72,7 +82,10 @@ def summary_table(metrics: dict) -> str:
     rows = []
     for key, label, fmt in SUMMARY:
         value = metrics.get(key)
-        rows.append((label, "-" if value is None else fmt.format(value)))
+        if value is None:
+            rows.append((label, "-"))
+        else:
+            rows.append((label, fmt(value) if callable(fmt) else fmt.format(value)))
     width = max(len(label) for label, _ in rows)
     return "\n".join(f"  {label:<{width}}  {value}" for label, value in rows)
 
