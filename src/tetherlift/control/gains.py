@@ -9,9 +9,11 @@ and leaves their units open. Here they are rates: the observer (see
 ``K1(v) = -m L1 v``, ``K2(v) = -m L2 v``, with ``L1`` in 1/s and ``L2`` in 1/s^2; the paper's
 literal values would be ``L1 = L2 = 20``. The default here is ``L1 = 20``, ``L2 = 100``: a
 critically damped observer with a double pole at 10/s. The literal ``L2 = 20`` puts one pole
-at 1.05/s, so an estimate takes seconds to settle, and with the formation planner in the loop
-(which acts on the estimates) the paper's team then diverges; the faster observer flies it
-(``tests/plan/test_closed_loop.py``). With these units the estimation errors ``e1 = T - T^`` and
+at 1.05/s, so an estimate takes seconds to settle. Every
+built-in still reaches its target on it, but on paper-experiment-3uav the estimator's RMS
+error grows from 0.066 N to 0.31 N, 8 % of the payload's weight, and fails the 2 % bound of
+``tests/scenarios/test_scenarios.py::test_built_in_scenarios_meet_the_papers_claims``.
+With these units the estimation errors ``e1 = T - T^`` and
 ``e2 = T' - Td^`` obey ``e1' = -L1 e1 + e2``, ``e2' = T'' - L2 e1`` whatever the UAV's mass.
 
 Conditions
