@@ -113,3 +113,22 @@ def test_compiling_the_loop_does_not_advance_it():
     assert after.time == before.time == 0.0 and after.step == 0
     np.testing.assert_array_equal(after.uav_position, before.uav_position)
     assert not loop.planner_state.started[0]
+
+
+def test_a_slack_cable_creeps_taut_at_a_quarter_of_the_share_cap():
+    """F1's cap shrinks with a UAV's share of the mean tension, to SLACK_CREEP of it for a
+    slack cable: at the full cap an inextensible cable snaps taut at speed and chatters."""
+    from tetherlift.observation import Observation
+    from tetherlift.plan.planner import SLACK_CREEP
+
+    planner = FormationPlanner(UavTeam.build(4, mass=4.0), PAPER_UAVS)
+    arrays = make_observation_arrays(4, 0)
+    arrays.uav_pos[:] = PAPER_UAVS
+    arrays.target[:] = PAPER_UAVS.mean(axis=0)
+    # cable 1 slack, cable 2 at 60 % of the mean (30 N): both below the mean, both capped
+    tension = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 18.0], [0.0, 0.0, 51.0], [0.0, 0.0, 51.0]])
+    planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
+    f1 = np.linalg.norm(planner.state.force1, axis=1)
+    cap = planner.params.max_share
+    assert f1[0] == pytest.approx(SLACK_CREEP * cap)
+    assert f1[1] == pytest.approx(0.6 * cap)

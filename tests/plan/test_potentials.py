@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tetherlift.plan.cost import cost_gradient
+from tetherlift.plan.cost import cost_gradient, payload_inside_term
 from tetherlift.plan.footprint import footprint_term, swept_center
-from tetherlift.plan.gains import PlannerGains, make_planner_params
+from tetherlift.plan.gains import PlannerGains, make_planner_params, start_ring
 from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
 from tetherlift.vehicles import UavTeam
 
@@ -106,6 +106,55 @@ def test_every_term_of_j2_is_exercised_by_the_gradient_check():
     assert footprint_value(pp, squeezed) > 0.0
     individual = parts[1] - footprint_value(pp, squeezed)
     assert individual > 0.0
+
+
+def test_the_start_ring_runs_counter_clockwise_and_measures_its_inradius():
+    # START's UAVs by angle about their centroid (-0.5, 0): 0 (35 deg), 3 (99 deg),
+    # 2 (-133 deg, i.e. 227), 1 (-52 deg, i.e. 308)
+    ring_next, _inradius = start_ring(START)
+    assert ring_next.tolist() == [3, 0, 1, 2]
+    square = np.array([[1.0, 1.0, 0.0], [-1.0, 1.0, 0.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0]])
+    assert start_ring(square)[1] == pytest.approx(1.0)
+    line = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    assert start_ring(line)[1] == 0.0
+
+
+def payload_inside_value(pp, pos, offset):
+    return payload_inside_term(pp, pos, offset, np.zeros_like(pos))
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(-2.0, 2.0), min_size=12, max_size=12),
+    st.tuples(st.floats(-6.0, 6.0), st.floats(-6.0, 6.0)),
+)
+def test_the_payload_inside_spring_has_the_gradient_of_its_value(offsets, payload_offset):
+    """The payload point is the desired centroid plus the offset, so the gradient is exact;
+    the offsets put it near, on and over the edges."""
+    pp = params()
+    pos = START + np.array(offsets).reshape(4, 3)
+    off = np.array(payload_offset)
+    grad = np.zeros_like(pos)
+    value = payload_inside_term(pp, pos, off, grad)
+    numeric = numeric_gradient(lambda p: payload_inside_value(pp, p, off), pos)
+    np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-6 * (1.0 + np.abs(numeric).max()))
+    assert value >= 0.0
+
+
+def test_the_payload_inside_spring_is_silent_at_the_centre_and_pulls_an_edge_out():
+    pp = params()
+    assert payload_inside_value(pp, START, np.zeros(2)) == 0.0
+    # the payload out over the edge from UAV 0 (5, 3) to UAV 3 (-1, 7): a descent step moves
+    # those two away from it, so the edge passes beyond the payload
+    edge_mid = 0.5 * (START[0, :2] + START[3, :2]) - START[:, :2].mean(axis=0)
+    grad = np.zeros_like(START)
+    assert payload_inside_term(pp, START, 1.1 * edge_mid, grad) > 0.0
+    outward = edge_mid / np.linalg.norm(edge_mid)
+    assert -grad[0, :2] @ outward > 0.0 and -grad[3, :2] @ outward > 0.0
+    step = START - 1e-3 * grad
+    assert payload_inside_value(pp, step, 1.1 * edge_mid) < payload_inside_value(
+        pp, START, 1.1 * edge_mid
+    )
 
 
 @pytest.mark.parametrize("rho0", [0.3, 3.0])

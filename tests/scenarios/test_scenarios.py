@@ -17,6 +17,7 @@ BUILTINS = [
     "paper-experiment-3uav",
     "paper-sim-4uav",
     "paper-sim-8uav",
+    "slim-cylinder-4uav",
 ]
 
 
@@ -71,7 +72,7 @@ def test_unknown_scenario_names_the_built_ins():
         load_scenario("no-such-scenario")
 
 
-def test_the_three_built_ins_ship():
+def test_the_built_ins_ship():
     assert builtin_names() == BUILTINS
 
 
@@ -149,7 +150,7 @@ def test_random_scenarios_are_reproducible_and_cover_every_class_and_layout():
 
 # A fixed sample from every class (lab, field, heavy) and layout (clear, slim, cup, traffic).
 # Of seeds 0-47 the planner passes 38 (README); these are among them.
-SAMPLE = [0, 1, 2, 4, 5, 6, 7, 8, 10, 11, 21, 22]
+SAMPLE = list(range(12))  # every class x layout (seed % 3, seed // 3 % 4)
 
 
 @pytest.mark.parametrize("seed", SAMPLE)
@@ -208,3 +209,21 @@ def test_the_paper_mission_holds_up_under_motion_capture_noise_and_delay():
     assert m["tension_spread_final"] < 0.05
     assert m["J1_final"] <= 0.1 * m["J1_initial"]
     assert m["estimator_rms_N"] < 0.02 * scenario.payload.mass * GRAVITY_M_S2
+
+
+def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_footprint_does_not(
+    tmp_path,
+):
+    """The split metric sees the failure it is named after: the printed (3) keeps only the
+    centroid off the cylinder, which then passes between the UAVs over the cables."""
+    from tetherlift.analysis.split_study import split_study, write_split_study
+
+    rows = split_study(c_values=(0.5,), offsets_m=(0.4,))
+    by_term = {r["team_term"]: r for r in rows}
+    assert by_term["centroid (paper)"]["split_share"] == 1.0
+    assert by_term["centroid (paper)"]["collision_share"] == 1.0
+    assert by_term["footprint"]["split_share"] == 0.0
+    assert by_term["footprint"]["collision_share"] == 0.0
+    assert by_term["footprint"]["reached_share"] == 1.0
+    for path in write_split_study(rows, tmp_path):
+        assert path.stat().st_size > 100

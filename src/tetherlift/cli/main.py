@@ -43,6 +43,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument("--out", default=None, help="output directory (default results/NAME-sweep)")
     sweep.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    fig4 = sub.add_parser(
+        "fig4", help="measure the paper's Fig. 4: how often a slim cylinder splits the team, vs c"
+    )
+    fig4.add_argument("--out", default="results/fig4", help="output directory")
+    fig4.add_argument("--jobs", type=int, default=1, help="parallel processes")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
@@ -74,6 +79,10 @@ def main(argv: list[str] | None = None) -> int:
             from tetherlift.cli import sweep
 
             return sweep.run(args.scenario, args.settings, args.out, args.jobs)
+        if args.command == "fig4":
+            from tetherlift.cli import fig4
+
+            return fig4.run(args.out, args.jobs)
         if args.command == "scenarios":
             from tetherlift.scenarios.config import builtin_names
 

@@ -4,6 +4,18 @@ J2 (m^2/s) sums the spacing bands V_ij of every pair, each UAV body's obstacle p
 (weight 1 - c) and the team's terms c n [V_tar + V_obs of the footprint]; the potentials are in
 :mod:`tetherlift.plan.potentials`, the footprint in :mod:`tetherlift.plan.footprint`, the
 formulas in :mod:`tetherlift.plan.planner`.
+
+Beyond (3), the spacing part also keeps the estimated payload inside the formation: for each
+edge (i, next_i) of the start's ring (the UAVs in angular order about the start centroid,
+counter-clockwise), the payload's signed distance to the edge's line (positive inside),
+``delta = (e x w) / |e|`` with ``e = w_next - w_i``, ``w = p_L - w_i`` in xy, is held off zero
+by a one-sided spring ``hull_gain (hull_range - delta)^2 / 2`` below ``hull_range`` (a spring,
+not a barrier: a payload that starts on or over an edge is eased in, not thrown). The payload
+point is the desired
+centroid plus the estimated offset, so the gradient is exact for it. Tension sharing alone
+has many equilibria with equal tensions, among them a triangle folded into a line with the
+payload below its middle UAV, on the polygon's edge; this term picks those with the payload
+inside.
 """
 
 from __future__ import annotations
@@ -31,6 +43,86 @@ def obstacle_term(pp, x, y, margin, centers, velocities, radii, weight, out):
             out[0] += weight * v
             out[1] += weight * dv * dx * inv
             out[2] += weight * dv * dy * inv
+
+
+@kernel
+def payload_inside_term(pp, pos, payload_offset, grad):
+    """Add the payload-inside repulsion of every ring edge (see the module docstring) to
+    ``grad`` (n, 3) at desired positions ``pos`` (n, 3) m; return its value (m^2/s)."""
+    n = pos.shape[0]
+    if pp.hull_range <= 0.0:
+        return 0.0
+    px = payload_offset[0]
+    py = payload_offset[1]
+    for i in range(n):
+        px += pos[i, 0] / n
+        py += pos[i, 1] / n
+    value = 0.0
+    common_x = 0.0
+    common_y = 0.0
+    for i in range(n):
+        j = pp.ring_next[i]
+        ex = pos[j, 0] - pos[i, 0]
+        ey = pos[j, 1] - pos[i, 1]
+        length = max(math.sqrt(ex * ex + ey * ey), 1e-12)
+        wx = px - pos[i, 0]
+        wy = py - pos[i, 1]
+        delta = (ex * wy - ey * wx) / length
+        if delta >= pp.hull_range:
+            continue
+        depth = pp.hull_range - delta
+        value += 0.5 * pp.hull_gain * depth * depth
+        dv = -pp.hull_gain * depth
+        # d delta / d e = (w_y, -w_x) / L - delta e / L^2;  d delta / d w = (-e_y, e_x) / L
+        de_x = wy / length - delta * ex / (length * length)
+        de_y = -wx / length - delta * ey / (length * length)
+        dw_x = -ey / length
+        dw_y = ex / length
+        grad[j, 0] += dv * de_x
+        grad[j, 1] += dv * de_y
+        grad[i, 0] -= dv * (de_x + dw_x)
+        grad[i, 1] -= dv * (de_y + dw_y)
+        common_x += dv * dw_x / n
+        common_y += dv * dw_y / n
+    for i in range(n):
+        grad[i, 0] += common_x
+        grad[i, 1] += common_y
+    return value
+
+
+@kernel
+def separation_guard(pp, pos, observed, grad):
+    """Add the spacing wall of each pair's *observed* distance (``observed`` (n, 3) m, the
+    measured UAV positions) to ``grad`` (n, 3), pushing the desired positions ``pos`` apart
+    along the observed line between the two; return the wall's value (m^2/s).
+
+    Not part of J2's gradient: the desired formation can keep its bands while tracking errors
+    bring two bodies together, which the wall on ``pos`` alone does not see. Its gain is
+    ``guard_share`` of the wall's: a measured distance lags the command, and at the full gain
+    the feedback shook lab-scale teams into each other (see ``plan.gains``)."""
+    n = pos.shape[0]
+    value = 0.0
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = observed[i, 0] - observed[j, 0]
+            dy = observed[i, 1] - observed[j, 1]
+            dz = observed[i, 2] - observed[j, 2]
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if d >= pp.spacing_min[i, j]:
+                continue
+            contact = pp.body_radius[i] + pp.body_radius[j]
+            v, dv = repulsion(
+                d - contact, pp.spacing_min[i, j] - contact, pp.guard_share * pp.spacing_gain[i, j]
+            )
+            value += 2.0 * v
+            s = 2.0 * dv / max(d, 1e-12)
+            grad[i, 0] += s * dx
+            grad[i, 1] += s * dy
+            grad[i, 2] += s * dz
+            grad[j, 0] -= s * dx
+            grad[j, 1] -= s * dy
+            grad[j, 2] -= s * dz
+    return value
 
 
 @kernel
@@ -88,6 +180,7 @@ def cost_gradient(
             grad[j, 0] -= (s + s_flat) * dx
             grad[j, 1] -= (s + s_flat) * dy
             grad[j, 2] -= s * dz
+    spacing += payload_inside_term(pp, pos, payload_offset, grad)
     # Each UAV's own obstacle potential, weight (1 - c).
     cx = 0.0
     cy = 0.0

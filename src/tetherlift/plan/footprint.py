@@ -118,7 +118,8 @@ def footprint_term(pp, pos, offset, qx, qy, radius, margin, weight, grad, soft):
     (qx, qy), ``radius``, body ``margin``, all m) to ``grad`` (n, 3) and return the value.
 
     ``pos`` (n, 3) m are the desired UAV positions, ``offset`` (2,) m the payload's estimated
-    xy offset from their centroid; ``soft`` is (n + 1,) scratch."""
+    xy offset from their centroid; ``soft`` is (n + 1,) scratch. With ``team_footprint`` off
+    the clearance is the centroid's, ``|q - w_c| - radius - margin``, as printed in (3)."""
     n = pos.shape[0]
     cx = 0.0
     cy = 0.0
@@ -133,6 +134,12 @@ def footprint_term(pp, pos, offset, qx, qy, radius, margin, weight, grad, soft):
         ux, uy, dist = 1.0, 0.0, 1e-9
     else:
         ux, uy = dx / dist, dy / dist
+    if not pp.team_footprint:  # the printed (3): the centroid's own clearance
+        value, slope = repulsion(dist - radius - margin, pp.obstacle_range, pp.obstacle_gain)
+        for i in range(n):
+            grad[i, 0] -= weight * slope * ux / n
+            grad[i, 1] -= weight * slope * uy / n
+        return weight * value
     top = -math.inf
     for i in range(n):
         soft[i] = (pos[i, 0] - cx) * ux + (pos[i, 1] - cy) * uy

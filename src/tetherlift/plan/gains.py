@@ -57,6 +57,10 @@ TAUT_FLOOR_WEIGHT = 0.05  # a cable carrying less (in UAV weights) says nothing 
 SHARE_GAIN_M_S = 3.3  # F1's speed per UAV weight of imbalance: (7) on the paper's 4 kg UAVs
 SHAPE_SPRING_FRACTION = 0.01  # the spring towards the start shape, in spacing springs
 FOOTPRINT_SOFTNESS = 0.05  # temperature of the footprint's soft support function, in R
+HULL_RANGE_FRACTION = 0.5  # the payload-inside spring's range, in start ring inradii
+HULL_PUSH = 10.0  # its push where the payload reaches an edge, in cruise speeds
+GUARD_SHARE = 0.2  # the wall on measured UAV distances, in spacing walls (random seeds 0-199
+# pass 190 times at 0.2 and 186 at 1, where lab teams shook; see plan.cost)
 
 
 @dataclass(frozen=True)
@@ -92,6 +96,9 @@ class PlannerGains:
     stall_window_s : the team has stalled when its distance to the current waypoint has not
         fallen by a tenth of R for this long; it then routes around the cylinders it knows.
     plan_every : planning period in control steps (1: every step).
+    team_footprint : the team's obstacle term acts on the footprint of the UAVs and the
+        estimated payload (``True``), or on the centroid's clearance alone, as printed in (3)
+        (``False``; the paper's J2, for comparison: see ``tetherlift fig4``).
     """
 
     k1: float = 1.4
@@ -120,11 +127,16 @@ class PlannerGains:
     waypoint_radius_m: float | None = None
     stall_window_s: float | None = None
     plan_every: int = 1
+    team_footprint: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.team_footprint, bool):
+            raise ConfigError(
+                f"planner.team_footprint: must be true or false, got {self.team_footprint!r}"
+            )
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None:
+            if value is None or f.name == "team_footprint":
                 continue
             field = f"planner.{f.name}"
             if isinstance(value, bool) or not isinstance(value, int | float):
@@ -262,6 +274,7 @@ class PlannerParams(NamedTuple):
     obstacle_gain: float  # m^3/s
     obstacle_horizon: float  # s
     footprint_softness: float  # m, temperature of the footprint's soft support function
+    team_footprint: bool  # False: the team term sees the centroid alone (the printed (3))
     share_gain: float  # m/s per UAV weight of imbalance, or 0 when share_scale is fixed
     share_scale: float  # dimensionless scale of F1 when fixed
     weight: np.ndarray  # (n,) N, each UAV's weight
@@ -273,6 +286,10 @@ class PlannerParams(NamedTuple):
     stall_window: int  # control steps without progress that make a stall
     stall_progress: float  # m, the progress that resets the stall clock
     route_clearance: float  # m, the radius of the team's footprint for routing
+    ring_next: np.ndarray  # (n,) int64, the next UAV counter-clockwise about the start centroid
+    hull_range: float  # m, range of the payload-inside repulsion (0: off)
+    hull_gain: float  # 1/s, its spring constant
+    guard_share: float  # the separation guard's gain, in spacing walls' gains
 
 
 def _repulsion_gain(push_m_s: float, range_m):
@@ -344,6 +361,8 @@ def make_planner_params(
         )
     wall = np.where(off, lo - contact, 1.0)
     centred = start[:, :2] - start[:, :2].mean(axis=0)
+    ring_next, ring_inradius = start_ring(start)
+    hull_range = HULL_RANGE_FRACTION * ring_inradius
     params = PlannerParams(
         dt=float(dt),
         plan_every=int(g.plan_every),
@@ -367,6 +386,7 @@ def make_planner_params(
         obstacle_gain=_repulsion_gain(g.obstacle_push_m_s, g.obstacle_range_m),
         obstacle_horizon=float(g.obstacle_horizon_s),
         footprint_softness=FOOTPRINT_SOFTNESS * scale.radius_m,
+        team_footprint=bool(g.team_footprint),
         share_gain=0.0 if g.share_scale is not None else float(g.share_gain_m_s),
         share_scale=1.0 if g.share_scale is None else float(g.share_scale),
         weight=np.asarray(team.mass, dtype=float) * GRAVITY_M_S2,
@@ -380,5 +400,28 @@ def make_planner_params(
         stall_window=max(1, round(g.stall_window_s / dt)),
         stall_progress=0.1 * scale.radius_m,
         route_clearance=float(np.max(np.linalg.norm(centred, axis=1))) + scale.body_radius_m,
+        ring_next=ring_next,
+        hull_range=hull_range,
+        guard_share=GUARD_SHARE,
+        hull_gain=HULL_PUSH * g.approach_speed_m_s / max(hull_range, 1e-12),
     )
     return PlannerSetup(g, params, notices)
+
+
+def start_ring(start_positions) -> tuple[np.ndarray, float]:
+    """The UAVs in counter-clockwise order about the start's xy centroid, as each one's next
+    (n,), and the ring polygon's inradius (m): the least distance from the centroid to an
+    edge's line, 0 when the ring has no interior (fewer than three UAVs, or a line)."""
+    centred = np.asarray(start_positions, dtype=float)[:, :2]
+    centred = centred - centred.mean(axis=0)
+    order = np.argsort(np.arctan2(centred[:, 1], centred[:, 0]))
+    ring_next = np.empty(len(order), dtype=np.int64)
+    ring_next[order] = np.roll(order, -1)
+    if len(order) < 3:
+        return ring_next, 0.0
+    a = centred
+    e = a[ring_next] - a
+    length = np.linalg.norm(e, axis=1)
+    # signed distance of the centroid (the origin) from each edge's line, positive inside
+    inside = (e[:, 0] * -a[:, 1] - e[:, 1] * -a[:, 0]) / np.maximum(length, 1e-12)
+    return ring_next, float(max(inside.min(), 0.0))

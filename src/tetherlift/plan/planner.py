@@ -23,7 +23,10 @@ up (climbing tightens a slack cable, the payload being below) when it carries no
 Two additions to (7): F1 acts on the estimates low-passed over ``tension_filter_s`` (noise in
 the measured velocities passes straight into T^), and |F1_i| is capped so that F1 alone never
 asks for more than ``share_speed_m_s`` (a heavy payload's imbalance in newtons would otherwise
-ask for metres per second and snap slack cables taut).
+ask for metres per second and snap slack cables taut). The cap shrinks with the UAV's share
+of the average, down to ``SLACK_CREEP`` of it for a slack cable, so a slack cable creeps
+taut: at the full cap an inextensible cable snaps taut at speed, over-carries, yields slack
+again and chatters (14-UAV heavy teams snapped thousands of times a flight).
 
 F2 (9), formation and transport, N. ``F2_i = -k3 (p_i^d' - Dp_i)``, ``Dp_i = -grad_i J2`` (8),
 k3 in N s/m, where J2 (m^2/s) is the cost of (3) with the potentials of
@@ -66,11 +69,13 @@ import numpy as np
 from tetherlift.control.reference import ReferenceArrays
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation
-from tetherlift.plan.cost import cost_gradient
+from tetherlift.plan.cost import cost_gradient, separation_guard
 from tetherlift.plan.footprint import estimate_payload
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.progress import current_goal, watch_progress
 from tetherlift.plan.routing import reroute
+
+SLACK_CREEP = 0.25  # the share of F1's cap left to a slack cable (creeping it taut)
 
 
 class PlannerState(NamedTuple):
@@ -178,7 +183,10 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         if pp.share_gain > 0.0:
             kappa = pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight[i])
         raw = pp.sign * kappa * (mean - gamma)
-        share = min(max(raw, -pp.max_share), pp.max_share)
+        cap = pp.max_share
+        if mean > 0.0:
+            cap *= min(1.0, max(SLACK_CREEP, gamma / mean))
+        share = min(max(raw, -cap), cap)
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
         rate = pp.sign * kappa * (mean_rate - ps.share_rate[i])
@@ -287,6 +295,9 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
             ps.soft,
             ps.cost[2:],
         )
+        guard = separation_guard(pp, ps.pos, obs.uav_pos, ps.grad)
+        ps.cost[1] += guard
+        ps.cost[2] += guard
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
             share_rate = ps.share_rate[i]

@@ -7,6 +7,9 @@ plus a body radius, and half the obstacles' range of influence), and the shortes
 centroid from where it is to its goal is found on the visibility graph of polygons drawn just
 outside the inflated circles (``scipy.sparse.csgraph.dijkstra``). Its corners become
 waypoints, flown in order; the planner's own potentials still shape the formation on the way.
+When the inflated circles leave no path (a team deep in a cup whose mouth the full margin
+closes, though the team came in through it), the margin is cut in steps down to the bare
+cylinders, and the potentials squeeze the formation through what the route leaves.
 
 Cylinders are taken where they are when the route is made (a moving one is inflated by the
 path it sweeps over the planner's horizon as well). Routing reads the observation (obstacles)
@@ -19,6 +22,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 CORNERS = 16  # corners of the polygon drawn around each inflated cylinder
+INFLATION_SHARES = (1.0, 0.75, 0.5, 0.25, 0.0)  # of the footprint's margin, tried in turn
 
 
 def _segment_clearance(a: np.ndarray, b: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -67,6 +71,17 @@ def route_around(start_xy, goal_xy, centers, radii) -> np.ndarray | None:
     return np.array(path[::-1]).reshape(-1, 2)
 
 
+def route_with_margin(start_xy, goal_xy, centers, radii, margin) -> np.ndarray | None:
+    """:func:`route_around` the circles grown by ``margin`` (m), or by the largest of
+    :data:`INFLATION_SHARES` of it that leaves a path; ``None`` if even the bare circles
+    leave none."""
+    for share in INFLATION_SHARES:
+        corners = route_around(start_xy, goal_xy, centers, np.asarray(radii) + share * margin)
+        if corners is not None:
+            return corners
+    return None
+
+
 def reroute(pp, ps, obs) -> None:
     """Answer a stall: insert the route around the observed cylinders from the desired
     centroid to the current goal into the planner state ``ps`` (as many corners as its
@@ -76,10 +91,12 @@ def reroute(pp, ps, obs) -> None:
     centroid = ps.pos.mean(axis=0)
     index, count = int(ps.route_index[0]), int(ps.route_count[0])
     goal = ps.route[index] if index < count else obs.target
-    inflated = obs.obstacle_radius + pp.route_clearance + 0.5 * pp.obstacle_range
     swept = np.linalg.norm(obs.obstacle_velocity, axis=1) * pp.obstacle_horizon
     centers = obs.obstacle_center + 0.5 * pp.obstacle_horizon * obs.obstacle_velocity
-    corners = route_around(centroid[:2], goal[:2], centers, inflated + 0.5 * swept)
+    margin = pp.route_clearance + 0.5 * pp.obstacle_range
+    corners = route_with_margin(
+        centroid[:2], goal[:2], centers, obs.obstacle_radius + 0.5 * swept, margin
+    )
     if corners is None or len(corners) == 0:
         return
     room = ps.route.shape[0] - count

@@ -4,9 +4,11 @@ testing the planner on missions it was not tuned for.
 Every draw has a **class** of team (its scale) and a **layout** of cylinders:
 
 * classes: ``lab`` (UAVs of 0.04-1.5 kg, cables of 0.3-1.5 m), ``field`` (2-6 kg, 5-12 m,
-  the paper's scale) and ``heavy`` (15-30 kg, 15-25 m); 3 to 16 UAVs on a jittered ring
-  whose radius fits the cables and the bodies, a payload of 15-50 % of the spare thrust of
-  three UAVs (it starts hanging at rest, on three cables or fewer);
+  the paper's scale) and ``heavy`` (15-30 kg, 15-25 m), each team's cables within 30 % of a
+  length drawn from its class (the paper's lab team spreads 1.7:1); 3 to 16 UAVs on a jittered ring
+  whose radius fits the cables and the bodies, each UAV at the height that makes its cable
+  just taut over the payload, which starts at rest below the ring's centre; a payload of
+  15-50 % of the spare thrust of three UAVs;
 * layouts: ``clear`` (up to three cylinders beside the route), ``slim`` (a slim cylinder
   dead ahead, which passes between the UAVs unless the team goes round it as a whole),
   ``cup`` (an arc of cylinders opening towards the team, a local minimum of the potentials)
@@ -34,6 +36,8 @@ CLASSES = {  # uav mass (kg), cable length (m), thrust to weight
     "heavy": ((15.0, 30.0), (15.0, 25.0), 2.5),
 }
 LAYOUTS = ("clear", "slim", "cup", "traffic")
+PAYLOAD_START_M = 1.0  # the payload's start height above the ground
+LENGTH_SPREAD = 0.3  # each cable within 30 % of the team's nominal length (the paper: 1.7:1)
 
 
 def _airframe(mass: float, thrust_to_weight: float) -> dict:
@@ -104,21 +108,20 @@ def random_scenario(
     uav = _airframe(mass, thrust_to_weight)
     # neighbours at least four body radii apart: the ring needs that radius, the cables more
     ring_min = 2.0 * uav["body_radius"] / math.sin(math.pi / n)
-    lengths = rng.uniform(max(cable_lo, ring_min / 0.7), max(cable_hi, ring_min / 0.6), n)
+    shortest = ring_min / (0.7 * (1.0 - LENGTH_SPREAD))  # the nominal whose shortest fits
+    nominal = rng.uniform(max(cable_lo, shortest), max(cable_hi, 1.2 * shortest))
+    lengths = nominal * rng.uniform(1.0 - LENGTH_SPREAD, 1.0 + LENGTH_SPREAD, n)
     ring = float(rng.uniform(max(0.4 * lengths.min(), ring_min), 0.7 * lengths.min()))
     angle = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-0.1, 0.1, n) * 2.0 * np.pi / n
     radius = ring * (1.0 + rng.uniform(-0.05, 0.05, n))
-    height = float(lengths.max() + 1.0)
-    uavs = np.stack(
-        [
-            radius * np.cos(angle),
-            radius * np.sin(angle),
-            height + rng.uniform(-0.02, 0.02, n) * ring,
-        ],
-        axis=1,
-    )
-    # hanging at rest from the start, a point mass rests on three cables or fewer: those
-    # UAVs alone must lift it with margin
+    # each UAV just high enough over the payload (1 m up, below the ring's centre) for its
+    # cable to be taut: the payload hangs at the centre of the formation, on every cable
+    xy = np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+    altitude = PAYLOAD_START_M + np.sqrt(lengths**2 - radius**2)
+    uavs = np.column_stack([xy, altitude])
+    height = float(altitude.mean())
+    # the static tensions of a point mass on more than three cables are not unique (the
+    # simulator may load three): those UAVs alone must lift it with margin
     payload = float(rng.uniform(0.15, 0.5) * 3 * mass * (thrust_to_weight - 1.0))
     cruise = 0.18 * math.sqrt(GRAVITY_M_S2 * ring)
     distance = float(rng.uniform(8.0, 15.0) * ring)

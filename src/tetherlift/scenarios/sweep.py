@@ -8,7 +8,6 @@ flown with :func:`~tetherlift.scenarios.mission.fly`, in parallel processes if a
 
 from __future__ import annotations
 
-import copy
 import itertools
 from concurrent.futures import ProcessPoolExecutor
 
@@ -61,7 +60,7 @@ def sweep_scenarios(base: Scenario, axes: list[tuple[str, list]]) -> list[tuple[
     """Every combination of the axes' values as ``(values by path, scenario)``, validated."""
     grid = []
     for combo in itertools.product(*(values for _, values in axes)):
-        data = copy.deepcopy(base.model_dump())
+        data = base.model_dump(mode="json")  # tuples as lists, so their items can be set
         chosen = {}
         for (path, _), value in zip(axes, combo, strict=True):
             _assign(data, path, value)
