@@ -1,14 +1,19 @@
-"""The one decorator every compiled kernel uses.
+"""The two decorators the compiled kernels use.
 
 ``kernel`` is ``numba.njit(cache=True, _nrt=False)``: compiled once, cached on disk, and
 without numba's reference-counting runtime. The kernels never allocate (scratch space comes
-in a :class:`~tetherlift.sim.layout.Workspace`), and without the runtime a call that passes
-the packed tuples of arrays costs nothing extra; with it, every array in every tuple argument
-is reference-counted on every inner call, which made a 4-UAV step five times slower
+in a :class:`~tetherlift.sim.layout.Workspace`); with the runtime, every array in every tuple
+argument is reference-counted on every inner call, which made a 4-UAV step five times slower
 (``tetherlift bench sim`` shows the figures). A kernel that needs to allocate cannot compile
 under this decorator: that is the point.
+
+``inline_kernel`` is the same, inlined into its callers at numba's IR level. A call still
+copies its tuple arguments: a planner step copied its 40-field params and 30-array state into
+each helper it called, 0.1-0.3 us of a 0.9 us step; the small helpers called every step are
+inlined instead.
 """
 
 from numba import njit
 
 kernel = njit(cache=True, _nrt=False)
+inline_kernel = njit(cache=True, _nrt=False, inline="always")

@@ -95,6 +95,23 @@ def test_cost_gradient_matches_finite_differences(offsets):
     np.testing.assert_allclose(grad, expected, rtol=1e-5, atol=1e-5 * scale)
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.2, 3.0), st.floats(-20.0, 20.0), st.floats(-20.0, 20.0))
+def test_skipping_far_cylinders_changes_nothing(scale, shift_x, shift_y):
+    """cost_gradient skips a cylinder out of reach of the whole team; its obstacle part still
+    equals every term summed without the skip (each UAV's and the footprint's)."""
+    pp = params()
+    pos = START * np.array([scale, scale, 1.0]) + np.array([shift_x, shift_y, 0.0])
+    parts = np.zeros(3)
+    j2_and_gradient(pp, pos, parts)
+    own = 0.0
+    for i in range(4):
+        for k in range(len(OBSTACLE_RADIUS)):
+            gap = np.linalg.norm(pos[i, :2] - OBSTACLE_CENTER[k]) - OBSTACLE_RADIUS[k] - 0.3
+            own += (1.0 - pp.c) * repulsion(gap, pp.obstacle_range, pp.obstacle_gain)[0]
+    assert parts[1] == pytest.approx(own + footprint_value(pp, pos), rel=1e-12, abs=1e-12)
+
+
 def test_every_term_of_j2_is_exercised_by_the_gradient_check():
     """Each part of J2 (spacing, obstacles per UAV and for the footprint, target) is active
     at the squeezed start, so the finite-difference check above sees each."""

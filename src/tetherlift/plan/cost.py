@@ -5,7 +5,9 @@ J2 (m^2/s) sums the spacing bands V_ij of every pair, each UAV body's obstacle p
 :mod:`tetherlift.plan.potentials`, the footprint in :mod:`tetherlift.plan.footprint`, the
 formulas in :mod:`tetherlift.plan.planner`.
 
-Beyond (3), the spacing part also keeps the estimated payload inside the formation: for each
+Two more formation terms, which the planner adds to grad J2 (they are not part of
+:func:`cost_gradient`): :func:`separation_guard`, and :func:`payload_inside_term`, which
+keeps the estimated payload inside the formation: for each
 edge (i, next_i) of the start's ring (the UAVs in angular order about the start centroid,
 counter-clockwise), the payload's signed distance to the edge's line (positive inside),
 ``delta = (e x w) / |e|`` with ``e = w_next - w_i``, ``w = p_L - w_i`` in xy, is held off zero
@@ -22,30 +24,30 @@ from __future__ import annotations
 
 import math
 
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.plan.footprint import footprint_term, swept_center
 from tetherlift.plan.potentials import repulsion, spacing_band, target_bowl
 
 
 @kernel
-def obstacle_term(pp, x, y, margin, centers, velocities, radii, weight, out):
-    """Add ``weight`` x the V_obs sum at the xy point (x, y) with clearance margin ``margin``
-    (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,) accumulator.
-    Moving cylinders count as the path they sweep (see :mod:`tetherlift.plan.footprint`)."""
-    for k in range(radii.shape[0]):
-        qx, qy = swept_center(centers, velocities, k, pp.obstacle_horizon, x, y)
-        dx = x - qx
-        dy = y - qy
-        dist = math.sqrt(dx * dx + dy * dy)
-        v, dv = repulsion(dist - radii[k] - margin, pp.obstacle_range, pp.obstacle_gain)
-        if dv != 0.0 or v != 0.0:
-            inv = 1.0 / max(dist, 1e-12)
-            out[0] += weight * v
-            out[1] += weight * dv * dx * inv
-            out[2] += weight * dv * dy * inv
+def obstacle_term(pp, x, y, margin, centers, velocities, radii, k, weight, out):
+    """Add ``weight`` x V_obs of cylinder k at the xy point (x, y) with clearance margin
+    ``margin`` (m) to out[0], and its xy gradient to out[1], out[2]. ``out`` is a (3,)
+    accumulator. A moving cylinder counts as the path it sweeps (see
+    :mod:`tetherlift.plan.footprint`)."""
+    qx, qy = swept_center(centers, velocities, k, pp.obstacle_horizon, x, y)
+    dx = x - qx
+    dy = y - qy
+    dist = math.sqrt(dx * dx + dy * dy)
+    v, dv = repulsion(dist - radii[k] - margin, pp.obstacle_range, pp.obstacle_gain)
+    if dv != 0.0 or v != 0.0:
+        inv = 1.0 / max(dist, 1e-12)
+        out[0] += weight * v
+        out[1] += weight * dv * dx * inv
+        out[2] += weight * dv * dy * inv
 
 
-@kernel
+@inline_kernel
 def payload_inside_term(pp, pos, payload_offset, grad):
     """Add the payload-inside repulsion of every ring edge (see the module docstring) to
     ``grad`` (n, 3) at desired positions ``pos`` (n, 3) m; return its value (m^2/s)."""
@@ -90,7 +92,7 @@ def payload_inside_term(pp, pos, payload_offset, grad):
     return value
 
 
-@kernel
+@inline_kernel
 def separation_guard(pp, pos, observed, grad):
     """Add the spacing wall of each pair's *observed* distance (``observed`` (n, 3) m, the
     measured UAV positions) to ``grad`` (n, 3), pushing the desired positions ``pos`` apart
@@ -107,9 +109,10 @@ def separation_guard(pp, pos, observed, grad):
             dx = observed[i, 0] - observed[j, 0]
             dy = observed[i, 1] - observed[j, 1]
             dz = observed[i, 2] - observed[j, 2]
-            d = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if d >= pp.spacing_min[i, j]:
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 >= pp.spacing_min[i, j] * pp.spacing_min[i, j]:
                 continue
+            d = math.sqrt(d2)
             contact = pp.body_radius[i] + pp.body_radius[j]
             v, dv = repulsion(
                 d - contact, pp.spacing_min[i, j] - contact, pp.guard_share * pp.spacing_gain[i, j]
@@ -180,30 +183,11 @@ def cost_gradient(
             grad[j, 0] -= (s + s_flat) * dx
             grad[j, 1] -= (s + s_flat) * dy
             grad[j, 2] -= s * dz
-    spacing += payload_inside_term(pp, pos, payload_offset, grad)
-    # Each UAV's own obstacle potential, weight (1 - c).
     cx = 0.0
     cy = 0.0
     cz = 0.0
     margin = 0.0
     for i in range(n):
-        acc3[0] = 0.0
-        acc3[1] = 0.0
-        acc3[2] = 0.0
-        obstacle_term(
-            pp,
-            pos[i, 0],
-            pos[i, 1],
-            pp.body_radius[i],
-            obstacle_center,
-            obstacle_velocity,
-            obstacle_radius,
-            1.0 - c,
-            acc3,
-        )
-        obstacles += acc3[0]
-        grad[i, 0] += acc3[1]
-        grad[i, 1] += acc3[2]
         cx += pos[i, 0]
         cy += pos[i, 1]
         cz += pos[i, 2]
@@ -211,9 +195,41 @@ def cost_gradient(
     cx /= n
     cy /= n
     cz /= n
-    # The team terms c n [V_tar(p_c) + sum_k V_obs(footprint_k)]; d p_c / d p_i = I / n.
+    # The farthest any UAV or the payload estimate reaches from the centroid, plus the most
+    # the soft support function adds (tau log(n + 1)): a cylinder whose swept path is out of
+    # range from the centroid by more than this reaches neither term below.
+    reach2 = payload_offset[0] * payload_offset[0] + payload_offset[1] * payload_offset[1]
+    for i in range(n):
+        ox = pos[i, 0] - cx
+        oy = pos[i, 1] - cy
+        reach2 = max(reach2, ox * ox + oy * oy)
+    reach = math.sqrt(reach2) + pp.footprint_softness * math.log(n + 1.0)
     for k in range(obstacle_radius.shape[0]):
         qx, qy = swept_center(obstacle_center, obstacle_velocity, k, pp.obstacle_horizon, cx, cy)
+        far = math.sqrt((qx - cx) ** 2 + (qy - cy) ** 2) - obstacle_radius[k] - reach - margin
+        if far >= pp.obstacle_range:
+            continue
+        # Each UAV's own obstacle potential, weight (1 - c).
+        for i in range(n):
+            acc3[0] = 0.0
+            acc3[1] = 0.0
+            acc3[2] = 0.0
+            obstacle_term(
+                pp,
+                pos[i, 0],
+                pos[i, 1],
+                pp.body_radius[i],
+                obstacle_center,
+                obstacle_velocity,
+                obstacle_radius,
+                k,
+                1.0 - c,
+                acc3,
+            )
+            obstacles += acc3[0]
+            grad[i, 0] += acc3[1]
+            grad[i, 1] += acc3[2]
+        # The team terms c n [V_tar(p_c) + sum_k V_obs(footprint_k)]; d p_c / d p_i = I / n.
         obstacles += footprint_term(
             pp, pos, payload_offset, qx, qy, obstacle_radius[k], margin, c * n, grad, soft
         )

@@ -41,6 +41,10 @@ plane, and rho_ck the clearance of the team's footprint (its UAVs and the payloa
 from the tension directions) to cylinder k, see :mod:`tetherlift.plan.footprint`. A moving
 cylinder counts as the path it sweeps over ``obstacle_horizon_s``.
 
+Two formation terms join grad J2 outside (3) (:mod:`tetherlift.plan.cost`): the separation
+guard on the measured UAV distances and the spring keeping the estimated payload inside the
+formation.
+
 Waypoints and stalls: the planner flies to each waypoint of its route in turn (passed within
 ``waypoint_radius_m``), then to the observation's target. When the desired centroid has not
 come closer to its goal for ``stall_window_s``, it has stalled in a local minimum of J2: it
@@ -67,9 +71,9 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.control.reference import ReferenceArrays
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
-from tetherlift.plan.cost import cost_gradient, separation_guard
+from tetherlift.plan.cost import cost_gradient, payload_inside_term, separation_guard
 from tetherlift.plan.footprint import estimate_payload
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.progress import current_goal, watch_progress
@@ -146,7 +150,7 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
     )
 
 
-@kernel
+@inline_kernel
 def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; leaves the
     rate of each F1 magnitude (zero while capped) in ps.share_rate."""
@@ -194,7 +198,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     ps.cost[0] = j1
 
 
-@kernel
+@inline_kernel
 def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
     """Low-pass the tension estimates into ps.tension_f (rate: the filter output's own
     derivative), or copy them with the observer's rates when the filter is off."""
@@ -214,26 +218,27 @@ def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
 
 
 @kernel
-def _limit_motion(pp, vel, acc, jerk):
-    """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
-    component that would grow the magnitude: the derivative of the saturated vector) and stop
-    it accelerating beyond ``max_speed``. vel, acc, jerk: (3,) views, changed in place."""
+def _limit_motion(max_accel, max_speed, vel, acc, jerk):
+    """Keep one UAV's desired acceleration within ``max_accel`` (m/s^2; its jerk then loses
+    the component that would grow the magnitude: the derivative of the saturated vector) and
+    stop it accelerating beyond ``max_speed`` (m/s). vel, acc, jerk: (3,) views, changed in
+    place. (Scalars, not the packed params: a call copies its arguments.)"""
     norm = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
-    if norm > pp.max_accel:
-        scale = pp.max_accel / norm
+    if norm > max_accel:
+        scale = max_accel / norm
         radial = (jerk[0] * acc[0] + jerk[1] * acc[1] + jerk[2] * acc[2]) / (norm * norm)
         for a in range(3):
             jerk[a] = scale * (jerk[a] - radial * acc[a])
             acc[a] *= scale
     speed2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]
-    if speed2 >= pp.max_speed * pp.max_speed:
+    if speed2 >= max_speed * max_speed:
         along = (acc[0] * vel[0] + acc[1] * vel[1] + acc[2] * vel[2]) / speed2
         if along > 0.0:
             for a in range(3):
                 acc[a] -= along * vel[a]
 
 
-@kernel
+@inline_kernel
 def _update_payload_offset(pp, obs, ps):
     """Re-estimate the payload from the filtered tensions and keep its xy offset from the
     observed centroid (held while no cable carries enough to say where it is)."""
@@ -279,9 +284,9 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _update_payload_offset(pp, obs, ps)
         goal = scratch[3:]
-        current_goal(ps, obs.target, goal)
+        current_goal(ps.route, ps.route_index, ps.route_count, obs.target, goal)
         watch_progress(pp, ps, goal)
-        current_goal(ps, obs.target, goal)
+        current_goal(ps.route, ps.route_index, ps.route_count, obs.target, goal)
         ps.cost[1] = cost_gradient(
             pp,
             ps.pos,
@@ -295,9 +300,10 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
             ps.soft,
             ps.cost[2:],
         )
-        guard = separation_guard(pp, ps.pos, obs.uav_pos, ps.grad)
-        ps.cost[1] += guard
-        ps.cost[2] += guard
+        extra = separation_guard(pp, ps.pos, obs.uav_pos, ps.grad)
+        extra += payload_inside_term(pp, ps.pos, ps.payload_offset, ps.grad)
+        ps.cost[1] += extra
+        ps.cost[2] += extra
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
             share_rate = ps.share_rate[i]
@@ -308,7 +314,7 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
                 f2_rate = -pp.k3 * (acc + grad_rate)
                 ps.jerk[i, a] = pp.k1 * (share_rate * ps.direction[i, a] + f2_rate) - pp.k2 * acc
                 ps.acc[i, a] = acc
-            _limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
+            _limit_motion(pp.max_accel, pp.max_speed, ps.vel[i], ps.acc[i], ps.jerk[i])
     for i in range(n):
         speed2 = 0.0
         for a in range(3):
