@@ -170,3 +170,14 @@ def test_sweep_names_a_bad_axis(tmp_path, capsys):
         assert code == EXIT_BAD_INPUT
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and message in err[0], err
+
+
+def test_sweep_sets_items_of_tuple_fields():
+    from tetherlift.scenarios.config import load_scenario
+    from tetherlift.scenarios.sweep import sweep_scenarios
+
+    base = load_scenario("paper-sim-4uav")
+    grid = sweep_scenarios(base, [("target.1", [30.0, 50.0]), ("obstacles.2.center.0", [1.5])])
+    assert [s.target[1] for _, s in grid] == [30.0, 50.0]
+    assert all(s.obstacles[2].center == (1.5, 35.0) for _, s in grid)
+    assert all(s.target[0] == base.target[0] for _, s in grid)

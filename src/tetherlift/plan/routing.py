@@ -22,7 +22,8 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 CORNERS = 16  # corners of the polygon drawn around each inflated cylinder
-INFLATION_SHARES = (1.0, 0.75, 0.5, 0.25, 0.0)  # of the footprint's margin, tried in turn
+# shares of the footprint's margin, tried in turn: the largest that leaves a path is used
+INFLATION_SHARES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0)
 
 
 def _segment_clearance(a: np.ndarray, b: np.ndarray, centers: np.ndarray) -> np.ndarray:
