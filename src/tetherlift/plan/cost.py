@@ -6,18 +6,17 @@ J2 (m^2/s) sums the spacing bands V_ij of every pair, each UAV body's obstacle p
 formulas in :mod:`tetherlift.plan.planner`.
 
 Two more formation terms, which the planner adds to grad J2 (they are not part of
-:func:`cost_gradient`): :func:`separation_guard`, and :func:`payload_inside_term`, which
-keeps the estimated payload inside the formation: for each
-edge (i, next_i) of the start's ring (the UAVs in angular order about the start centroid,
-counter-clockwise), the payload's signed distance to the edge's line (positive inside),
-``delta = (e x w) / |e|`` with ``e = w_next - w_i``, ``w = p_L - w_i`` in xy, is held off zero
-by a one-sided spring ``hull_gain (hull_range - delta)^2 / 2`` below ``hull_range`` (a spring,
-not a barrier: a payload that starts on or over an edge is eased in, not thrown). The payload
-point is the desired
-centroid plus the estimated offset, so the gradient is exact for it. Tension sharing alone
-has many equilibria with equal tensions, among them a triangle folded into a line with the
-payload below its middle UAV, on the polygon's edge; this term picks those with the payload
-inside.
+:func:`cost_gradient`): :func:`separation_guard`, and :func:`payload_inside_term`, which keeps
+the estimated payload inside the formation. For each edge (i, next_i) of the start's ring (the
+UAVs in angular order about the start centroid, counter-clockwise), the payload's signed
+distance to the edge's line (positive inside), ``delta = (e x w) / |e|`` with
+``e = w_next - w_i``, ``w = p_L - w_i`` in xy, is held off zero by a one-sided spring
+``hull_gain (hull_range - delta)^2 / 2`` below ``hull_range`` (a spring, not a barrier: a
+payload that starts on or over an edge is eased in, not thrown). The payload point is the
+desired centroid plus the estimated offset, so the gradient is exact for it. Tension sharing
+alone has many equilibria with equal tensions, among them a triangle folded into a line with
+the payload below its middle UAV, on the polygon's edge; this term picks those with the
+payload inside.
 """
 
 from __future__ import annotations
@@ -49,7 +48,7 @@ def obstacle_term(pp, x, y, margin, centers, velocities, radii, k, weight, out):
 
 @inline_kernel
 def payload_inside_term(pp, pos, payload_offset, grad):
-    """Add the payload-inside repulsion of every ring edge (see the module docstring) to
+    """Add the payload-inside spring of every ring edge (see the module docstring) to
     ``grad`` (n, 3) at desired positions ``pos`` (n, 3) m; return its value (m^2/s)."""
     n = pos.shape[0]
     if pp.hull_range <= 0.0:

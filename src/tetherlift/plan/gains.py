@@ -287,7 +287,7 @@ class PlannerParams(NamedTuple):
     stall_progress: float  # m, the progress that resets the stall clock
     route_clearance: float  # m, the radius of the team's footprint for routing
     ring_next: np.ndarray  # (n,) int64, the next UAV counter-clockwise about the start centroid
-    hull_range: float  # m, range of the payload-inside repulsion (0: off)
+    hull_range: float  # m, range of the payload-inside spring (0: off)
     hull_gain: float  # 1/s, its spring constant
     guard_share: float  # the separation guard's gain, in spacing walls' gains
 
@@ -402,8 +402,8 @@ def make_planner_params(
         route_clearance=float(np.max(np.linalg.norm(centred, axis=1))) + scale.body_radius_m,
         ring_next=ring_next,
         hull_range=hull_range,
-        guard_share=GUARD_SHARE,
         hull_gain=HULL_PUSH * g.approach_speed_m_s / max(hull_range, 1e-12),
+        guard_share=GUARD_SHARE,
     )
     return PlannerSetup(g, params, notices)
 

@@ -26,7 +26,7 @@ asks for more than ``share_speed_m_s`` (a heavy payload's imbalance in newtons w
 ask for metres per second and snap slack cables taut). The cap shrinks with the UAV's share
 of the average, down to ``SLACK_CREEP`` of it for a slack cable, so a slack cable creeps
 taut: at the full cap an inextensible cable snaps taut at speed, over-carries, yields slack
-again and chatters (14-UAV heavy teams snapped thousands of times a flight).
+again and chatters (a 13-UAV heavy team's cables went slack 10,920 times in one flight).
 
 F2 (9), formation and transport, N. ``F2_i = -k3 (p_i^d' - Dp_i)``, ``Dp_i = -grad_i J2`` (8),
 k3 in N s/m, where J2 (m^2/s) is the cost of (3) with the potentials of
@@ -217,21 +217,20 @@ def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
             ps.tension_f_rate[i, a] = (raw - ps.tension_f[i, a]) / tau
 
 
-@kernel
-def _limit_motion(max_accel, max_speed, vel, acc, jerk):
-    """Keep one UAV's desired acceleration within ``max_accel`` (m/s^2; its jerk then loses
-    the component that would grow the magnitude: the derivative of the saturated vector) and
-    stop it accelerating beyond ``max_speed`` (m/s). vel, acc, jerk: (3,) views, changed in
-    place. (Scalars, not the packed params: a call copies its arguments.)"""
+@inline_kernel
+def _limit_motion(pp, vel, acc, jerk):
+    """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
+    component that would grow the magnitude: the derivative of the saturated vector) and stop
+    it accelerating beyond ``max_speed``. vel, acc, jerk: (3,) views, changed in place."""
     norm = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
-    if norm > max_accel:
-        scale = max_accel / norm
+    if norm > pp.max_accel:
+        scale = pp.max_accel / norm
         radial = (jerk[0] * acc[0] + jerk[1] * acc[1] + jerk[2] * acc[2]) / (norm * norm)
         for a in range(3):
             jerk[a] = scale * (jerk[a] - radial * acc[a])
             acc[a] *= scale
     speed2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]
-    if speed2 >= max_speed * max_speed:
+    if speed2 >= pp.max_speed * pp.max_speed:
         along = (acc[0] * vel[0] + acc[1] * vel[1] + acc[2] * vel[2]) / speed2
         if along > 0.0:
             for a in range(3):
@@ -284,9 +283,9 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _update_payload_offset(pp, obs, ps)
         goal = scratch[3:]
-        current_goal(ps.route, ps.route_index, ps.route_count, obs.target, goal)
+        current_goal(ps, obs.target, goal)
         watch_progress(pp, ps, goal)
-        current_goal(ps.route, ps.route_index, ps.route_count, obs.target, goal)
+        current_goal(ps, obs.target, goal)
         ps.cost[1] = cost_gradient(
             pp,
             ps.pos,
@@ -314,7 +313,7 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
                 f2_rate = -pp.k3 * (acc + grad_rate)
                 ps.jerk[i, a] = pp.k1 * (share_rate * ps.direction[i, a] + f2_rate) - pp.k2 * acc
                 ps.acc[i, a] = acc
-            _limit_motion(pp.max_accel, pp.max_speed, ps.vel[i], ps.acc[i], ps.jerk[i])
+            _limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
     for i in range(n):
         speed2 = 0.0
         for a in range(3):

@@ -14,13 +14,11 @@ from tetherlift.jit import inline_kernel
 
 
 @inline_kernel
-def current_goal(route, route_index, route_count, target, out):
-    """The point flown to now (into ``out``): the current waypoint of ``route`` (the planner
-    state's arrays), or the target. (The arrays, not the packed state: a call copies its
-    arguments, and this one runs every step.)"""
-    k = route_index[0]
+def current_goal(ps, target, out):
+    """The point flown to now (into ``out``): the route's current waypoint, or the target."""
+    k = ps.route_index[0]
     for a in range(3):
-        out[a] = route[k, a] if k < route_count[0] else target[a]
+        out[a] = ps.route[k, a] if k < ps.route_count[0] else target[a]
 
 
 @inline_kernel

@@ -5,10 +5,10 @@ Every draw has a **class** of team (its scale) and a **layout** of cylinders:
 
 * classes: ``lab`` (UAVs of 0.04-1.5 kg, cables of 0.3-1.5 m), ``field`` (2-6 kg, 5-12 m,
   the paper's scale) and ``heavy`` (15-30 kg, 15-25 m), each team's cables within 30 % of a
-  length drawn from its class (the paper's lab team spreads 1.7:1); 3 to 16 UAVs on a jittered ring
-  whose radius fits the cables and the bodies, each UAV at the height that makes its cable
-  just taut over the payload, which starts at rest below the ring's centre; a payload of
-  15-50 % of the spare thrust of three UAVs;
+  length drawn from its class (the paper's lab team spreads 1.7:1); 3 to 16 UAVs on a
+  jittered ring whose radius fits the cables and the bodies, each UAV at the height that makes
+  its cable just taut over the payload, which starts at rest below the ring's centre; a
+  payload of 15-50 % of the spare thrust of three UAVs;
 * layouts: ``clear`` (up to three cylinders beside the route), ``slim`` (a slim cylinder
   dead ahead, which passes between the UAVs unless the team goes round it as a whole),
   ``cup`` (an arc of cylinders opening towards the team, a local minimum of the potentials)
