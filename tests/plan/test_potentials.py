@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 
 from tetherlift.plan.cost import cost_gradient, payload_inside_term
 from tetherlift.plan.footprint import footprint_term, swept_center
-from tetherlift.plan.gains import PlannerGains, make_planner_params, start_ring
+from tetherlift.plan.formation import start_ring
+from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
 from tetherlift.vehicles import UavTeam
 
