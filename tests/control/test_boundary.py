@@ -9,9 +9,10 @@ import pytest
 
 import tetherlift
 from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
+from tetherlift.contracts import ObservationArrays
 from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
-from tetherlift.observation import Observation, ObservationArrays
+from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains, PlannerParams
 from tetherlift.plan.planner import PlannerState
 from tetherlift.sim import Cables, Payload, Simulator, UavTeam
@@ -117,7 +118,7 @@ def test_different_payloads_reach_the_stack_only_through_uav_motion():
     longer = [length + 1.5 for length in PAPER_CABLES]
     obs_a, cmd_a = fly(paper_simulator(), 200)
     obs_b, cmd_b = fly(paper_simulator(payload_kg=2.0, cables_m=longer), 200)
-    np.testing.assert_array_equal(obs_a[0].uav_position, obs_b[0].uav_position)
+    np.testing.assert_array_equal(obs_a[0].uav_pos, obs_b[0].uav_pos)
     np.testing.assert_array_equal(cmd_a[0], cmd_b[0])
     assert np.abs(cmd_a[-1] - cmd_b[-1]).max() > 1.0
 
@@ -149,6 +150,6 @@ def test_the_planner_sees_different_payloads_only_through_the_estimates():
         )
         loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
         log = loop.run(0.001, log_every=1)
-        refs.append((log.ref_pos[0].copy(), loop.planner_state.acc.copy()))
+        refs.append((log.ref_pos[0].copy(), loop.planner.state.acc.copy()))
     np.testing.assert_array_equal(refs[0][0], refs[1][0])
     np.testing.assert_array_equal(refs[0][1], refs[1][1])

@@ -34,9 +34,9 @@ def test_invalid_settings_name_the_field(build, field):
 def test_a_nan_observation_is_reported_not_flown():
     sim = paper_simulator()
     obs = Sensor(sim).observe()
-    pos = obs.uav_position.copy()
+    pos = obs.uav_pos.copy()
     pos[2, 1] = np.nan
-    bad = dataclasses.replace(obs, uav_position=pos)
+    bad = dataclasses.replace(obs, uav_pos=pos)
     with pytest.raises(ConfigError, match="not finite"):
         FlightStack(sim.team).update(bad, hold_reference(PAPER_UAVS))
 

@@ -5,8 +5,9 @@ import pytest
 
 from tests.conftest import PAPER_UAVS, paper_simulator, ring
 from tetherlift.control import ControlGains
-from tetherlift.loop import ClosedLoop, RunLog
+from tetherlift.loop import ClosedLoop
 from tetherlift.plan.scripted import FormationTranslation
+from tetherlift.runlog import RunLog
 from tetherlift.sim import GRAVITY_M_S2, Cables, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import MotionCapture
 

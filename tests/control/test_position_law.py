@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
+from tetherlift.contracts import make_observation_arrays
 from tetherlift.control import ControlGains
 from tetherlift.control.position import position_law
 from tetherlift.control.reference import ReferenceArrays
 from tetherlift.control.stack import make_control_state, make_params
-from tetherlift.observation import make_observation_arrays
 from tetherlift.rotations import thrust_direction_from_euler
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 

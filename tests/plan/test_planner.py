@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from tests.conftest import PAPER_UAVS, paper_simulator
+from tetherlift.contracts import make_observation_arrays
 from tetherlift.loop import ClosedLoop
-from tetherlift.observation import make_observation_arrays
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.planner import FormationPlanner
 from tetherlift.vehicles import UavTeam
@@ -112,7 +112,7 @@ def test_compiling_the_loop_does_not_advance_it():
     after = sim.state
     assert after.time == before.time == 0.0 and after.step == 0
     np.testing.assert_array_equal(after.uav_position, before.uav_position)
-    assert not loop.planner_state.started[0]
+    assert not loop.planner.state.started[0]
 
 
 def test_a_slack_cable_creeps_taut_at_a_quarter_of_the_share_cap():

@@ -130,7 +130,7 @@ def test_a_lab_layout_whose_band_cannot_fit_is_adapted_and_said():
     loop = build_loop(validate_scenario(data))
     adapted = [n for n in loop.notices if "spacing band" in n]
     assert len(adapted) == 3
-    lo = loop.planner_params.spacing_min
+    lo = loop.planner.params.spacing_min
     assert np.all(lo[~np.eye(3, dtype=bool)] > 0.6)
 
 

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.analysis.geometry import inside_hulls, pair_distances
-from tetherlift.loop import RunLog
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
 KINDS = ("uav_obstacle", "uav_uav", "cable_obstacle", "payload_obstacle")

@@ -23,7 +23,7 @@ from matplotlib.patches import Circle, Polygon
 
 from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull, pair_distances
-from tetherlift.loop import RunLog
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
 SNAPSHOTS = 8

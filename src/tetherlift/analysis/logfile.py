@@ -23,7 +23,7 @@ import pyarrow.parquet as pq
 import yaml
 
 from tetherlift.analysis.contacts import KINDS, system_clearances
-from tetherlift.loop import RunLog
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
 XYZ = ("x", "y", "z")

@@ -46,7 +46,7 @@ import numpy as np
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
 from tetherlift.analysis.geometry import inside_hulls, pair_distances
 from tetherlift.control.gains import condition_margins
-from tetherlift.loop import RunLog
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.mission import control_gains
 from tetherlift.vehicles import GRAVITY_M_S2

@@ -5,19 +5,9 @@ derivatives up to jerk are needed because the position law feeds the desired att
 forward analytically (see :mod:`tetherlift.control.position`).
 """
 
-from typing import NamedTuple
-
 import numpy as np
 
-
-class ReferenceArrays(NamedTuple):
-    """Desired motion of every UAV, world frame."""
-
-    pos: np.ndarray  # (n, 3) m
-    vel: np.ndarray  # (n, 3) m/s
-    acc: np.ndarray  # (n, 3) m/s^2
-    jerk: np.ndarray  # (n, 3) m/s^3
-    yaw: np.ndarray  # (n,) rad
+from tetherlift.contracts import ReferenceArrays
 
 
 def hold_reference(positions, yaw=0.0) -> ReferenceArrays:

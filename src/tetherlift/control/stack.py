@@ -1,10 +1,10 @@
 """The flight stack of the whole team: tension observer, position law, attitude law.
 
-:func:`stack_update` is one compiled call per control step for all UAVs; it reads an
-:class:`~tetherlift.observation.ObservationArrays`, a
-:class:`~tetherlift.control.reference.ReferenceArrays` and its own state, and writes thrust
-and torque commands. :class:`FlightStack` is the Python face of the same code, which refuses
-anything but an :class:`~tetherlift.observation.Observation`.
+:func:`smc_step` is one compiled call per control step for all UAVs; it reads an
+:class:`~tetherlift.contracts.ObservationArrays`, a
+:class:`~tetherlift.contracts.ReferenceArrays` and its own state, and writes the tension
+estimates, thrust and torque commands. :class:`FlightStack` is the Python face of the same
+code, which refuses anything but an :class:`~tetherlift.observation.Observation`.
 
 The stack knows each UAV's own mass, inertia and actuator limits (a
 :class:`~tetherlift.vehicles.UavTeam`), never the payload or the cables.
@@ -17,11 +17,16 @@ from typing import NamedTuple
 
 import numpy as np
 
+from tetherlift.contracts import (
+    CommandArrays,
+    ControllerReport,
+    EstimateArrays,
+    ReferenceArrays,
+)
 from tetherlift.control.attitude import attitude_law
 from tetherlift.control.gains import ControlGains, check_gains, gain_notices
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.position import position_law
-from tetherlift.control.reference import ReferenceArrays
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation
@@ -139,9 +144,21 @@ def _inputs_finite(obs, ref):
     return True
 
 
+def stack_signals(cs: ControlState) -> tuple[EstimateArrays, CommandArrays, ControllerReport]:
+    """The stack's estimates, commands and report: views of its state (its step writes
+    them there)."""
+    return (
+        EstimateArrays(cs.tension_est, cs.tension_rate_est),
+        CommandArrays(cs.thrust_cmd, cs.torque_cmd),
+        ControllerReport(cs.euler_d, cs.euler_rate_d, cs.saturated),
+    )
+
+
 @kernel
-def stack_update(params, obs, ref, cs):
-    """One control step for the whole team: estimate, position law, attitude law, commands.
+def smc_step(params, cs, obs, ref, est, cmd, report):
+    """One control step for the whole team: estimate, position law, attitude law, commands
+    (the :class:`~tetherlift.plugins.Controller` step; ``est``, ``cmd`` and ``report`` are
+    :func:`stack_signals` of ``cs``, written through the state).
 
     Returns False, leaving the state and the last commands untouched, if the observation or
     the reference is not finite, and False if a command came out non-finite.
@@ -184,7 +201,8 @@ def stack_update(params, obs, ref, cs):
 
 
 class FlightStack:
-    """The team's flight stack, called once per control step.
+    """The team's flight stack (the paper's sliding-mode laws), a
+    :class:`~tetherlift.plugins.Controller`, called once per control step.
 
     Parameters
     ----------
@@ -206,6 +224,14 @@ class FlightStack:
         self.n = team.n
         self.params = make_params(team, self.gains, dt)
         self.state = make_control_state(team.n)
+        self.estimates, self.commands, self.report = stack_signals(self.state)
+
+    step = staticmethod(smc_step)
+
+    @classmethod
+    def from_context(cls, context, gains: ControlGains | None = None) -> FlightStack:
+        """Built from a :class:`~tetherlift.plugins.ControllerContext`."""
+        return cls(context.team, gains, context.dt)
 
     def update(self, observation: Observation, reference: ReferenceArrays):
         """Commands for this step from an observation and a reference (both for n UAVs)."""
@@ -218,9 +244,18 @@ class FlightStack:
             raise ConfigError(f"observation: {observation.n} UAVs, the stack flies {self.n}")
         if not isinstance(reference, ReferenceArrays):
             raise TypeError(f"reference: expected ReferenceArrays, got {type(reference).__name__}")
-        if not stack_update(self.params, observation.pack(), reference, self.state):
+        ok = smc_step(
+            self.params,
+            self.state,
+            observation.pack(),
+            reference,
+            self.estimates,
+            self.commands,
+            self.report,
+        )
+        if not ok:
             raise ConfigError(
-                f"observation at t = {observation.time_s:.3f} s (or the reference) is not "
+                f"observation at t = {observation.time:.3f} s (or the reference) is not "
                 "finite: no commands computed"
             )
         return self.state.thrust_cmd.copy(), self.state.torque_cmd.copy()

@@ -70,7 +70,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.control.reference import ReferenceArrays
+from tetherlift.contracts import (
+    PLANNER_COST_TERMS,
+    EstimateArrays,
+    PlannerReport,
+    ReferenceArrays,
+)
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
 from tetherlift.plan.cost import cost_gradient, payload_inside_term, separation_guard
@@ -108,6 +113,7 @@ class PlannerState(NamedTuple):
     stalls: np.ndarray  # (1,) int64, stalls noticed
     replan: np.ndarray  # (1,) bool, a stall asks for a route (see plan.routing)
     soft: np.ndarray  # (n + 1,) scratch of the footprint's support function
+    scratch: np.ndarray  # (6,) scratch: the gradient's centroid part and the current goal
     cost: np.ndarray  # (5,) J1 (N^2, estimated tensions), J2 and its spacing, obstacle and
     # target parts (m^2/s)
 
@@ -146,7 +152,8 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
         stalls=np.zeros(1, dtype=np.int64),
         replan=np.zeros(1, dtype=np.bool_),
         soft=f(n + 1),
-        cost=f(5),
+        scratch=f(6),
+        cost=f(len(PLANNER_COST_TERMS)),
     )
 
 
@@ -256,16 +263,25 @@ def _update_payload_offset(pp, obs, ps):
     ps.payload_offset[1] = scale * oy
 
 
-@kernel
-def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
-    """One control step of the planner for the whole team.
+def planner_report(ps: PlannerState) -> PlannerReport:
+    """The planner's report: views of its state (the step writes them there)."""
+    return PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls, ps.replan)
 
-    Reads the observation (UAV positions, obstacles, target) and the estimated tensions T^
-    (n, 3) N and their rates (n, 3) N/s only. On its first call it starts from ``ref`` (the
-    desired positions it takes over, at rest). Writes the desired state of this step into
-    ``ref`` (pos, vel, acc, jerk) and then integrates it one step. ``scratch`` is a (6,)
-    array. A stall sets ``ps.replan`` (the caller routes, see :mod:`tetherlift.plan.routing`).
+
+@kernel
+def plan_step(pp, ps, obs, est, ref, report):
+    """One control step of the planner for the whole team (the
+    :class:`~tetherlift.plugins.Planner` step).
+
+    Reads the observation (UAV positions, obstacles, target) and the estimated tensions
+    ``est`` only. On its first call it starts from ``ref`` (the desired positions it takes
+    over, at rest). Writes the desired state of this step into ``ref`` (pos, vel, acc, jerk)
+    and then integrates it one step. ``report`` is :func:`planner_report` of ``ps`` (written
+    through the state); a stall sets ``replan`` (the host routes, see
+    :mod:`tetherlift.plan.routing`).
     """
+    tension_est, tension_rate_est = est.tension, est.tension_rate
+    scratch = ps.scratch
     n = ps.pos.shape[0]
     if not ps.started[0]:
         for i in range(n):
@@ -331,7 +347,7 @@ def plan_step(pp, obs, tension_est, tension_rate_est, ps, ref, scratch):
 
 
 class FormationPlanner:
-    """The planner of a team, called once per control step.
+    """The paper's planner (tension balance), a :class:`~tetherlift.plugins.Planner`.
 
     Parameters
     ----------
@@ -343,11 +359,13 @@ class FormationPlanner:
     waypoints : (k, 3) m, points to fly through in order before the observation's target.
 
     ``update(observation, tension_est, tension_rate_est)`` returns the
-    :class:`~tetherlift.control.reference.ReferenceArrays` for this step. It reads an
+    :class:`~tetherlift.contracts.ReferenceArrays` for this step. It reads an
     :class:`~tetherlift.observation.Observation` (UAV positions, obstacles and target) and the
     estimated tensions, nothing else. ``notices`` lists what the set-up adapted; ``gains``
     holds every number it flies with.
     """
+
+    step = staticmethod(plan_step)
 
     def __init__(
         self, team, start_positions, gains: PlannerGains | None = None, dt=1e-3, waypoints=()
@@ -357,6 +375,7 @@ class FormationPlanner:
         self.gains, self.params, self.notices = setup
         self.n = start.shape[0]
         self.state = make_planner_state(self.n, waypoints)
+        self.report = planner_report(self.state)
         self.reference = ReferenceArrays(
             start.copy(),
             np.zeros_like(start),
@@ -364,7 +383,19 @@ class FormationPlanner:
             np.zeros_like(start),
             np.zeros(self.n),
         )
-        self._scratch = np.zeros(6)
+
+    @classmethod
+    def from_context(cls, context, gains: PlannerGains | None = None) -> FormationPlanner:
+        """Built from a :class:`~tetherlift.plugins.PlannerContext`."""
+        return cls(context.team, context.start, gains, context.dt, context.waypoints)
+
+    def replan(self, observation) -> None:
+        """Route around the cylinders the packed ``observation`` shows (after a stall)."""
+        reroute(self.params, self.state, observation)
+
+    def waypoints_flown(self) -> list[list[float]]:
+        """The waypoints flown before the target, m: the given ones and the routed ones."""
+        return self.state.route[: int(self.state.route_count[0])].tolist()
 
     def update(self, observation: Observation, tension_est, tension_rate_est) -> ReferenceArrays:
         """The desired state of every UAV for this step."""
@@ -373,10 +404,12 @@ class FormationPlanner:
                 "FormationPlanner.update reads an Observation (what the team can know), got "
                 f"{type(observation).__name__}"
             )
-        t_est = np.ascontiguousarray(tension_est, dtype=float).reshape(self.n, 3)
-        r_est = np.ascontiguousarray(tension_rate_est, dtype=float).reshape(self.n, 3)
+        est = EstimateArrays(
+            np.ascontiguousarray(tension_est, dtype=float).reshape(self.n, 3),
+            np.ascontiguousarray(tension_rate_est, dtype=float).reshape(self.n, 3),
+        )
         packed = observation.pack()
-        plan_step(self.params, packed, t_est, r_est, self.state, self.reference, self._scratch)
+        plan_step(self.params, self.state, packed, est, self.reference, self.report)
         if self.state.replan[0]:
-            reroute(self.params, self.state, packed)
+            self.replan(packed)
         return self.reference

@@ -171,3 +171,25 @@ def regular_polygon_formation(start_positions, height_m: float, side_m: float) -
         angle = first + 2.0 * np.pi * rank / n
         end[i] = (centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), height_m)
     return end
+
+
+@kernel
+def hold_step(pp, ps, obs, est, ref, report):
+    """Keep the reference the planner took over (nothing to plan)."""
+
+
+class HoldPlanner:
+    """A :class:`~tetherlift.plugins.Planner` that holds the reference it takes over: the
+    loop's planner when a flight is scripted only."""
+
+    step = staticmethod(hold_step)
+    params = ()
+    state = ()
+    notices: list[str] = []  # noqa: RUF012 (never changed)
+
+    def replan(self, observation) -> None:
+        """Never asked: the hold planner never stalls."""
+
+    def waypoints_flown(self) -> list[list[float]]:
+        """None."""
+        return []

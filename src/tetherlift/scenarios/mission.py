@@ -17,9 +17,10 @@ import numpy as np
 
 from tetherlift.control.gains import ControlGains
 from tetherlift.errors import ConfigError, SimulationDiverged
-from tetherlift.loop import ClosedLoop, RunLog
+from tetherlift.loop import ClosedLoop
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import MotionCapture
@@ -122,8 +123,7 @@ class Flight:
     def waypoints(self) -> list[list[float]]:
         """Every waypoint the planner flew to before the target, m: the scenario's and those
         its routing added."""
-        ps = self.loop.planner_state
-        return ps.route[: int(ps.route_count[0])].tolist()
+        return self.loop.planner.waypoints_flown()
 
     @property
     def simulated_s(self) -> float:

@@ -17,9 +17,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from tetherlift.contracts import make_observation_arrays
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
-from tetherlift.observation import Observation, make_observation_arrays
+from tetherlift.observation import Observation
 from tetherlift.sim.obstacles import obstacle_velocities
 from tetherlift.validation import as_array, require_non_negative
 

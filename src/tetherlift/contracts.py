@@ -1,0 +1,169 @@
+"""The signals that pass between the boxes of the closed loop, with their units and frames.
+
+One control step of :mod:`tetherlift.loop` moves these packed arrays (named tuples of numpy
+arrays, which the compiled kernels read and write in place) from box to box::
+
+    truth --motion capture--> ObservationArrays --+--> planner --> ReferenceArrays
+                                                   |       ^              |
+                                                   |       EstimateArrays |
+                                                   v       |              v
+                                                  controller (estimator + flight laws)
+                                                          |
+                                                   CommandArrays --> truth
+
+plus what each plug-in reports for the log (:class:`PlannerReport`, :class:`ControllerReport`).
+Nothing here carries the payload's mass or state or the cables: the planner and the controller
+are handed these and their own parameters and state, nothing else (the information boundary,
+see :mod:`tetherlift.observation`).
+
+Frames and units everywhere: world frame, z up, SI units; Euler angles ZYX stored
+``(roll, pitch, yaw)``; body rates and torques in the body frame. Shapes: n UAVs, m cylinders.
+
+:class:`LoopStatus` is the status a step returns, shared by the kernels and Python.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+
+class LoopStatus(IntEnum):
+    """What a run of closed-loop steps ended on (kernels return the integer)."""
+
+    OK = 0
+    TENSION_SOLVE = 100  # the simulator's cable tension solve failed
+    CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
+    REPLAN = 201  # the planner asks for a route (not an error: the host routes and goes on)
+
+
+class ObservationArrays(NamedTuple):
+    """What the team measures and knows at one instant (see :class:`Observation`)."""
+
+    time: np.ndarray  # (1,) s, when the measurement was taken (delay already applied)
+    uav_pos: np.ndarray  # (n, 3) m
+    uav_vel: np.ndarray  # (n, 3) m/s
+    euler: np.ndarray  # (n, 3) rad
+    euler_rate: np.ndarray  # (n, 3) rad/s
+    body_rate: np.ndarray  # (n, 3) rad/s, body frame
+    thrust_cmd: np.ndarray  # (n,) N, each UAV's last thrust command
+    torque_cmd: np.ndarray  # (n, 3) N m, each UAV's last torque command, body frame
+    obstacle_center: np.ndarray  # (m, 2) m
+    obstacle_velocity: np.ndarray  # (m, 2) m/s
+    obstacle_radius: np.ndarray  # (m,) m
+    target: np.ndarray  # (3,) m
+
+
+class EstimateArrays(NamedTuple):
+    """The controller's estimates of what it cannot measure, for the planner."""
+
+    tension: np.ndarray  # (n, 3) N, T^_i: cable i's tension, pointing from payload to UAV i
+    tension_rate: np.ndarray  # (n, 3) N/s, its rate
+
+
+class ReferenceArrays(NamedTuple):
+    """Desired motion of every UAV (the planner's output, the controller's input)."""
+
+    pos: np.ndarray  # (n, 3) m
+    vel: np.ndarray  # (n, 3) m/s
+    acc: np.ndarray  # (n, 3) m/s^2
+    jerk: np.ndarray  # (n, 3) m/s^3
+    yaw: np.ndarray  # (n,) rad
+
+
+class CommandArrays(NamedTuple):
+    """What each UAV's actuators are asked for (before the vehicle's own saturation)."""
+
+    thrust: np.ndarray  # (n,) N, collective thrust along the body z axis
+    torque: np.ndarray  # (n, 3) N m, body frame
+
+
+PLANNER_COST_TERMS = ("J1_est", "J2", "J2_spacing", "J2_obstacles", "J2_target")
+
+
+class PlannerReport(NamedTuple):
+    """What a planner tells the host and the log (a planner may leave any of it at zero)."""
+
+    cost: np.ndarray  # (5,) J1 of the estimated tensions (N^2), J2 and its spacing, obstacle
+    # and target parts (m^2/s): PLANNER_COST_TERMS
+    payload_est: np.ndarray  # (3,) m, where the planner believes the payload is
+    route_index: np.ndarray  # (1,) int64, the waypoint it flies to (= waypoints: the target)
+    stalls: np.ndarray  # (1,) int64, stalls noticed so far
+    replan: np.ndarray  # (1,) bool, set to ask the host for a route (LoopStatus.REPLAN)
+
+
+class ControllerReport(NamedTuple):
+    """What a controller tells the log."""
+
+    euler_d: np.ndarray  # (n, 3) rad, desired attitude
+    euler_rate_d: np.ndarray  # (n, 3) rad/s, desired attitude rates
+    saturated: np.ndarray  # (n, 3) bool: thrust, tilt, torque limit active this step
+
+
+class Signals(NamedTuple):
+    """Every signal buffer of one loop (what the log records, besides the truth)."""
+
+    obs: ObservationArrays
+    est: EstimateArrays
+    ref: ReferenceArrays
+    cmd: CommandArrays
+    planner: PlannerReport
+    controller: ControllerReport
+
+
+def make_observation_arrays(n: int, m: int) -> ObservationArrays:
+    """Zeroed observation buffers for n UAVs and m obstacles."""
+    f = np.zeros
+    return ObservationArrays(
+        time=f(1),
+        uav_pos=f((n, 3)),
+        uav_vel=f((n, 3)),
+        euler=f((n, 3)),
+        euler_rate=f((n, 3)),
+        body_rate=f((n, 3)),
+        thrust_cmd=f(n),
+        torque_cmd=f((n, 3)),
+        obstacle_center=f((m, 2)),
+        obstacle_velocity=f((m, 2)),
+        obstacle_radius=f(m),
+        target=f(3),
+    )
+
+
+def make_estimate_arrays(n: int) -> EstimateArrays:
+    """Zeroed estimates for n UAVs."""
+    return EstimateArrays(tension=np.zeros((n, 3)), tension_rate=np.zeros((n, 3)))
+
+
+def make_command_arrays(n: int) -> CommandArrays:
+    """Zeroed commands for n UAVs."""
+    return CommandArrays(thrust=np.zeros(n), torque=np.zeros((n, 3)))
+
+
+def make_planner_report() -> PlannerReport:
+    """A zeroed planner report."""
+    return PlannerReport(
+        cost=np.zeros(len(PLANNER_COST_TERMS)),
+        payload_est=np.zeros(3),
+        route_index=np.zeros(1, dtype=np.int64),
+        stalls=np.zeros(1, dtype=np.int64),
+        replan=np.zeros(1, dtype=np.bool_),
+    )
+
+
+def make_controller_report(n: int) -> ControllerReport:
+    """A zeroed controller report for n UAVs."""
+    return ControllerReport(
+        euler_d=np.zeros((n, 3)),
+        euler_rate_d=np.zeros((n, 3)),
+        saturated=np.zeros((n, 3), dtype=np.bool_),
+    )
+
+
+def copy_fields(source, target) -> None:
+    """Copy every array of the named tuple ``source`` into the field of the same name of
+    ``target`` (twin types are mapped by name, never by position)."""
+    for name in source._fields:
+        np.copyto(getattr(target, name), getattr(source, name))

@@ -1,0 +1,235 @@
+"""The fixed-rate closed loop: truth simulator, motion capture, planner, controller.
+
+This is the only place where simulated time advances with the team in the loop. The body of a
+step is in :mod:`tetherlift.loop.compiled`; :class:`ClosedLoop` builds the plug-ins (a
+:class:`~tetherlift.plugins.Planner` and a :class:`~tetherlift.plugins.Controller`), the
+signal buffers between them (:mod:`tetherlift.contracts`) and the log
+(:mod:`tetherlift.runlog`), and runs the loop in batches.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from tetherlift.contracts import (
+    LoopStatus,
+    Signals,
+    make_command_arrays,
+    make_controller_report,
+    make_estimate_arrays,
+    make_observation_arrays,
+    make_planner_report,
+)
+from tetherlift.control.gains import ControlGains
+from tetherlift.control.reference import hold_reference
+from tetherlift.control.stack import FlightStack
+from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.loop.compiled import is_compiled, loop_runner
+from tetherlift.observation import Observation
+from tetherlift.plan.gains import PlannerGains
+from tetherlift.plan.planner import FormationPlanner
+from tetherlift.plan.scripted import (
+    FormationTransition,
+    FormationTranslation,
+    HoldPlanner,
+    hold_profile,
+)
+from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
+from tetherlift.runlog import LogArrays, RunLog, make_log
+from tetherlift.sim.sensors import MotionCapture
+from tetherlift.sim.simulator import Simulator
+from tetherlift.validation import as_array
+
+PlannerChoice = PlannerGains | Callable[[PlannerContext], object] | None
+ControllerChoice = Callable[[ControllerContext], object] | None
+
+
+def _build_planner(planner: PlannerChoice, context: PlannerContext):
+    if planner is None:
+        return HoldPlanner()
+    if isinstance(planner, PlannerGains):
+        return FormationPlanner.from_context(context, planner)
+    return planner(context)
+
+
+class ClosedLoop:
+    """A simulator flown by a planner and a controller through motion capture.
+
+    Parameters
+    ----------
+    sim : the truth simulator (its current state is the start).
+    gains : the default controller's gains (the paper's flight stack, checked against (17)
+        and (19)); ignored when ``controller`` is given.
+    sensors : motion-capture noise and delay (default: exact and immediate).
+    reference : a scripted reference (:class:`FormationTranslation` or
+        :class:`FormationTransition`), or ``None`` to hold the start positions.
+    planner : :class:`PlannerGains` to fly the paper's planner with them, a callable that
+        builds a :class:`~tetherlift.plugins.Planner` from a
+        :class:`~tetherlift.plugins.PlannerContext` (a planner spec's ``build``), or ``None``
+        for the scripted reference alone.
+    controller : a callable that builds a :class:`~tetherlift.plugins.Controller` from a
+        :class:`~tetherlift.plugins.ControllerContext`; default the paper's flight stack.
+    plan_start_s : when the planner takes over, s (default: when the scripted reference ends,
+        or at once); it starts at rest from the reference it takes over.
+    target : (3,) m, the transport target written into every observation.
+    waypoints : (k, 3) m, points the planner flies through in order before the target.
+    disturbance_force : (n, 3) N, a constant world-frame force on each UAV (wind), unknown to
+        the team; default none.
+    compiled : run the compiled loop (default: when both plug-ins' steps are compiled) or
+        the same loop in Python (``False``: the plug-ins' steps as pure Python).
+
+    ``notices`` lists what the set-up adapted or warns about (the simulator's start, the
+    plug-ins' notices); ``planner_gains`` every number the paper's planner flies with, derived
+    defaults included (None for another planner).
+
+    ``run(seconds)`` advances and returns the log of that stretch; it can be called again to
+    continue (for example after :meth:`Simulator.set_payload_mass`). If the simulation
+    diverges, the :class:`SimulationDiverged` it raises carries the log so far as
+    ``partial_log``.
+    """
+
+    def __init__(
+        self,
+        sim: Simulator,
+        gains: ControlGains | None = None,
+        sensors: MotionCapture | None = None,
+        reference: FormationTranslation | FormationTransition | None = None,
+        planner: PlannerChoice = None,
+        plan_start_s: float | None = None,
+        target=(0.0, 0.0, 0.0),
+        disturbance_force=None,
+        waypoints=(),
+        controller: ControllerChoice = None,
+        compiled: bool | None = None,
+    ) -> None:
+        self.sim = sim
+        control_context = ControllerContext(sim.team, sim.dt)
+        if controller is None:
+            self.controller = FlightStack.from_context(control_context, gains)
+        else:
+            self.controller = controller(control_context)
+        self.sensor = (MotionCapture() if sensors is None else sensors).build(sim.n)
+        self.base = sim.state.uav_position.copy()
+        self.reference = reference
+        self._profile_rows = None
+        self.delta = np.zeros_like(self.base) if reference is None else reference.delta(self.base)
+        self._f_ext = as_array(
+            "disturbance_force", 0.0 if disturbance_force is None else disturbance_force, (sim.n, 3)
+        )
+        scripted_end_s = 0.0 if reference is None else reference.end_s
+        handover = self.base + self._profile(round(scripted_end_s / sim.dt))[-1, 0] * self.delta
+        route = np.asarray(waypoints, dtype=float).reshape(-1, 3)
+        plan_context = PlannerContext(
+            sim.team, handover, sim.dt, as_array("waypoints", route, route.shape)
+        )
+        self.planner = _build_planner(planner, plan_context)
+        if planner is None:
+            self.plan_start_step = np.iinfo(np.int64).max
+        else:
+            start_s = scripted_end_s if plan_start_s is None else plan_start_s
+            if not start_s >= 0.0:
+                raise ConfigError(f"plan_start_s: must be >= 0 s, got {start_s}")
+            self.plan_start_step = round(start_s / sim.dt)
+        self.planner_gains = getattr(self.planner, "gains", None)
+        n, m = sim.n, len(sim.obstacles)
+        self.signals = Signals(
+            obs=make_observation_arrays(n, m),
+            est=plugin_buffer(self.controller, "estimates", lambda: make_estimate_arrays(n)),
+            ref=hold_reference(self.base),
+            cmd=plugin_buffer(self.controller, "commands", lambda: make_command_arrays(n)),
+            planner=plugin_buffer(self.planner, "report", make_planner_report),
+            controller=plugin_buffer(
+                self.controller, "report", lambda: make_controller_report(n)
+            ),
+        )
+        self.signals.obs.target[:] = as_array("target", target, (3,))
+        self.notices = [*sim.notices, *self.controller.notices, *self.planner.notices]
+        if compiled is None:
+            compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
+        self.compiled = bool(compiled)
+        self._run_steps = loop_runner(self.planner.step, self.controller.step, self.compiled)
+
+    def _profile(self, n_steps: int) -> np.ndarray:
+        """The scripted profile covering steps 0..n_steps, computed once and extended only
+        when a later run needs more of it."""
+        if self.reference is None:
+            return hold_profile()
+        if self._profile_rows is None or self._profile_rows.shape[0] <= n_steps:
+            self._profile_rows = self.reference.profile(self.sim.dt, n_steps)
+        return self._profile_rows
+
+    @property
+    def observation(self) -> Observation:
+        """What the team saw at the last step."""
+        return Observation.snapshot(self.signals.obs)
+
+    @property
+    def ref(self):
+        """The reference of the last step (:class:`~tetherlift.contracts.ReferenceArrays`)."""
+        return self.signals.ref
+
+    def _advance(self, n_steps: int, log: LogArrays, log_every: int) -> int:
+        """Run ``n_steps`` steps, routing whenever the planner asks; returns the status."""
+        end_step = int(self.sim.arrays[1].step[0]) + n_steps
+        while True:
+            remaining = end_step - int(self.sim.arrays[1].step[0])
+            status = self._batch(remaining, log, log_every)
+            if status != LoopStatus.REPLAN:
+                return status
+            self.planner.replan(self.signals.obs)
+            self.signals.planner.replan[0] = False
+
+    def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
+        sim = self.sim
+        model, st = sim.arrays
+        end_step = int(st.step[0]) + n_steps
+        script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
+        return self._run_steps(
+            model,
+            st,
+            sim.workspace,
+            self.sensor,
+            self.signals,
+            (self.planner.params, self.planner.state),
+            (self.controller.params, self.controller.state),
+            script,
+            self.plan_start_step,
+            self._f_ext,
+            log,
+            log_every,
+            n_steps,
+        )
+
+    def compile(self) -> float:
+        """Compile the loop (or load it from numba's disk cache) without advancing; returns
+        the seconds it took. :meth:`run` does this on its first call anyway; calling it first
+        keeps compilation out of a timing."""
+        t0 = time.perf_counter()
+        self._advance(0, make_log(1, self.sim.n, len(self.sim.obstacles)), 1)
+        return time.perf_counter() - t0
+
+    def run(self, seconds: float, log_every: int = 10) -> RunLog:
+        """Advance ``seconds`` of closed-loop flight; log every ``log_every`` steps."""
+        if not seconds > 0.0:
+            raise ConfigError(f"duration: must be > 0 s, got {seconds}")
+        if int(log_every) < 1:
+            raise ConfigError(f"log_every: must be >= 1, got {log_every}")
+        sim = self.sim
+        n_steps = round(seconds / sim.dt)
+        log = make_log(n_steps // int(log_every) + 1, sim.n, len(sim.obstacles))
+        status = self._advance(n_steps, log, int(log_every))
+        st = sim.arrays[1]
+        result = RunLog.from_arrays(log)
+        if status == LoopStatus.CONTROL_NONFINITE:
+            err = SimulationDiverged(int(st.step[0]), float(st.time[0]), "the control command")
+            err.partial_log = result
+            raise err
+        try:
+            sim.check_status(status)
+        except SimulationDiverged as err:
+            err.partial_log = result
+            raise
+        return result

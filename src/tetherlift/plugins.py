@@ -1,0 +1,122 @@
+"""The two plug-in points of the closed loop: a :class:`Planner` and a :class:`Controller`.
+
+Both follow one pattern (RotorPy's controller template, typed, and split so that numba can
+compile the step): an object holds fixed ``params`` and mutable ``state``, each a named tuple
+of numbers and numpy arrays, and names a ``step`` function that advances it by one control
+step, reading and writing only the signal buffers of :mod:`tetherlift.contracts`. The loop
+calls ``step(params, state, ...)`` once per control step (1 kHz by default).
+
+* If ``step`` is a numba-compiled function (``@numba.njit``, or :func:`tetherlift.jit.kernel`),
+  the loop is compiled around it, with no dispatch cost: a loop is specialised per pair of
+  step functions and cached on disk (:mod:`tetherlift.loop.compiled`).
+* Otherwise ``step`` is called from a Python loop over the same compiled simulator, sensors
+  and log: slower (tens to hundreds of microseconds per step), with the same log, metrics,
+  figures and sweeps. A numba function runs that way too with ``ClosedLoop(..., compiled=
+  False)`` (the loop then calls its pure-Python ``py_func``).
+
+A plug-in is built from a :class:`PlannerContext` or :class:`ControllerContext`: what the team
+knows before it flies (its own airframes, the start, the control step). Neither context, nor
+any signal, carries the payload's mass or state or the cable lengths: a plug-in cannot read
+them. A YAML scenario names a plug-in class by ``kind: "package.module:ClassName"``; the class
+is called as ``ClassName(context, **fields)``, its fields validated by its ``Config`` pydantic
+model when it has one (see :mod:`tetherlift.scenarios.kinds`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from tetherlift.vehicles import UavTeam
+
+
+@dataclass(frozen=True)
+class PlannerContext:
+    """What a planner is built from.
+
+    Attributes
+    ----------
+    team : the UAVs' own airframes (masses, body radii, thrust limits).
+    start : (n, 3) m, the desired positions it takes over (at rest) when it starts.
+    dt : s, the control step.
+    waypoints : (k, 3) m, points to fly through in order before the observation's target.
+    """
+
+    team: UavTeam
+    start: np.ndarray
+    dt: float
+    waypoints: np.ndarray
+
+
+@dataclass(frozen=True)
+class ControllerContext:
+    """What a controller is built from: the UAVs' own airframes and the control step (s)."""
+
+    team: UavTeam
+    dt: float
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """Writes every UAV's desired motion from what the team knows.
+
+    ``step(params, state, obs, est, ref, report) -> None``, once per control step while the
+    planner is in charge:
+
+    * ``obs`` (:class:`~tetherlift.contracts.ObservationArrays`) and ``est``
+      (:class:`~tetherlift.contracts.EstimateArrays`): read only;
+    * ``ref`` (:class:`~tetherlift.contracts.ReferenceArrays`): on the planner's first step it
+      holds the reference the planner takes over (the desired positions at rest); the step
+      writes the desired position, velocity, acceleration and jerk (and yaw) of this step;
+    * ``report`` (:class:`~tetherlift.contracts.PlannerReport`): costs, payload estimate,
+      route progress for the log; setting ``report.replan[0]`` stops the compiled batch and
+      the host calls :meth:`replan` before it goes on.
+
+    ``notices`` lists what the set-up adapted or warns about; :meth:`waypoints_flown` the
+    points (m) it flew to before the target (for ``metrics.json``).
+    """
+
+    params: Any
+    state: Any
+    step: Callable[..., None]
+    notices: list[str]
+
+    def replan(self, observation) -> None:
+        """Called when a step set ``report.replan`` (``observation``: the packed one)."""
+
+    def waypoints_flown(self) -> list[list[float]]:
+        """The waypoints flown before the target, m."""
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """Estimates the cable tensions and turns a reference into each UAV's commands.
+
+    ``step(params, state, obs, ref, est, cmd, report) -> bool``, once per control step:
+    reads ``obs`` and ``ref``; writes the tension estimates ``est`` the planner reads next,
+    the commands ``cmd`` (:class:`~tetherlift.contracts.CommandArrays`) and the ``report``
+    (:class:`~tetherlift.contracts.ControllerReport`). Returns False when its inputs or its
+    commands are not finite (the loop then stops with
+    :attr:`~tetherlift.contracts.LoopStatus.CONTROL_NONFINITE`).
+
+    ``notices`` lists warnings (for example gain conditions not met); ``margins`` the
+    :class:`~tetherlift.control.gains.ConditionMargins` of its gains, or None.
+    """
+
+    params: Any
+    state: Any
+    step: Callable[..., bool]
+    notices: list[str]
+    margins: Any
+
+
+def plugin_buffer(plugin, name: str, factory: Callable[[], Any]):
+    """The signal buffer ``name`` a plug-in publishes (a planner's ``report``; a controller's
+    ``estimates``, ``commands``, ``report``) or, when it publishes none, a fresh one from
+    ``factory``. A plug-in that keeps its outputs in its state hands the loop views of them,
+    so the loop copies nothing."""
+    buffer = getattr(plugin, name, None)
+    return factory() if buffer is None else buffer
