@@ -174,7 +174,7 @@ def test_sweep_names_a_bad_axis(tmp_path, capsys):
 
 def test_sweep_sets_items_of_tuple_fields():
     from tetherlift.scenarios.config import load_scenario
-    from tetherlift.scenarios.sweep import sweep_scenarios
+    from tetherlift.studies.sweep import sweep_scenarios
 
     base = load_scenario("paper-sim-4uav")
     grid = sweep_scenarios(base, [("target.1", [30.0, 50.0]), ("obstacles.2.center.0", [1.5])])

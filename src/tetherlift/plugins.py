@@ -12,7 +12,12 @@ calls ``step(params, state, ...)`` once per control step (1 kHz by default).
 * Otherwise ``step`` is called from a Python loop over the same compiled simulator, sensors
   and log: slower (tens to hundreds of microseconds per step), with the same log, metrics,
   figures and sweeps. A numba function runs that way too with ``ClosedLoop(..., compiled=
-  False)`` (the loop then calls its pure-Python ``py_func``).
+  False)`` (the loop then calls its pure-Python ``py_func``). The two give identical logs when
+  the step does the same floating-point operations in both: write a square as ``x * x``
+  (numba's ``x ** 2`` and Python's ``pow`` round differently in the last bit).
+* A compiled step must not allocate (no array expressions such as ``a - b`` on arrays, no
+  ``np.zeros``): the loop runs without numba's memory manager, which would make every step
+  several times slower. Keep scratch arrays in the state.
 
 A plug-in is built from a :class:`PlannerContext` or :class:`ControllerContext`: what the team
 knows before it flies (its own airframes, the start, the control step). Neither context, nor

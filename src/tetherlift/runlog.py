@@ -164,8 +164,5 @@ class RunLog:
     def concatenate(cls, logs: list[RunLog]) -> RunLog:
         """Join the logs of consecutive runs."""
         return cls(
-            **{
-                f.name: np.concatenate([getattr(g, f.name) for g in logs])
-                for f in fields(cls)
-            }
+            **{f.name: np.concatenate([getattr(g, f.name) for g in logs]) for f in fields(cls)}
         )

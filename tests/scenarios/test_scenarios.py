@@ -112,8 +112,9 @@ def test_the_scales_fly_on_derived_defaults_alone():
     defaults derived from the team; the experiment keeps only the paper's k1, k2, k3, c."""
     for name in ("crazyflie-4uav", "heavy-lift-6uav"):
         scenario = load_scenario(name)
-        assert scenario.planner == {} and scenario.control == {}
-    assert set(load_scenario("paper-experiment-3uav").planner) == {"k1", "k2", "k3", "c"}
+        assert not {"planner", "controller"} & scenario.model_fields_set
+    experiment = load_scenario("paper-experiment-3uav")
+    assert experiment.planner.model_fields_set == {"k1", "k2", "k3", "c"}
     small = build_loop(load_scenario("crazyflie-4uav"))
     big = build_loop(load_scenario("heavy-lift-6uav"))
     assert small.planner_gains.approach_speed_m_s < 0.4 < 1.0 < big.planner_gains.approach_speed_m_s
@@ -216,7 +217,7 @@ def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_foot
 ):
     """The split metric sees the failure it is named after: the printed (3) keeps only the
     centroid off the cylinder, which then passes between the UAVs over the cables."""
-    from tetherlift.analysis.split_study import split_study, write_split_study
+    from tetherlift.studies.split_study import split_study, write_split_study
 
     rows = split_study(c_values=(0.5,), offsets_m=(0.4,))
     by_term = {r["team_term"]: r for r in rows}

@@ -4,7 +4,8 @@ Columns (SI units, world frame): ``time_s``; per UAV i, ``uav{i}_{x,y,z}`` (true
 ``uav{i}_v{x,y,z}``, ``ref{i}_{x,y,z}`` (desired position), ``ref{i}_v{x,y,z}``,
 ``uav{i}_{roll,pitch,yaw}`` and ``uav{i}_{roll,pitch,yaw}_d`` (desired), ``tension{i}_{x,y,z}``
 (true) and ``tension_est{i}_{x,y,z}`` (the observer's), ``tension{i}_N`` and
-``tension_est{i}_N`` (magnitudes), ``thrust{i}_N``, ``taut{i}``; ``payload_{x,y,z}``; per
+``tension_est{i}_N`` (magnitudes), ``thrust{i}_N``, ``taut{i}``; ``payload_{x,y,z}``,
+``payload_v{x,y,z}`` and ``payload_swing_deg`` (about the formation's centroid); per
 obstacle k, ``obstacle{k}_{x,y}``; ``J1_est``, ``J2``, ``J_est`` (the planner's costs) and
 J2's parts ``J2_spacing``, ``J2_obstacles``, ``J2_target``;
 ``J1_true`` (J1 of the true tensions) and ``planning``; per contact kind (see
@@ -23,6 +24,7 @@ import pyarrow.parquet as pq
 import yaml
 
 from tetherlift.analysis.contacts import KINDS, system_clearances
+from tetherlift.analysis.metrics import payload_swing_deg
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -54,6 +56,9 @@ def log_columns(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
         cols[f"taut{i}"] = log.taut[:, i]
     for c, name in enumerate(XYZ):
         cols[f"payload_{name}"] = log.payload_pos[:, c]
+    for c, name in enumerate(XYZ):
+        cols[f"payload_v{name}"] = log.payload_vel[:, c]
+    cols["payload_swing_deg"] = payload_swing_deg(log)
     for k in range(log.obstacle_center.shape[1]):
         cols[f"obstacle{k}_x"] = log.obstacle_center[:, k, 0]
         cols[f"obstacle{k}_y"] = log.obstacle_center[:, k, 1]

@@ -34,7 +34,13 @@ carried).
   flew to before the target, given or routed (m).
 * ``condition_17_margin``, ``condition_19_margin``: how far the flight-stack gains are inside
   the paper's sufficient conditions (17) and (19), for the lightest UAV (negative: not met;
-  see :mod:`tetherlift.control.gains`).
+  see :mod:`tetherlift.control.gains`; ``None`` for another controller).
+* ``payload_swing_max_deg``, ``payload_swing_rms_deg``: the payload's swing angle about the
+  formation's centroid (:func:`payload_swing_deg`) over the planned flight.
+* ``tension_spread_mean``: the spread averaged over the planned flight; ``max_thrust_N``,
+  ``mean_thrust_N``: the largest and the mean commanded thrust of any UAV;
+  ``thrust_impulse_Ns``: the team's commanded thrust integrated over the flight (the effort
+  the compare table ranks planners by).
 """
 
 from __future__ import annotations
@@ -66,6 +72,14 @@ def _j1(gamma: np.ndarray) -> np.ndarray:
 
 def _min_or_none(values: np.ndarray) -> float | None:
     return float(values.min()) if values.size else None
+
+
+def payload_swing_deg(log: RunLog) -> np.ndarray:
+    """(K,) deg, the angle between the downward vertical and the line from the UAVs'
+    centroid to the payload: 0 with the payload straight below the formation."""
+    drop = log.uav_pos.mean(axis=1) - log.payload_pos
+    horizontal = np.linalg.norm(drop[:, :2], axis=1)
+    return np.degrees(np.arctan2(horizontal, drop[:, 2]))
 
 
 def payload_in_hull(log: RunLog) -> np.ndarray:
@@ -100,7 +114,9 @@ def compute_metrics(
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
     weight = scenario.payload.mass * GRAVITY_M_S2
-    margins = condition_margins(control_gains(scenario), scenario.uav.mass)
+    swing = payload_swing_deg(log)[planned]
+    gains = control_gains(scenario)
+    margins = None if gains is None else condition_margins(gains, scenario.uav.mass)
     return {
         "scenario": scenario.name,
         "n_uavs": len(scenario.uavs),
@@ -124,15 +140,21 @@ def compute_metrics(
         if estimate_error.size
         else None,
         "payload_weight_N": weight,
+        "tension_spread_mean": float(_spread(gamma[planned]).mean()),
         "max_tension_N": float(gamma.max()),
+        "max_thrust_N": float(log.thrust.max()),
+        "mean_thrust_N": float(log.thrust.mean()),
+        "thrust_impulse_Ns": float(log.thrust.sum() * sample_s),
+        "payload_swing_max_deg": float(swing.max()),
+        "payload_swing_rms_deg": float(np.sqrt(np.mean(swing**2))),
         "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),
         "collisions": sum(episodes.values()),
         "collisions_by_kind": episodes,
         "stalled": bool(log.stalls[-1] > 0),
         "stalls": int(log.stalls[-1]),
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
-        "condition_17_margin": margins.observer_margin,
-        "condition_19_margin": margins.combined_margin,
+        "condition_17_margin": None if margins is None else margins.observer_margin,
+        "condition_19_margin": None if margins is None else margins.combined_margin,
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
     }

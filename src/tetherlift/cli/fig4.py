@@ -1,13 +1,13 @@
 """``tetherlift fig4 [--out DIR] [--jobs N]``: the split study of
-:mod:`tetherlift.analysis.split_study`, printed as a table and written as
+:mod:`tetherlift.studies.split_study`, printed as a table and written as
 ``fig4_split.csv`` and ``fig4_split.png``."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from tetherlift.analysis.split_study import split_study, write_split_study
 from tetherlift.errors import ConfigError
+from tetherlift.studies.split_study import split_study, write_split_study
 
 
 def run(out_dir: str, jobs: int) -> int:

@@ -48,6 +48,20 @@ def _parser() -> argparse.ArgumentParser:
     )
     fig4.add_argument("--out", default="results/fig4", help="output directory")
     fig4.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    comp = sub.add_parser(
+        "compare", help="fly scenarios under several planners and controllers, tabulate them"
+    )
+    comp.add_argument("scenarios", nargs="*", help="scenario files or built-in names")
+    comp.add_argument(
+        "--planners",
+        default="tension-balance,fixed-formation,position-only",
+        help="planner kinds, comma-separated",
+    )
+    comp.add_argument("--controllers", default="smc", help="controller kinds, comma-separated")
+    comp.add_argument("--random", type=int, default=0, help="add N generated missions (seeds 0..)")
+    comp.add_argument("--out", default="results/compare", help="output directory")
+    comp.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    sub.add_parser("schema", help="print the JSON Schema of scenario files")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
@@ -83,6 +97,16 @@ def main(argv: list[str] | None = None) -> int:
             from tetherlift.cli import fig4
 
             return fig4.run(args.out, args.jobs)
+        if args.command == "compare":
+            from tetherlift.cli import compare
+
+            return compare.run(
+                args.scenarios, args.planners, args.controllers, args.random, args.out, args.jobs
+            )
+        if args.command == "schema":
+            from tetherlift.cli import schema
+
+            return schema.run()
         if args.command == "scenarios":
             from tetherlift.scenarios.config import builtin_names
 

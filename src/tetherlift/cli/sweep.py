@@ -14,7 +14,7 @@ from pathlib import Path
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import load_scenario
-from tetherlift.scenarios.sweep import parse_axis, run_sweep
+from tetherlift.studies.sweep import parse_axis, run_sweep
 
 SHOWN = (
     "reached_target",

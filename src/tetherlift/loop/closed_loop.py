@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from tetherlift.contracts import (
     LoopStatus,
@@ -141,9 +142,7 @@ class ClosedLoop:
             ref=hold_reference(self.base),
             cmd=plugin_buffer(self.controller, "commands", lambda: make_command_arrays(n)),
             planner=plugin_buffer(self.planner, "report", make_planner_report),
-            controller=plugin_buffer(
-                self.controller, "report", lambda: make_controller_report(n)
-            ),
+            controller=plugin_buffer(self.controller, "report", lambda: make_controller_report(n)),
         )
         self.signals.obs.target[:] = as_array("target", target, (3,))
         self.notices = [*sim.notices, *self.controller.notices, *self.planner.notices]
@@ -187,21 +186,28 @@ class ClosedLoop:
         model, st = sim.arrays
         end_step = int(st.step[0]) + n_steps
         script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
-        return self._run_steps(
-            model,
-            st,
-            sim.workspace,
-            self.sensor,
-            self.signals,
-            (self.planner.params, self.planner.state),
-            (self.controller.params, self.controller.state),
-            script,
-            self.plan_start_step,
-            self._f_ext,
-            log,
-            log_every,
-            n_steps,
-        )
+        try:
+            return self._run_steps(
+                model,
+                st,
+                sim.workspace,
+                self.sensor,
+                self.signals,
+                (self.planner.params, self.planner.state),
+                (self.controller.params, self.controller.state),
+                script,
+                self.plan_start_step,
+                self._f_ext,
+                log,
+                log_every,
+                n_steps,
+            )
+        except NumbaError as err:
+            first = str(err).strip().splitlines()[0]
+            raise ConfigError(
+                f"the loop around the planner's and the controller's steps did not compile: "
+                f"{first} (a compiled step must not allocate arrays; see tetherlift.plugins)"
+            ) from None
 
     def compile(self) -> float:
         """Compile the loop (or load it from numba's disk cache) without advancing; returns

@@ -90,8 +90,8 @@ class PlannerGains:
     share_speed_m_s : the largest steady speed F1 alone may ask of a UAV. ``0``: no cap.
     share_gain_m_s : the steady speed F1 asks for an imbalance of one UAV weight (3.3 m/s by
         default, see the module docstring).
-    share_scale : a fixed scale of F1 (1: the printed (7) in newtons) instead of
-        ``share_gain_m_s``.
+    share_scale : a fixed scale of F1 (1: the printed (7) in newtons; 0: no F1, the
+        ``position-only`` planner) instead of ``share_gain_m_s``.
     max_speed_m_s, max_accel_m_s2 : limits on |p_i^d'| and |p_i^d''|.
     waypoint_radius_m : an intermediate waypoint counts as passed within this distance.
     stall_window_s : the team has stalled when its distance to the current waypoint has not
@@ -155,7 +155,6 @@ class PlannerGains:
             "obstacle_range_m",
             "obstacle_push_m_s",
             "share_gain_m_s",
-            "share_scale",
             "max_speed_m_s",
             "max_accel_m_s2",
             "waypoint_radius_m",
@@ -164,7 +163,7 @@ class PlannerGains:
             if getattr(self, name) is not None:
                 field = f"planner.{name}"
                 require_positive(field, as_array(field, getattr(self, name), ()))
-        for name in ("tension_filter_s", "share_speed_m_s", "obstacle_horizon_s"):
+        for name in ("tension_filter_s", "share_speed_m_s", "obstacle_horizon_s", "share_scale"):
             if getattr(self, name) is not None:
                 field = f"planner.{name}"
                 require_non_negative(field, as_array(field, getattr(self, name), ()))

@@ -6,9 +6,8 @@ A scenario is one YAML mapping. These fields are fixed (SI units): ``name``, ``d
 ``radius`` m, optional ``velocity`` [vx, vy] m/s), ``target`` [x, y, z] m (or ``targets``, a
 list of waypoints flown in order, the last one the target), and the optional ``ground``.
 The rest have defaults: the UAV airframe, the cable model, the take-off (or a
-``hold`` of the start formation) before the planner starts, the gains
-of the planner (``planner``, the fields of :class:`~tetherlift.plan.planner.PlannerGains`) and
-of the flight stack (``control``, those of :class:`~tetherlift.control.gains.ControlGains`),
+``hold`` of the start formation) before the planner starts, the ``planner`` and the
+``controller`` (each a ``kind`` and its fields, see :mod:`tetherlift.scenarios.kinds`),
 motion-capture noise (``sensors``), the arrival tolerance and the logging rate.
 
 Errors name the field (``obstacles[2].radius``) and the reason, as one
@@ -24,6 +23,13 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from tetherlift.errors import ConfigError
+from tetherlift.scenarios.kinds import (
+    KIND_TAGS,
+    ControllerSpec,
+    PlannerSpec,
+    SmcSpec,
+    TensionBalanceSpec,
+)
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
@@ -111,10 +117,17 @@ class Scenario(_Strict):
     ground: GroundSpec | None = None
     takeoff: TakeoffSpec | None = None
     hold: NonNegative = 0.0  # s, hold the start formation this long before the planner starts
-    planner: dict = {}
-    control: dict = {}
+    planner: PlannerSpec = TensionBalanceSpec()
+    controller: ControllerSpec = SmcSpec()
     sensors: SensorSpec = SensorSpec()
     log_every: Annotated[int, Field(ge=1)] = 10
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data):
+        if isinstance(data, dict) and "control" in data:
+            raise ValueError("control: renamed to controller (kind: smc, with the same fields)")
+        return data
 
     @model_validator(mode="after")
     def _one_cable_per_uav(self) -> Scenario:
@@ -145,7 +158,9 @@ class Scenario(_Strict):
 
 def _field_path(loc: tuple) -> str:
     out = ""
-    for part in loc:
+    for k, part in enumerate(loc):
+        if k > 0 and loc[k - 1] in ("planner", "controller") and part in KIND_TAGS:
+            continue  # the kind pydantic chose, not a field
         if isinstance(part, int):
             out += f"[{part}]"
         else:

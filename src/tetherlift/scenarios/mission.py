@@ -11,17 +11,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from tetherlift.control.gains import ControlGains
-from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.errors import SimulationDiverged
 from tetherlift.loop import ClosedLoop
-from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
+from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import MotionCapture
 from tetherlift.vehicles import GRAVITY_M_S2
@@ -29,26 +29,10 @@ from tetherlift.vehicles import GRAVITY_M_S2
 CHUNK_S = 1.0
 
 
-def _gains(kind, section: str, values: dict):
-    known = {f.name for f in fields(kind)}
-    for key in values:
-        if key not in known:
-            raise ConfigError(f"{section}.{key}: unknown field (known: {', '.join(sorted(known))})")
-    converted = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
-    try:
-        return kind(**converted)
-    except (TypeError, ValueError) as err:
-        raise ConfigError(f"{section}: {err}") from None
-
-
-def planner_gains(scenario: Scenario) -> PlannerGains:
-    """The scenario's planner gains (defaults for the fields it leaves out)."""
-    return _gains(PlannerGains, "planner", scenario.planner)
-
-
-def control_gains(scenario: Scenario) -> ControlGains:
-    """The scenario's flight-stack gains."""
-    return _gains(ControlGains, "control", scenario.control)
+def control_gains(scenario: Scenario) -> ControlGains | None:
+    """The gains of the scenario's controller when it is the paper's flight stack, else None."""
+    gains = getattr(scenario.controller, "gains", None)
+    return None if gains is None else gains()
 
 
 def build_simulator(scenario: Scenario) -> Simulator:
@@ -89,20 +73,24 @@ def takeoff_reference(scenario: Scenario) -> FormationTransition | None:
     return FormationTransition(end, duration_s=spec.duration, start_s=0.0)
 
 
-def build_loop(scenario: Scenario) -> ClosedLoop:
-    """The scenario's closed loop: simulator, motion capture, flight stack, planner."""
+def build_loop(scenario: Scenario, compiled: bool | None = None) -> ClosedLoop:
+    """The scenario's closed loop: simulator, motion capture, controller, planner
+    (``compiled``: as in :class:`~tetherlift.loop.ClosedLoop`)."""
     sim = build_simulator(scenario)
     takeoff = takeoff_reference(scenario)
     plan_start_s = scenario.hold if takeoff is None else takeoff.end_s + scenario.takeoff.hold
     return ClosedLoop(
         sim,
-        gains=control_gains(scenario),
+        controller=lambda context: build_or_config_error(
+            scenario.controller, context, "controller"
+        ),
         sensors=MotionCapture(**scenario.sensors.model_dump()),
         reference=takeoff,
-        planner=planner_gains(scenario),
+        planner=lambda context: build_or_config_error(scenario.planner, context, "planner"),
         plan_start_s=plan_start_s,
         target=scenario.goal,
         waypoints=scenario.waypoints,
+        compiled=compiled,
     )
 
 

@@ -83,13 +83,16 @@ def fly_point(scenario: Scenario) -> dict:
     return metrics
 
 
+def fly_many(scenarios: list[Scenario], jobs: int = 1) -> list[dict]:
+    """The metrics of each scenario (:func:`fly_point`), in ``jobs`` processes."""
+    if jobs > 1 and len(scenarios) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            return list(pool.map(fly_point, scenarios))
+    return [fly_point(s) for s in scenarios]
+
+
 def run_sweep(base: Scenario, axes: list[tuple[str, list]], jobs: int = 1) -> list[dict]:
     """One row per sweep point: the values it set, then its metrics."""
     grid = sweep_scenarios(base, axes)
-    scenarios = [scenario for _, scenario in grid]
-    if jobs > 1 and len(scenarios) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(pool.map(fly_point, scenarios))
-    else:
-        results = [fly_point(s) for s in scenarios]
+    results = fly_many([scenario for _, scenario in grid], jobs)
     return [{**chosen, **metrics} for (chosen, _), metrics in zip(grid, results, strict=True)]

@@ -8,7 +8,7 @@ is ever inside the UAVs' xy polygon (``obstacle_in_polygon_s > 0``); the share o
 is taken over the offsets at each c. Both forms of the team's obstacle term are flown: the
 paper's (3), on the centroid's clearance (``planner.team_footprint: false``), and this
 package's, on the footprint of the UAVs and the estimated payload. The runs are one
-:func:`~tetherlift.scenarios.sweep.run_sweep`.
+:func:`~tetherlift.studies.sweep.run_sweep`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from tetherlift.scenarios.config import load_scenario
-from tetherlift.scenarios.sweep import run_sweep
+from tetherlift.studies.sweep import run_sweep
 
 MISSION = "slim-cylinder-4uav"
 C_VALUES = (0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.9)

@@ -1,0 +1,260 @@
+"""The planners and controllers a scenario can choose, each kind's fields a typed model.
+
+A scenario's ``planner:`` and ``controller:`` sections are mappings with a ``kind`` (default
+``tension-balance`` and ``smc``) and that kind's fields:
+
+=================== ===========================================================================
+planner kind        what it flies
+=================== ===========================================================================
+tension-balance     the paper's planner, F1 + F2 (:mod:`tetherlift.plan.planner`); the fields
+                    of :class:`~tetherlift.plan.gains.PlannerGains`
+position-only       the same without F1 (J2 alone: the paper's own ablation); the same fields
+                    but those of tension sharing
+fixed-formation     a rigid formation whose centroid flies an obstacle-avoiding route
+                    (:mod:`tetherlift.plan.fixed`)
+=================== ===========================================================================
+
+=================== ===========================================================================
+controller kind     what it flies
+=================== ===========================================================================
+smc                 the paper's observer (15) and sliding-mode laws (18), (20)
+                    (:mod:`tetherlift.control.stack`); the fields of
+                    :class:`~tetherlift.control.gains.ControlGains`
+=================== ===========================================================================
+
+``kind: "package.module:ClassName"`` loads a user's :class:`~tetherlift.plugins.Planner` (or
+:class:`~tetherlift.plugins.Controller`) class, called as ``ClassName(context, **fields)``;
+its fields are validated by the class's ``Config`` pydantic model when it has one (and must
+be empty when it has none). The module is imported by name, with the current directory on
+the import path.
+
+A wrong field names itself: ``planner.c: Input should be a valid number``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import sys
+import types
+import typing
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    create_model,
+    model_validator,
+)
+
+from tetherlift.control.gains import ControlGains
+from tetherlift.control.stack import FlightStack
+from tetherlift.errors import ConfigError
+from tetherlift.plan.fixed import FixedFormationPlanner
+from tetherlift.plan.gains import PlannerGains
+from tetherlift.plan.planner import FormationPlanner
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+PLUGIN_PATTERN = r"^[A-Za-z_][\w.]*:[A-Za-z_][\w.]*$"
+SHARING_FIELDS = ("tension_sharing_sign", "share_speed_m_s", "share_gain_m_s", "share_scale")
+
+
+class _Kind(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _finite(hint):
+    """``hint`` with every float made finite-only (NaN and infinities refused by name)."""
+    if hint is float:
+        return Finite
+    origin = typing.get_origin(hint)
+    if origin in (Union, types.UnionType):
+        return Union[tuple(_finite(a) for a in typing.get_args(hint))]  # noqa: UP007
+    if origin is tuple:
+        return tuple[tuple(_finite(a) for a in typing.get_args(hint))]
+    return hint
+
+
+def _fields_of(dataclass, exclude=()) -> dict[str, tuple[Any, Any]]:
+    """The pydantic fields of a gains dataclass: its type hints (floats finite), defaults."""
+    hints = typing.get_type_hints(dataclass)
+    return {
+        f.name: (_finite(hints[f.name]), f.default)
+        for f in dataclasses.fields(dataclass)
+        if f.name not in exclude
+    }
+
+
+def _values(spec: BaseModel) -> dict:
+    return {k: v for k, v in spec.model_dump().items() if k != "kind"}
+
+
+class _PlannerGainsKind(_Kind):
+    def gains(self) -> PlannerGains:
+        """The :class:`PlannerGains` this spec flies."""
+        return PlannerGains(**_values(self))
+
+    def build(self, context) -> FormationPlanner:
+        """The planner, from a :class:`~tetherlift.plugins.PlannerContext`."""
+        return FormationPlanner.from_context(context, self.gains())
+
+
+TensionBalanceSpec = create_model(
+    "TensionBalanceSpec",
+    __base__=_PlannerGainsKind,
+    __doc__="The paper's planner: tension sharing F1 and formation-transport F2.",
+    kind=(Literal["tension-balance"], "tension-balance"),
+    **_fields_of(PlannerGains),
+)
+
+
+class _PositionOnlyBase(_PlannerGainsKind):
+    def gains(self) -> PlannerGains:
+        """The tension-balance gains with F1 switched off (``share_scale = 0``)."""
+        return PlannerGains(**_values(self), share_scale=0.0)
+
+
+PositionOnlySpec = create_model(
+    "PositionOnlySpec",
+    __base__=_PositionOnlyBase,
+    __doc__="The paper's planner without F1: formation and transport (J2) alone.",
+    kind=(Literal["position-only"], ...),
+    **_fields_of(PlannerGains, exclude=SHARING_FIELDS),
+)
+
+PositiveOrNone = Annotated[float, Field(gt=0.0, allow_inf_nan=False)] | None
+
+
+class FixedFormationSpec(_Kind):
+    """A rigid formation whose centroid flies an obstacle-avoiding route."""
+
+    kind: Literal["fixed-formation"]
+    approach_speed_m_s: PositiveOrNone = None
+    max_accel_m_s2: PositiveOrNone = None
+    target_knee_m: PositiveOrNone = None
+    waypoint_radius_m: PositiveOrNone = None
+    replan_period_s: PositiveOrNone = None
+
+    def build(self, context) -> FixedFormationPlanner:
+        """The planner, from a :class:`~tetherlift.plugins.PlannerContext`."""
+        return FixedFormationPlanner(context, **_values(self))
+
+
+class _SmcBase(_Kind):
+    def gains(self) -> ControlGains:
+        """The :class:`ControlGains` this spec flies."""
+        return ControlGains(**_values(self))
+
+    def build(self, context) -> FlightStack:
+        """The controller, from a :class:`~tetherlift.plugins.ControllerContext`."""
+        return FlightStack.from_context(context, self.gains())
+
+
+SmcSpec = create_model(
+    "SmcSpec",
+    __base__=_SmcBase,
+    __doc__="The paper's tension observer and sliding-mode position and attitude laws.",
+    kind=(Literal["smc"], "smc"),
+    **_fields_of(ControlGains),
+)
+
+
+def load_plugin(address: str):
+    """The class at ``"package.module:ClassName"`` (the current directory importable)."""
+    module_name, _, qualname = address.partition(":")
+    cwd = str(Path.cwd())
+    if cwd not in sys.path:
+        sys.path.append(cwd)
+    try:
+        target = importlib.import_module(module_name)
+        for part in qualname.split("."):
+            target = getattr(target, part)
+    except (ImportError, AttributeError) as err:
+        raise ValueError(f"cannot load {address!r}: {err}") from None
+    return target
+
+
+class PluginSpec(BaseModel):
+    """A user's class, ``kind: "package.module:ClassName"``, with its own fields."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: Annotated[str, Field(pattern=PLUGIN_PATTERN)]
+
+    @model_validator(mode="after")
+    def _check_fields(self) -> PluginSpec:
+        cls = load_plugin(self.kind)
+        config = getattr(cls, "Config", None)
+        extra = dict(self.model_extra or {})
+        if config is None:
+            if extra:
+                raise ValueError(
+                    f"{sorted(extra)[0]}: unknown field ({self.kind} takes no fields: give it "
+                    "a pydantic Config model to have some)"
+                )
+            return self
+        unknown = sorted(set(extra) - set(config.model_fields))
+        if unknown:
+            known = ", ".join(sorted(config.model_fields))
+            raise ValueError(f"{unknown[0]}: unknown field (known: {known})")
+        try:
+            config.model_validate(extra)
+        except ValidationError as err:
+            first = err.errors()[0]
+            where = ".".join(str(p) for p in first["loc"])
+            raise ValueError(f"{where}: {first['msg']}") from None
+        return self
+
+    def options(self) -> dict:
+        """The user's fields, validated by the class's ``Config`` when it has one."""
+        cls = load_plugin(self.kind)
+        extra = dict(self.model_extra or {})
+        config = getattr(cls, "Config", None)
+        return extra if config is None else config.model_validate(extra).model_dump()
+
+    def build(self, context):
+        """An instance of the user's class: ``ClassName(context, **fields)``."""
+        return load_plugin(self.kind)(context, **self.options())
+
+
+PLANNER_KINDS = {
+    "tension-balance": TensionBalanceSpec,
+    "position-only": PositionOnlySpec,
+    "fixed-formation": FixedFormationSpec,
+}
+CONTROLLER_KINDS = {"smc": SmcSpec}
+PLUGIN_TAG = "plugin"
+
+
+def _tagger(default: str, kinds: dict):
+    def tag(value) -> str:
+        kind = value.get("kind", default) if isinstance(value, dict) else value.kind
+        return kind if kind in kinds else PLUGIN_TAG
+
+    return tag
+
+
+def _choice(default: str, kinds: dict):
+    members = [Annotated[model, Tag(name)] for name, model in kinds.items()]
+    members.append(Annotated[PluginSpec, Tag(PLUGIN_TAG)])
+    return Annotated[Union[tuple(members)], Discriminator(_tagger(default, kinds))]  # noqa: UP007
+
+
+PlannerSpec = _choice("tension-balance", PLANNER_KINDS)
+ControllerSpec = _choice("smc", CONTROLLER_KINDS)
+KIND_TAGS = frozenset([*PLANNER_KINDS, *CONTROLLER_KINDS, PLUGIN_TAG])
+
+
+def build_or_config_error(spec, context, section: str):
+    """``spec.build(context)``, a failure in the user's class reported as one ConfigError."""
+    try:
+        return spec.build(context)
+    except ConfigError:
+        raise
+    except Exception as err:  # a user's class: any failure is a configuration error
+        raise ConfigError(f"{section}: {spec.kind} could not be built: {err}") from None
