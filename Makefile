@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 
 $(BIN)/tetherlift: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,learn]'
 	touch $@
 
 run: $(BIN)/tetherlift
@@ -24,6 +24,7 @@ bench: $(BIN)/tetherlift
 	$(BIN)/tetherlift bench sim
 	$(BIN)/tetherlift bench flight
 	$(BIN)/tetherlift bench loop
+	$(BIN)/tetherlift bench env
 
 lint: $(BIN)/tetherlift
 	$(BIN)/ruff check .

@@ -1,10 +1,11 @@
-"""``tetherlift bench sim|flight``: microseconds per step, one JSON object per line.
+"""``tetherlift bench sim|flight|loop|env``: microseconds per step, one JSON object per line.
 
 ``sim`` times the simulator alone; ``flight`` the closed loop of the simulator, motion capture
 and the flight stack (observer, position and attitude laws) flying the same team in hover;
 ``loop`` the whole closed loop with the formation planner too, flying the team towards a
 target 1 km away (so it cruises), with six cylinders for the 4-UAV team, on a ring wide
-enough for the planner's spacing bands (neighbours 1.6 m apart or more).
+enough for the planner's spacing bands (neighbours 1.6 m apart or more); ``env`` the
+learning environment's steps per second (:func:`bench_env`).
 
 The benchmark team is n UAVs on a ring of radius 0.5 n^(1/2) + 2 m at 5 m above a 6 kg payload
 hanging below the ring's centre, every cable taut with the same tension. Each UAV's thrust
@@ -151,11 +152,42 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     }
 
 
+def bench_env(steps: int = 5_000) -> dict:
+    """Environment steps per second of ``tetherlift/Transport-v0`` on the paper's 4-UAV
+    mission (10 control steps per environment step, no correction), resets not timed."""
+    from tetherlift.env import TransportEnv
+
+    env = TransportEnv("paper-sim-4uav")
+    env.reset(seed=0)
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(50):
+        env.step(action)  # compile / load from cache
+    elapsed = 0.0
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(action)
+        elapsed += time.perf_counter() - t0
+        if terminated or truncated:
+            env.reset()
+    return {
+        "bench": "env",
+        "n_uavs": env.n,
+        "control_steps_per_env_step": env.control_steps,
+        "env_steps_per_s": round(steps / elapsed),
+        "us_per_env_step": round(elapsed / steps * 1e6, 2),
+        "steps": steps,
+    }
+
+
 BENCHES = {"sim": bench_sim, "flight": bench_flight, "loop": bench_loop}
 
 
 def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
-    """Print one JSON line per size for ``target`` (a key of BENCHES). Returns the exit code."""
+    """Print one JSON line per size for ``target`` (a key of BENCHES, or ``env``: one line,
+    its own mission). Returns the exit code."""
+    if target == "env":
+        print(json.dumps(bench_env(min(steps, 5_000))), flush=True)
+        return 0
     for n in sizes:
         print(json.dumps(BENCHES[target](n, steps=steps)), flush=True)
     return 0

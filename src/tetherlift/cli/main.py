@@ -66,9 +66,9 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
         "target",
-        choices=["sim", "flight", "loop"],
+        choices=["sim", "flight", "loop", "env"],
         help="sim: the simulator alone; flight: simulator + motion capture + flight stack; "
-        "loop: the whole closed loop with the planner",
+        "loop: the whole closed loop with the planner; env: the Gymnasium environment",
     )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")

@@ -28,6 +28,7 @@ from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.loop.bound import bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
 from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains
@@ -149,7 +150,8 @@ class ClosedLoop:
         if compiled is None:
             compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
         self.compiled = bool(compiled)
-        self._run_steps = loop_runner(self.planner.step, self.controller.step, self.compiled)
+        runners = loop_runner(self.planner.step, self.controller.step, self.compiled)
+        self._run_steps, self._run_bound = runners
 
     def _profile(self, n_steps: int) -> np.ndarray:
         """The scripted profile covering steps 0..n_steps, computed once and extended only
@@ -181,33 +183,47 @@ class ClosedLoop:
             self.planner.replan(self.signals.obs)
             self.signals.planner.replan[0] = False
 
-    def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
+    def _arguments(self, end_step: int, log: LogArrays) -> tuple:
+        """``run_steps``'s arguments for a batch ending at ``end_step`` (but the last two)."""
         sim = self.sim
         model, st = sim.arrays
-        end_step = int(st.step[0]) + n_steps
         script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
+        return (
+            model,
+            st,
+            sim.workspace,
+            self.sensor,
+            self.signals,
+            (self.planner.params, self.planner.state),
+            (self.controller.params, self.controller.state),
+            script,
+            self.plan_start_step,
+            self._f_ext,
+            log,
+        )
+
+    def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
+        end_step = int(self.sim.arrays[1].step[0]) + n_steps
         try:
-            return self._run_steps(
-                model,
-                st,
-                sim.workspace,
-                self.sensor,
-                self.signals,
-                (self.planner.params, self.planner.state),
-                (self.controller.params, self.controller.state),
-                script,
-                self.plan_start_step,
-                self._f_ext,
-                log,
-                log_every,
-                n_steps,
-            )
+            return self._run_steps(*self._arguments(end_step, log), log_every, n_steps)
         except NumbaError as err:
             first = str(err).strip().splitlines()[0]
             raise ConfigError(
                 f"the loop around the planner's and the controller's steps did not compile: "
                 f"{first} (a compiled step must not allocate arrays; see tetherlift.plugins)"
             ) from None
+
+    def bound(self, log: LogArrays, log_every: int, horizon_steps: int):
+        """A function ``advance(n_steps) -> status`` that runs steps on arguments bound once
+        (:mod:`tetherlift.loop.bound`), for callers that run many short batches (a learning
+        environment); the scripted reference must cover ``horizon_steps`` steps from now.
+        It neither routes nor raises: the caller reads the status (the compiled loop only)."""
+        if self._run_bound is None:
+            raise ConfigError("bound: needs the compiled loop (compiled=True)")
+        end_step = int(self.sim.arrays[1].step[0]) + horizon_steps
+        args = bind(self._arguments(end_step, log))
+        run_bound = self._run_bound
+        return lambda n_steps: run_bound(args, log_every, n_steps)
 
     def compile(self) -> float:
         """Compile the loop (or load it from numba's disk cache) without advancing; returns

@@ -73,12 +73,17 @@ def takeoff_reference(scenario: Scenario) -> FormationTransition | None:
     return FormationTransition(end, duration_s=spec.duration, start_s=0.0)
 
 
-def build_loop(scenario: Scenario, compiled: bool | None = None) -> ClosedLoop:
+def build_loop(
+    scenario: Scenario, compiled: bool | None = None, wrap_planner: Callable | None = None
+) -> ClosedLoop:
     """The scenario's closed loop: simulator, motion capture, controller, planner
-    (``compiled``: as in :class:`~tetherlift.loop.ClosedLoop`)."""
+    (``compiled``: as in :class:`~tetherlift.loop.ClosedLoop`; ``wrap_planner``: a function
+    of the scenario's planner that returns the planner to fly, for example a learned
+    correction of it)."""
     sim = build_simulator(scenario)
     takeoff = takeoff_reference(scenario)
     plan_start_s = scenario.hold if takeoff is None else takeoff.end_s + scenario.takeoff.hold
+    wrap = (lambda planner: planner) if wrap_planner is None else wrap_planner
     return ClosedLoop(
         sim,
         controller=lambda context: build_or_config_error(
@@ -86,7 +91,7 @@ def build_loop(scenario: Scenario, compiled: bool | None = None) -> ClosedLoop:
         ),
         sensors=MotionCapture(**scenario.sensors.model_dump()),
         reference=takeoff,
-        planner=lambda context: build_or_config_error(scenario.planner, context, "planner"),
+        planner=lambda context: wrap(build_or_config_error(scenario.planner, context, "planner")),
         plan_start_s=plan_start_s,
         target=scenario.goal,
         waypoints=scenario.waypoints,

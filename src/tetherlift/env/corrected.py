@@ -1,0 +1,61 @@
+"""The paper's planner with a learned correction: what an environment's action drives.
+
+Each control step the tension-balance planner (:func:`~tetherlift.plan.planner.plan_step`)
+writes the reference; then every UAV's desired acceleration gets the action's offset
+``a_i`` (m/s^2, world frame, held between environment steps), which is also integrated into
+the planner's desired velocity, so the correction moves the desired formation and the
+planner's potentials answer it as they would any disturbance.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from tetherlift.jit import kernel
+from tetherlift.plan.planner import FormationPlanner, plan_step
+
+
+class CorrectedParams(NamedTuple):
+    inner: tuple  # the planner's PlannerParams
+    dt: float  # s
+
+
+class CorrectedState(NamedTuple):
+    inner: tuple  # the planner's PlannerState
+    offset: np.ndarray  # (n, 3) m/s^2, the correction of each UAV's desired acceleration
+
+
+@kernel
+def corrected_step(pp, ps, obs, est, ref, report):
+    """The planner's step, then the offsets added to the desired accelerations."""
+    plan_step(pp.inner, ps.inner, obs, est, ref, report)
+    for i in range(ref.acc.shape[0]):
+        for a in range(3):
+            ref.acc[i, a] += ps.offset[i, a]
+            ps.inner.vel[i, a] += pp.dt * ps.offset[i, a]
+
+
+class CorrectedPlanner:
+    """A :class:`~tetherlift.plugins.Planner`: the paper's planner plus ``offset`` (n, 3)
+    m/s^2, which the environment writes before each of its steps."""
+
+    step = staticmethod(corrected_step)
+
+    def __init__(self, inner: FormationPlanner):
+        self.inner = inner
+        self.offset = np.zeros((inner.n, 3))
+        self.params = CorrectedParams(inner.params, inner.params.dt)
+        self.state = CorrectedState(inner.state, self.offset)
+        self.report = inner.report
+        self.notices = inner.notices
+        self.gains = inner.gains
+
+    def replan(self, observation) -> None:
+        """The inner planner routes."""
+        self.inner.replan(observation)
+
+    def waypoints_flown(self) -> list[list[float]]:
+        """The inner planner's."""
+        return self.inner.waypoints_flown()
