@@ -2,7 +2,12 @@
 
 import json
 
+import numpy as np
+import pytest
+
 from tetherlift.cli.main import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, main
+from tetherlift.plan.gains import FROUDE
+from tetherlift.vehicles import GRAVITY_M_S2
 
 
 def test_demo_flies_the_paper_team(capsys):
@@ -26,9 +31,9 @@ def test_bench_prints_one_json_object_per_size(capsys):
     rows = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
     assert [r["n_uavs"] for r in rows] == [3, 5]
     for r in rows:
-        assert r["bench"] == "flight"
-        assert r["us_per_step"] > 0.0
-        assert r["max_position_error_m"] < 0.05
+        assert r["bench"] == "flight" and r["steps"] == 300
+        assert r["max_position_error_m"] < 0.05  # the held team stays put
+        assert r["all_taut"]
 
 
 def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
@@ -115,7 +120,18 @@ def test_bench_loop_prints_json_lines(capsys):
     assert main(["bench", "loop", "--sizes", "4", "--steps", "200"]) == EXIT_OK
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "loop" and row["n_uavs"] == 4 and row["n_obstacles"] == 6
-    assert row["us_per_step"] > 0.0
+    # the loop flies: the bench team (R = 4 m) cruises at its derived speed 0.18 sqrt(g R)
+    assert row["centroid_speed_m_s"] == pytest.approx(
+        FROUDE * np.sqrt(GRAVITY_M_S2 * 4.0), rel=0.05
+    )
+
+
+def test_bench_env_prints_its_figures(capsys):
+    pytest.importorskip("gymnasium")
+    assert main(["bench", "env", "--steps", "100"]) == EXIT_OK
+    row = json.loads(capsys.readouterr().out)
+    assert row["bench"] == "env" and row["n_uavs"] == 4 and row["steps"] == 100
+    assert row["control_steps_per_env_step"] == 10
 
 
 def test_animation_has_one_frame_per_requested_sample(tmp_path):

@@ -65,18 +65,36 @@ def test_the_planner_reads_observations_only():
         planner.update(make_observation_arrays(4, 0), np.zeros((4, 3)), np.zeros((4, 3)))
 
 
-def test_the_python_planner_matches_the_compiled_loop_step():
+def test_f1_is_the_sharing_law_with_its_cap_and_slack_creep():
+    """The planner's first acceleration with F1, minus the same planner's without it
+    (``share_scale = 0``), is k1 F1 of (7) as this package states it, computed here from the
+    formula: kappa (Gamma_ave - Gamma_i) along the regularised cable direction, capped, the
+    cap shrunk for the slack cable (UAV 3) to SLACK_CREEP."""
     from tetherlift.observation import Observation
+    from tetherlift.plan.planner import SLACK_CREEP
 
-    planner = FormationPlanner(UavTeam.build(4, mass=4.0), PAPER_UAVS)
+    team = UavTeam.build(4, mass=4.0)
     arrays = make_observation_arrays(4, 0)
     arrays.uav_pos[:] = PAPER_UAVS
     arrays.target[:] = [12.0, 70.0, 7.0]
     tension = np.array([[1.0, 0.5, 20.0], [0.0, -1.0, 10.0], [-2.0, 0.0, 30.0], [0, 0, 0.0]])
-    ref = planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
-    assert np.allclose(ref.pos, PAPER_UAVS) and np.allclose(ref.vel, 0.0)
-    # F1 + F2 with p' = 0: acc = k1 (F1 - k3 grad J2); the slack cable's UAV climbs
-    assert ref.acc[3, 2] > 0.0
+    observation = Observation.snapshot(arrays)
+    free = 1e6  # m/s^2: no acceleration limit, so the difference is F1's alone
+    with_f1 = FormationPlanner(team, PAPER_UAVS, PlannerGains(max_accel_m_s2=free))
+    without = FormationPlanner(team, PAPER_UAVS, PlannerGains(max_accel_m_s2=free, share_scale=0.0))
+    acc = with_f1.update(observation, tension, np.zeros((4, 3))).acc.copy()
+    acc0 = without.update(observation, tension, np.zeros((4, 3))).acc
+    pp = with_f1.params
+    gamma = np.linalg.norm(tension, axis=1)
+    mean = gamma.mean()
+    lifted = tension + [0.0, 0.0, pp.slack_blend * mean]
+    u = lifted / np.linalg.norm(lifted, axis=1, keepdims=True)
+    kappa = pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight)
+    cap = pp.max_share * np.clip(gamma / mean, SLACK_CREEP, 1.0)
+    share = np.clip(kappa * (mean - gamma), -cap, cap)
+    assert share[3] == pytest.approx(pp.max_share * SLACK_CREEP)  # the slack UAV creeps
+    np.testing.assert_allclose(acc - acc0, pp.k1 * share[:, None] * u, rtol=1e-12, atol=1e-12)
+    assert acc[3, 2] > acc0[3, 2]  # the slack cable's UAV climbs
 
 
 def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():

@@ -215,8 +215,19 @@ def test_target_pull_is_bounded_by_its_gain_and_linear_near_the_target():
     assert target_bowl(0.0, gain, knee) == (0.0, 0.0)
 
 
-def test_cruise_speed_sets_the_target_gain():
-    gains = PlannerGains(k1=1.4, k2=15.0, k3=1.0, c=0.5, approach_speed_m_s=1.5)
-    # steady state of (5), (9) under the saturated pull c * a: v = k1 k3 c a / (k2 + k1 k3)
-    a = gains.target_gain_m_s
-    assert 1.4 * 1.0 * 0.5 * a / (15.0 + 1.4) == pytest.approx(1.5)
+def test_far_from_the_target_the_planner_cruises_at_the_approach_speed():
+    """The admittance model (5) with F1 at zero (no tensions) and the target 1 km away: the
+    desired centroid settles at the cruise speed the gains were asked for."""
+    from tetherlift.contracts import make_observation_arrays
+    from tetherlift.observation import Observation
+    from tetherlift.plan.planner import FormationPlanner
+
+    planner = FormationPlanner(TEAM, START, PlannerGains(approach_speed_m_s=1.5))
+    arrays = make_observation_arrays(4, 0)
+    arrays.target[:] = [0.0, 1000.0, 5.0]
+    zero = np.zeros((4, 3))
+    for _ in range(20_000):  # 20 s
+        arrays.uav_pos[:] = planner.state.pos  # perfect tracking
+        ref = planner.update(Observation.snapshot(arrays), zero, zero)
+    speed = np.linalg.norm(ref.vel.mean(axis=0))
+    assert speed == pytest.approx(1.5, rel=1e-3)

@@ -1,6 +1,7 @@
 """Take-off from the floor: the payload rests on it until the cables go taut and lift it."""
 
 import numpy as np
+import pytest
 
 from tetherlift.sim import GRAVITY_M_S2, Cables, Ground, Payload, PayloadContact, Simulator, UavTeam
 
@@ -40,3 +41,30 @@ def test_payload_resting_on_the_floor_is_lifted_once_cables_go_taut():
     assert s.payload_position[2] > 1.0
     assert not s.uav_on_ground.any()
     np.testing.assert_allclose(s.payload_velocity[2], climb, atol=0.05)
+
+
+def test_a_payload_sliding_on_the_floor_slows_at_mu_g():
+    """Slack cables, the payload thrown along the floor at 1 m/s: Coulomb friction takes
+    mu g off its speed every second until it stops, then it sticks."""
+    mu, v0 = 0.6, 1.0
+    uavs = np.array([[0.5, 0.0, 0.5], [-0.3, 0.4, 0.5], [-0.3, -0.4, 0.5]])
+    sim = Simulator(
+        UavTeam.build(3, mass=1.0),
+        Payload(0.4),
+        Cables.build([2.0, 2.0, 2.0]),  # longer than any distance: slack
+        uav_positions=uavs,
+        payload_position=[0.0, 0.0, 0.0],
+        payload_velocity=[v0, 0.0, 0.0],
+        ground=Ground(0.0, mu),
+    )
+    hover = sim.hover_thrust()
+    for k in (50, 100):
+        state = sim.advance(50, hover)
+        assert not state.cable_taut.any()
+        expected = v0 - mu * GRAVITY_M_S2 * k * sim.dt
+        assert state.payload_velocity[0] == pytest.approx(expected, abs=2e-3)
+    state = sim.advance(200, hover)
+    stop_x = v0**2 / (2.0 * mu * GRAVITY_M_S2)
+    assert state.payload_velocity[0] == pytest.approx(0.0, abs=1e-9)
+    assert state.payload_position[0] == pytest.approx(stop_x, abs=2e-3)
+    assert state.payload_contact == PayloadContact.STICKING

@@ -85,3 +85,22 @@ def test_elastic_cables_approach_inextensible_ones_as_stiffness_grows():
     assert all(b < a for a, b in itertools.pairwise(errors))
     assert errors[-1] < 0.05 * errors[0]
     assert errors[-1] < 5e-3
+
+
+def test_euler_rhs_is_the_papers_1d_to_1f():
+    """ddroll = dpitch dyaw (Iy - Iz)/Ix + tau_x/Ix and cyclic, the Euler rates themselves
+    as the first three derivatives."""
+    rng = np.random.default_rng(1)
+    ix, iy, iz = inertia = np.array([0.08, 0.11, 0.14])
+    y = np.r_[rng.normal(size=6) * 0.5, 0.0]
+    tau = rng.normal(size=3)
+    out = np.zeros(7)
+    _rhs(0, y, inertia, tau, out)
+    dr, dp, dy = y[3:6]
+    np.testing.assert_allclose(out[:3], [dr, dp, dy], rtol=1e-15)
+    expected = [
+        dp * dy * (iy - iz) / ix + tau[0] / ix,
+        dy * dr * (iz - ix) / iy + tau[1] / iy,
+        dr * dp * (ix - iy) / iz + tau[2] / iz,
+    ]
+    np.testing.assert_allclose(out[3:6], expected, rtol=1e-13)

@@ -19,7 +19,7 @@ def test_compare_writes_the_table_and_tension_balance_shares_best(tmp_path, caps
     """On the paper's 4-UAV mission the paper's planner ends with the tensions shared; the
     rigid formation and J2 alone leave them as the unequal cables make them."""
     out = tmp_path / "cmp"
-    planners = "tension-balance,fixed-formation,position-only"
+    planners = "tension-balance,fixed-formation,position-only,decentralized"
     argv = ["compare", "paper-sim-4uav", "--planners", planners, "--out", str(out)]
     assert main([*argv, "--jobs", "2"]) == EXIT_OK
     assert "| paper-sim-4uav | tension-balance | smc | yes |" in capsys.readouterr().out
@@ -28,7 +28,9 @@ def test_compare_writes_the_table_and_tension_balance_shares_best(tmp_path, caps
     spread = {k: float(r["tension_spread_final"]) for k, r in rows.items()}
     assert spread["tension-balance"] < 0.05
     assert spread["tension-balance"] < 0.1 * min(spread["fixed-formation"], spread["position-only"])
-    assert (out / "compare.md").read_text().count("\n") == 2 + len(rows)
+    table = (out / "compare.md").read_text()
+    assert table.count("\n") == 2 + len(rows) + 1 + 2 + len(rows)  # the rows, the summary
+    assert "| tension-balance | smc | 1/1 |" in table
     assert (out / "compare.png").stat().st_size > 10_000
 
 

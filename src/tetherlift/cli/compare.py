@@ -13,7 +13,7 @@ from pathlib import Path
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.generate import random_scenario
-from tetherlift.studies.compare import compare, markdown_table, write_compare
+from tetherlift.studies.compare import compare, markdown_table, summary_table, write_compare
 
 
 def _kinds(text: str, option: str) -> list[str]:
@@ -44,6 +44,7 @@ def run(
         scenarios, _kinds(planners, "--planners"), _kinds(controllers, "--controllers"), jobs
     )
     paths = write_compare(rows, Path(out_dir))
-    print(markdown_table(rows), end="")
+    print(markdown_table(rows))
+    print(summary_table(rows), end="")
     print(f"results in {', '.join(str(p) for p in paths)}")
     return 0

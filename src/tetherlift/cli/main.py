@@ -54,7 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     comp.add_argument("scenarios", nargs="*", help="scenario files or built-in names")
     comp.add_argument(
         "--planners",
-        default="tension-balance,fixed-formation,position-only",
+        default="tension-balance,fixed-formation,position-only,decentralized",
         help="planner kinds, comma-separated",
     )
     comp.add_argument("--controllers", default="smc", help="controller kinds, comma-separated")

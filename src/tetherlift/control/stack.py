@@ -123,7 +123,8 @@ def make_control_state(n: int) -> ControlState:
 
 
 @kernel
-def _inputs_finite(obs, ref):
+def inputs_finite(obs, ref):
+    """Whether the observed UAV states and the reference are all finite."""
     for i in range(obs.uav_pos.shape[0]):
         for c in range(3):
             for x in (
@@ -163,7 +164,7 @@ def smc_step(params, cs, obs, ref, est, cmd, report):
     Returns False, leaving the state and the last commands untouched, if the observation or
     the reference is not finite, and False if a command came out non-finite.
     """
-    if not _inputs_finite(obs, ref):
+    if not inputs_finite(obs, ref):
         return False
     n = obs.uav_pos.shape[0]
     l1, l2 = params.observer_l1, params.observer_l2

@@ -207,7 +207,9 @@ class ClosedLoop:
         try:
             return self._run_steps(*self._arguments(end_step, log), log_every, n_steps)
         except NumbaError as err:
-            first = str(err).strip().splitlines()[0]
+            lines = [x.strip() for x in str(err).splitlines() if x.strip()]
+            reasons = [x for x in lines if not x.startswith(("Failed in", "During:", "File "))]
+            first = (reasons or lines or ["no reason given"])[0]
             raise ConfigError(
                 f"the loop around the planner's and the controller's steps did not compile: "
                 f"{first} (a compiled step must not allocate arrays; see tetherlift.plugins)"

@@ -225,7 +225,7 @@ def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
 
 
 @inline_kernel
-def _limit_motion(pp, vel, acc, jerk):
+def limit_motion(pp, vel, acc, jerk):
     """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
     component that would grow the magnitude: the derivative of the saturated vector) and stop
     it accelerating beyond ``max_speed``. vel, acc, jerk: (3,) views, changed in place."""
@@ -329,7 +329,7 @@ def plan_step(pp, ps, obs, est, ref, report):
                 f2_rate = -pp.k3 * (acc + grad_rate)
                 ps.jerk[i, a] = pp.k1 * (share_rate * ps.direction[i, a] + f2_rate) - pp.k2 * acc
                 ps.acc[i, a] = acc
-            _limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
+            limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
     for i in range(n):
         speed2 = 0.0
         for a in range(3):

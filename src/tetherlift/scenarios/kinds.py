@@ -12,6 +12,10 @@ position-only       the same without F1 (J2 alone: the paper's own ablation); th
                     but those of tension sharing
 fixed-formation     a rigid formation whose centroid flies an obstacle-avoiding route
                     (:mod:`tetherlift.plan.fixed`)
+decentralized       every UAV its own planner on a communication graph with delays and
+                    losses, the average tension agreed by consensus
+                    (:mod:`tetherlift.plan.decentralized`); its own fields and the
+                    tension-balance ones
 =================== ===========================================================================
 
 =================== ===========================================================================
@@ -20,6 +24,8 @@ controller kind     what it flies
 smc                 the paper's observer (15) and sliding-mode laws (18), (20)
                     (:mod:`tetherlift.control.stack`); the fields of
                     :class:`~tetherlift.control.gains.ControlGains`
+geometric           a geometric SE(3) tracking controller (Lee, Leok, McClamroch) with the
+                    same observer and tension feed-forward (:mod:`tetherlift.control.geometric`)
 =================== ===========================================================================
 
 ``kind: "package.module:ClassName"`` loads a user's :class:`~tetherlift.plugins.Planner` (or
@@ -53,8 +59,10 @@ from pydantic import (
 )
 
 from tetherlift.control.gains import ControlGains
+from tetherlift.control.geometric import GeometricController, GeometricGains
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError
+from tetherlift.plan.decentralized import DecentralizedPlanner
 from tetherlift.plan.fixed import FixedFormationPlanner
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.planner import FormationPlanner
@@ -145,6 +153,35 @@ class FixedFormationSpec(_Kind):
         return FixedFormationPlanner(context, **_values(self))
 
 
+class _DecentralizedBase(_Kind):
+    def build(self, context) -> DecentralizedPlanner:
+        """The planner, from a :class:`~tetherlift.plugins.PlannerContext`."""
+        values = _values(self)
+        own = {name: values.pop(name) for name in DECENTRALIZED_FIELDS}
+        return DecentralizedPlanner(context, **own, gains=PlannerGains(**values))
+
+
+DECENTRALIZED_FIELDS = {
+    "graph": (Literal["ring", "k-nearest"], "ring"),
+    "k": (Annotated[int, Field(ge=1)], 2),
+    "period_s": (Annotated[float, Field(gt=0.0, allow_inf_nan=False)], 0.02),
+    "delay_s": (Annotated[float, Field(ge=0.0, allow_inf_nan=False)], 0.0),
+    "drop_rate": (Annotated[float, Field(ge=0.0, lt=1.0)], 0.0),
+    "seed": (int, 0),
+    "consensus": (Literal["gossip", "dynamic"], "gossip"),
+    "consensus_gain": (PositiveOrNone, None),
+}
+
+DecentralizedSpec = create_model(
+    "DecentralizedSpec",
+    __base__=_DecentralizedBase,
+    __doc__="Every UAV its own planner: neighbours' messages, average tension by consensus.",
+    kind=(Literal["decentralized"], ...),
+    **DECENTRALIZED_FIELDS,
+    **_fields_of(PlannerGains),
+)
+
+
 class _SmcBase(_Kind):
     def gains(self) -> ControlGains:
         """The :class:`ControlGains` this spec flies."""
@@ -161,6 +198,25 @@ SmcSpec = create_model(
     __doc__="The paper's tension observer and sliding-mode position and attitude laws.",
     kind=(Literal["smc"], "smc"),
     **_fields_of(ControlGains),
+)
+
+
+class _GeometricBase(_Kind):
+    def gains(self) -> GeometricGains:
+        """The :class:`GeometricGains` this spec flies."""
+        return GeometricGains(**_values(self))
+
+    def build(self, context) -> GeometricController:
+        """The controller, from a :class:`~tetherlift.plugins.ControllerContext`."""
+        return GeometricController(context, self.gains())
+
+
+GeometricSpec = create_model(
+    "GeometricSpec",
+    __base__=_GeometricBase,
+    __doc__="A geometric SE(3) tracking controller with the tension observer's feed-forward.",
+    kind=(Literal["geometric"], ...),
+    **_fields_of(GeometricGains),
 )
 
 
@@ -226,8 +282,9 @@ PLANNER_KINDS = {
     "tension-balance": TensionBalanceSpec,
     "position-only": PositionOnlySpec,
     "fixed-formation": FixedFormationSpec,
+    "decentralized": DecentralizedSpec,
 }
-CONTROLLER_KINDS = {"smc": SmcSpec}
+CONTROLLER_KINDS = {"smc": SmcSpec, "geometric": GeometricSpec}
 PLUGIN_TAG = "plugin"
 
 

@@ -32,7 +32,8 @@ CHUNK_S = 1.0
 def control_gains(scenario: Scenario) -> ControlGains | None:
     """The gains of the scenario's controller when it is the paper's flight stack, else None."""
     gains = getattr(scenario.controller, "gains", None)
-    return None if gains is None else gains()
+    gains = None if gains is None else gains()
+    return gains if isinstance(gains, ControlGains) else None
 
 
 def build_simulator(scenario: Scenario) -> Simulator:

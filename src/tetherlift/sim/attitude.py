@@ -27,9 +27,10 @@ from tetherlift.rotations import (
     thrust_direction_from_euler,
     thrust_direction_from_quat,
 )
+from tetherlift.sim.params import AttitudeModel
 
-EULER = 0
-SO3 = 1
+EULER = int(AttitudeModel.EULER)  # the model kinds, as the kernels compare them
+SO3 = int(AttitudeModel.SO3)
 
 
 @kernel

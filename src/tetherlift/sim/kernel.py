@@ -14,13 +14,14 @@ construction. Stiff elastic cables are integrated with enough sub-steps to keep
 
 import math
 
+from tetherlift.contracts import LoopStatus
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
 from tetherlift.sim.translation import translation_step
 
-STATUS_OK = 0
-STATUS_TENSION_SOLVE = 100
+STATUS_OK = int(LoopStatus.OK)
+STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
 NONFINITE_QUANTITIES = (
     "",
     "UAV position",

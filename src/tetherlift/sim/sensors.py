@@ -24,7 +24,9 @@ from tetherlift.observation import Observation
 from tetherlift.sim.obstacles import obstacle_velocities
 from tetherlift.validation import as_array, require_non_negative
 
-_MEASURED = 15  # position, velocity, Euler angles, Euler rates, body rates: 5 x 3 numbers
+# Where each measured quantity sits in a history slot (3 numbers each).
+POSITION, VELOCITY, EULER, EULER_RATE, BODY_RATE = 0, 3, 6, 9, 12
+_MEASURED = 15
 
 
 @dataclass(frozen=True)
@@ -139,22 +141,23 @@ def observe(model, st, sensor, obs):
     head = sensor.head[0]
     for i in range(n):
         for c in range(3):
-            sensor.history[head, i, c] = st.uav_pos[i, c]
-            sensor.history[head, i, 3 + c] = st.uav_vel[i, c]
-            sensor.history[head, i, 6 + c] = st.euler[i, c]
-            sensor.history[head, i, 9 + c] = st.euler_rate[i, c]
-            sensor.history[head, i, 12 + c] = st.body_rate[i, c]
+            sensor.history[head, i, POSITION + c] = st.uav_pos[i, c]
+            sensor.history[head, i, VELOCITY + c] = st.uav_vel[i, c]
+            sensor.history[head, i, EULER + c] = st.euler[i, c]
+            sensor.history[head, i, EULER_RATE + c] = st.euler_rate[i, c]
+            sensor.history[head, i, BODY_RATE + c] = st.body_rate[i, c]
     sensor.history_time[head] = st.time[0]
     lag = min(slots - 1, sensor.count[0])
     slot = (head - lag) % slots
     obs.time[0] = sensor.history_time[slot]
     for i in range(n):
         for c in range(3):
-            obs.uav_pos[i, c] = sensor.history[slot, i, c] + _noise(sensor.noise_std[0])
-            obs.uav_vel[i, c] = sensor.history[slot, i, 3 + c] + _noise(sensor.noise_std[1])
-            obs.euler[i, c] = sensor.history[slot, i, 6 + c] + _noise(sensor.noise_std[2])
-            obs.euler_rate[i, c] = sensor.history[slot, i, 9 + c] + _noise(sensor.noise_std[3])
-            obs.body_rate[i, c] = sensor.history[slot, i, 12 + c] + _noise(sensor.noise_std[4])
+            measured = sensor.history[slot, i]
+            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
+            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(sensor.noise_std[1])
+            obs.euler[i, c] = measured[EULER + c] + _noise(sensor.noise_std[2])
+            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(sensor.noise_std[3])
+            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(sensor.noise_std[4])
     sensor.head[0] = (head + 1) % slots
     sensor.count[0] += 1
     for k in range(st.obstacle_center.shape[0]):

@@ -40,13 +40,15 @@ import math
 from tetherlift.jit import kernel
 from tetherlift.sim.cable_geometry import cable_geometry, is_movable
 from tetherlift.sim.cable_lcp import solve_cable_lcp
+from tetherlift.sim.params import CableModel
 from tetherlift.sim.projection import project_cables
+from tetherlift.sim.state import PayloadContact
 
-INEXTENSIBLE = 0
-ELASTIC = 1
-CONTACT_FREE = 0
-CONTACT_SLIDING = 1
-CONTACT_STICKING = 2
+INEXTENSIBLE = int(CableModel.INEXTENSIBLE)  # the kinds, as the kernels compare them
+ELASTIC = int(CableModel.ELASTIC)
+CONTACT_FREE = int(PayloadContact.AIRBORNE)
+CONTACT_SLIDING = int(PayloadContact.SLIDING)
+CONTACT_STICKING = int(PayloadContact.STICKING)
 CONTACT_TOL_M = 1e-9
 CONTACT_TOL_VEL = 1e-6
 STICK_SPEED = 1e-4  # m/s: below this sliding speed the payload may stick

@@ -96,16 +96,42 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+SUMMARISED = (
+    ("tension_spread_final", "spread final"),
+    ("tension_spread_mean", "spread mean"),
+    ("payload_swing_rms_deg", "swing RMS [deg]"),
+    ("max_tension_N", "peak tension [N]"),
+    ("arrival_time_s", "arrival [s]"),
+)
+
+
+def summary_table(rows: list[dict]) -> str:
+    """Per planner and controller over all the scenarios: successes, and the median of each
+    of :data:`SUMMARISED` (over the runs that have it), as Markdown."""
+    choices = list(dict.fromkeys((r["planner"], r["controller"]) for r in rows))
+    head = ["planner", "controller", "success", *(f"{label} (median)" for _, label in SUMMARISED)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for planner, controller in choices:
+        runs = [r for r in rows if (r["planner"], r["controller"]) == (planner, controller)]
+        cells = [planner, controller, f"{sum(bool(r['success']) for r in runs)}/{len(runs)}"]
+        for key, _ in SUMMARISED:
+            values = [r[key] for r in runs if r[key] is not None]
+            cells.append(_cell(float(np.median(values))) if values else "-")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def write_compare(rows: list[dict], out_dir: Path) -> list[Path]:
-    """``compare.csv``, ``compare.md`` and ``compare.png`` (the :data:`PLOTTED` metrics per
-    scenario, one bar per planner and controller) in ``out_dir``."""
+    """``compare.csv``, ``compare.md`` (the rows, then :func:`summary_table`) and
+    ``compare.png`` (the :data:`PLOTTED` metrics per scenario, one bar per planner and
+    controller) in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / "compare.csv", out_dir / "compare.md", out_dir / "compare.png"]
     with paths[0].open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    paths[1].write_text(markdown_table(rows))
+    paths[1].write_text(markdown_table(rows) + "\n" + summary_table(rows))
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     choices = list(dict.fromkeys(f"{r['planner']} / {r['controller']}" for r in rows))
     labels = dict(COLUMNS)
