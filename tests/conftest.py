@@ -29,11 +29,11 @@ class Holder:
         self.integral = np.zeros_like(self.target)
 
     def force(self, state) -> np.ndarray:
-        error = state.uav_position - self.target
+        error = state.uav_pos - self.target
         self.integral += error * self.sim.dt
         weight = self.mass * GRAVITY_M_S2 * np.array([0.0, 0.0, 1.0])
         pid = -self.mass * (
-            self.kp * error + self.kd * state.uav_velocity + self.ki * self.integral
+            self.kp * error + self.kd * state.uav_vel + self.ki * self.integral
         )
         return weight + pid
 

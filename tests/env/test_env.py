@@ -37,7 +37,7 @@ def test_with_no_correction_the_env_flies_exactly_the_planners_flight():
         obs, reward, _, _, info = env.step(np.zeros((4, 3), np.float32))
     loop = build_loop(scenario)
     log = loop.run(start + STEPS * 0.01, log_every=10)
-    np.testing.assert_array_equal(env.loop.sim.state.uav_position, log.uav_pos[-1])
+    np.testing.assert_array_equal(env.loop.sim.state.uav_pos, log.uav_pos[-1])
     target = np.array(scenario.goal)
     seen = loop.observation  # what the team measured at the start of the last step
     np.testing.assert_allclose(obs[:12].reshape(4, 3), seen.uav_pos - target, atol=1e-12)
@@ -55,5 +55,5 @@ def test_a_constant_correction_moves_the_formation_that_way():
     for _ in range(STEPS):
         env.step(push)
         plain.step(np.zeros((4, 3), np.float32))
-    dx = env.loop.sim.state.uav_position[:, 0] - plain.loop.sim.state.uav_position[:, 0]
+    dx = env.loop.sim.state.uav_pos[:, 0] - plain.loop.sim.state.uav_pos[:, 0]
     assert np.all(dx > 0.1)

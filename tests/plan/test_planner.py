@@ -111,14 +111,14 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
     sim = paper_simulator()
     sensor = Sensor(sim, target=target)
     stack = FlightStack(sim.team)
-    planner = FormationPlanner(sim.team, sim.state.uav_position)
+    planner = FormationPlanner(sim.team, sim.state.uav_pos)
     for _ in range(steps):
         observation = sensor.observe()
         ref = planner.update(observation, stack.state.tension_est, stack.state.tension_rate_est)
         thrust, torque = stack.update(observation, ref)
         sensor.record_commands(thrust, torque)
         state = sim.step(thrust, torque)
-    np.testing.assert_allclose(state.uav_position, log.uav_pos[-1], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(state.uav_pos, log.uav_pos[-1], rtol=0, atol=1e-9)
     np.testing.assert_allclose(ref.pos, log.ref_pos[-1], rtol=0, atol=1e-9)
 
 
@@ -129,7 +129,7 @@ def test_compiling_the_loop_does_not_advance_it():
     assert loop.compile() >= 0.0
     after = sim.state
     assert after.time == before.time == 0.0 and after.step == 0
-    np.testing.assert_array_equal(after.uav_position, before.uav_position)
+    np.testing.assert_array_equal(after.uav_pos, before.uav_pos)
     assert not loop.planner.state.started[0]
 
 

@@ -63,7 +63,7 @@ def test_rounded_paper_start_is_repaired_and_said():
     sim = build()
     assert len(sim.notices) == 1
     assert "cable 2 was over-stretched by" in sim.notices[0]
-    r = np.linalg.norm(PAPER_UAVS - sim.state.payload_position, axis=1)
+    r = np.linalg.norm(PAPER_UAVS - sim.state.payload_pos, axis=1)
     assert np.all(r <= np.asarray(PAPER_CABLES) + 1e-9)
 
 

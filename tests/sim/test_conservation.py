@@ -25,10 +25,10 @@ def test_taut_cable_length_drift_below_a_micrometre_over_60s_of_swing():
     swing = [0.0]
 
     def check(_, s):
-        r = np.linalg.norm(s.uav_position - s.payload_position, axis=1)
-        assert np.all(s.cable_taut[:2]) and not s.cable_taut[2]
+        r = np.linalg.norm(s.uav_pos - s.payload_pos, axis=1)
+        assert np.all(s.taut[:2]) and not s.taut[2]
         worst[0] = max(worst[0], float(np.max(np.abs(r[:2] - lengths[:2]))))
-        swing[0] = max(swing[0], abs(float(s.payload_position[1])))
+        swing[0] = max(swing[0], abs(float(s.payload_pos[1])))
 
     Holder(sim, uavs).run(60.0, check)
     assert swing[0] > 0.5  # it really swung
@@ -38,13 +38,13 @@ def test_taut_cable_length_drift_below_a_micrometre_over_60s_of_swing():
 def energy(sim, s, force):
     """Kinetic + gravity + the potential -f . p of the constant harness forces f."""
     m = sim.team.mass
-    kinetic = 0.5 * np.sum(m * np.sum(s.uav_velocity**2, axis=1)) + 0.5 * sim.payload.mass * (
-        s.payload_velocity @ s.payload_velocity
+    kinetic = 0.5 * np.sum(m * np.sum(s.uav_vel**2, axis=1)) + 0.5 * sim.payload.mass * (
+        s.payload_vel @ s.payload_vel
     )
     gravity = GRAVITY_M_S2 * (
-        np.sum(m * s.uav_position[:, 2]) + sim.payload.mass * s.payload_position[2]
+        np.sum(m * s.uav_pos[:, 2]) + sim.payload.mass * s.payload_pos[2]
     )
-    return kinetic + gravity - np.sum(force * s.uav_position)
+    return kinetic + gravity - np.sum(force * s.uav_pos)
 
 
 @pytest.mark.parametrize("n", [3, 4])
@@ -73,9 +73,9 @@ def test_energy_of_the_passive_taut_system_is_conserved(n):
     for _ in range(100):
         s = sim.advance(100, zero, None, force)
         drift = max(drift, abs(energy(sim, s, force) - e0))
-        kinetic_max = max(kinetic_max, 0.5 * mL * s.payload_velocity @ s.payload_velocity)
-        assert np.all(s.cable_taut)
-    assert s.slack_to_taut_events == 0
+        kinetic_max = max(kinetic_max, 0.5 * mL * s.payload_vel @ s.payload_vel)
+        assert np.all(s.taut)
+    assert s.slack_to_taut == 0
     assert kinetic_max > 0.1  # it really moved
     assert drift < 1e-7 * kinetic_max
 
@@ -97,7 +97,7 @@ def test_linear_momentum_is_conserved_through_slack_to_taut_impacts():
     masses = np.r_[sim.team.mass, sim.payload.mass]
 
     def momentum(s):
-        return masses[:-1] @ s.uav_velocity + masses[-1] * s.payload_velocity
+        return masses[:-1] @ s.uav_vel + masses[-1] * s.payload_vel
 
     p0 = momentum(sim.state)
     zero = np.zeros(n)
@@ -107,6 +107,6 @@ def test_linear_momentum_is_conserved_through_slack_to_taut_impacts():
         t += sim.dt
         expected = p0 + masses.sum() * t * np.array([0.0, 0.0, -GRAVITY_M_S2])
         np.testing.assert_allclose(momentum(s), expected, atol=1e-9 * np.abs(expected).max())
-    assert s.slack_to_taut_events >= n
-    r = np.linalg.norm(s.uav_position - s.payload_position, axis=1)
+    assert s.slack_to_taut >= n
+    r = np.linalg.norm(s.uav_pos - s.payload_pos, axis=1)
     assert np.all(r <= 3.0 + 1e-9)

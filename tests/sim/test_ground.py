@@ -24,23 +24,23 @@ def test_payload_resting_on_the_floor_is_lifted_once_cables_go_taut():
     s = sim.advance(200, zero_thrust)
     assert np.all(s.uav_on_ground)
     assert s.payload_contact == PayloadContact.STICKING
-    assert s.payload_position[2] == 0.0
+    assert s.payload_pos[2] == 0.0
     # climb at 0.5 m/s with a vertical-velocity loop on thrust
     climb = 0.5
     z_first_taut = None
     for _k in range(6000):
-        v_err = climb - s.uav_velocity[:, 2]
-        thrust = m * GRAVITY_M_S2 + s.cable_tension[:, 2] + 8.0 * m * v_err
+        v_err = climb - s.uav_vel[:, 2]
+        thrust = m * GRAVITY_M_S2 + s.tension[:, 2] + 8.0 * m * v_err
         s = sim.step(thrust)
-        if z_first_taut is None and s.cable_taut.sum() >= 1:
-            z_first_taut = s.uav_position[:, 2].copy()
-        if s.payload_position[2] > 1e-6:
-            assert s.cable_taut.any()  # only the cables can lift it
+        if z_first_taut is None and s.taut.sum() >= 1:
+            z_first_taut = s.uav_pos[:, 2].copy()
+        if s.payload_pos[2] > 1e-6:
+            assert s.taut.any()  # only the cables can lift it
     assert z_first_taut is not None
     assert s.payload_contact == PayloadContact.AIRBORNE
-    assert s.payload_position[2] > 1.0
+    assert s.payload_pos[2] > 1.0
     assert not s.uav_on_ground.any()
-    np.testing.assert_allclose(s.payload_velocity[2], climb, atol=0.05)
+    np.testing.assert_allclose(s.payload_vel[2], climb, atol=0.05)
 
 
 def test_a_payload_sliding_on_the_floor_slows_at_mu_g():
@@ -60,11 +60,11 @@ def test_a_payload_sliding_on_the_floor_slows_at_mu_g():
     hover = sim.hover_thrust()
     for k in (50, 100):
         state = sim.advance(50, hover)
-        assert not state.cable_taut.any()
+        assert not state.taut.any()
         expected = v0 - mu * GRAVITY_M_S2 * k * sim.dt
-        assert state.payload_velocity[0] == pytest.approx(expected, abs=2e-3)
+        assert state.payload_vel[0] == pytest.approx(expected, abs=2e-3)
     state = sim.advance(200, hover)
     stop_x = v0**2 / (2.0 * mu * GRAVITY_M_S2)
-    assert state.payload_velocity[0] == pytest.approx(0.0, abs=1e-9)
-    assert state.payload_position[0] == pytest.approx(stop_x, abs=2e-3)
+    assert state.payload_vel[0] == pytest.approx(0.0, abs=1e-9)
+    assert state.payload_pos[0] == pytest.approx(stop_x, abs=2e-3)
     assert state.payload_contact == PayloadContact.STICKING

@@ -38,7 +38,7 @@ def fly(model, torque_fn, seconds=1.0):
     out = []
     for k in range(round(seconds / sim.dt)):
         s = sim.step(thrust, torque_fn(k * sim.dt))
-        out.append((s.euler.copy(), s.uav_position.copy()))
+        out.append((s.euler.copy(), s.uav_pos.copy()))
     return out
 
 
@@ -75,7 +75,7 @@ def test_elastic_cables_approach_inextensible_ones_as_stiffness_grows():
         # taut start, then the team climbs and sways: no impacts, only cable compliance
         force = np.array([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -0.5, 0.0]])
         s = sim.advance(1500, sim.hover_thrust() + 2.0 * 9.81 / 3 + 2.0, None, force)
-        return s.payload_position, s.tension_magnitude
+        return s.payload_pos, s.tension_magnitude
 
     ref_pos, _ref_t = run("inextensible")
     errors = []

@@ -21,14 +21,14 @@ def test_moving_cylinders_and_reports():
         obstacles=obstacles,
     )
     s = sim.state
-    assert s.payload_hits_obstacle.tolist() == [False, False, True]  # payload at the origin
-    np.testing.assert_allclose(s.uav_obstacle_clearance[0, 0], 3.5 - 1.0 - 0.25)
+    assert s.payload_hits.tolist() == [False, False, True]  # payload at the origin
+    np.testing.assert_allclose(s.uav_clearance[0, 0], 3.5 - 1.0 - 0.25)
     # every cable segment runs from the origin, inside obstacle 2 of radius 0.2
-    assert s.cable_hits_obstacle[:, 2].all() and not s.cable_hits_obstacle[:, :2].any()
+    assert s.cable_hits[:, 2].all() and not s.cable_hits[:, :2].any()
     for _ in range(3000):  # hold still for 3 s with the weight carried by external forces
         s = sim.step(np.zeros(3), None, np.c_[np.zeros((3, 2)), np.full(3, 4.0 * 9.81 + 9.81 / 3)])
     np.testing.assert_allclose(s.obstacle_center[0], [5.0, 0.0])
     np.testing.assert_allclose(s.obstacle_center[1], [0.0, 10.0 - 2.0 * 3.0], atol=1e-9)
     np.testing.assert_allclose(s.obstacle_center[2], [4.0, 2.0], atol=1e-9)  # halfway up leg 2
-    d = np.linalg.norm(s.uav_position[:, :2] - s.obstacle_center[1], axis=1)
-    np.testing.assert_allclose(s.uav_obstacle_clearance[:, 1], d - 0.5 - 0.25, atol=1e-12)
+    d = np.linalg.norm(s.uav_pos[:, :2] - s.obstacle_center[1], axis=1)
+    np.testing.assert_allclose(s.uav_clearance[:, 1], d - 0.5 - 0.25, atol=1e-12)

@@ -21,7 +21,7 @@ def test_a_delay_of_d_steps_shows_the_true_state_of_d_steps_ago():
     truths, seen = [], []
     for _ in range(40):
         state = sim.state
-        truths.append((state.time, state.uav_position.copy(), state.euler_rate.copy()))
+        truths.append((state.time, state.uav_pos.copy(), state.euler_rate.copy()))
         observation = sensor.observe()
         seen.append((observation.time, observation.uav_pos.copy(), observation.euler_rate))
         sim.step(thrust, np.array([[0.01, -0.02, 0.005]] * 3))

@@ -84,10 +84,10 @@ def test_payload_settles_at_static_solution_with_nnls_tensions(case):
         payload_position=start,
     )
     state = Holder(sim, uavs).run(60.0)
-    np.testing.assert_allclose(state.uav_position, uavs, atol=1e-9)
-    np.testing.assert_allclose(state.payload_position, reference, atol=1e-6)
-    assert np.linalg.norm(state.payload_velocity) < 1e-9
-    directions = state.uav_position - state.payload_position
+    np.testing.assert_allclose(state.uav_pos, uavs, atol=1e-9)
+    np.testing.assert_allclose(state.payload_pos, reference, atol=1e-6)
+    assert np.linalg.norm(state.payload_vel) < 1e-9
+    directions = state.uav_pos - state.payload_pos
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     weight = np.array([0.0, 0.0, mL * GRAVITY_M_S2])
     # cables at their length (geometry alone) may pull; the rest are slack and carry nothing
@@ -100,11 +100,11 @@ def test_payload_settles_at_static_solution_with_nnls_tensions(case):
     np.testing.assert_allclose(sim_magnitudes, magnitudes, rtol=0, atol=1e-9 * weight[2])
     # the tension vectors point along the cables, from payload to UAV
     np.testing.assert_allclose(
-        state.cable_tension, sim_magnitudes[:, None] * directions, atol=1e-9 * weight[2]
+        state.tension, sim_magnitudes[:, None] * directions, atol=1e-9 * weight[2]
     )
     if n == 3:
-        assert np.all(state.cable_taut)
-    assert np.all(sim_magnitudes[~state.cable_taut] == 0.0)
+        assert np.all(state.taut)
+    assert np.all(sim_magnitudes[~state.taut] == 0.0)
 
 
 def test_default_start_hangs_the_payload_at_rest():
@@ -112,5 +112,5 @@ def test_default_start_hangs_the_payload_at_rest():
     lengths = np.array([3.0, 3.2, 3.1, 3.3])
     sim = Simulator(UavTeam.build(4), Payload(2.0), Cables.build(lengths), uav_positions=uavs)
     np.testing.assert_allclose(
-        sim.state.payload_position, lowest_point_reference(uavs, lengths), atol=1e-6
+        sim.state.payload_pos, lowest_point_reference(uavs, lengths), atol=1e-6
     )

@@ -77,7 +77,7 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     drift = float(
         np.max(
             np.abs(
-                np.linalg.norm(state.uav_position - state.payload_position, axis=1)
+                np.linalg.norm(state.uav_pos - state.payload_pos, axis=1)
                 - sim.cables.length
             )
         )
@@ -88,8 +88,8 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
         "us_per_step": round(best / steps * 1e6, 3),
         "us_per_python_step": round(py * 1e6, 3),
         "steps": steps,
-        "all_taut": bool(np.all(state.cable_taut)),
-        "payload_drift_m": float(np.linalg.norm(state.payload_position)),
+        "all_taut": bool(np.all(state.taut)),
+        "payload_drift_m": float(np.linalg.norm(state.payload_pos)),
         "cable_length_error_m": drift,
     }
 
@@ -111,14 +111,14 @@ def bench_flight(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     loop.run(5.0, log_every=1000)  # compile / load from cache, and let the observer converge
     best = _best_run_s(loop, steps, repeats)
     state = sim.state
-    error = np.linalg.norm(state.uav_position - loop.ref.pos, axis=1)
+    error = np.linalg.norm(state.uav_pos - loop.ref.pos, axis=1)
     return {
         "bench": "flight",
         "n_uavs": n,
         "us_per_step": round(best / steps * 1e6, 3),
         "steps": steps,
         "max_position_error_m": float(error.max()),
-        "all_taut": bool(state.cable_taut.all()),
+        "all_taut": bool(state.taut.all()),
     }
 
 
@@ -148,7 +148,7 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
         "n_obstacles": len(obstacles),
         "us_per_step": round(best / steps * 1e6, 3),
         "steps": steps,
-        "centroid_speed_m_s": float(np.linalg.norm(state.uav_velocity.mean(axis=0))),
+        "centroid_speed_m_s": float(np.linalg.norm(state.uav_vel.mean(axis=0))),
     }
 
 

@@ -114,7 +114,7 @@ class ClosedLoop:
         else:
             self.controller = controller(control_context)
         self.sensor = (MotionCapture() if sensors is None else sensors).build(sim.n)
-        self.base = sim.state.uav_position.copy()
+        self.base = sim.state.uav_pos.copy()
         self.reference = reference
         self._profile_rows = None
         self.delta = np.zeros_like(self.base) if reference is None else reference.delta(self.base)
