@@ -32,9 +32,7 @@ class Holder:
         error = state.uav_pos - self.target
         self.integral += error * self.sim.dt
         weight = self.mass * GRAVITY_M_S2 * np.array([0.0, 0.0, 1.0])
-        pid = -self.mass * (
-            self.kp * error + self.kd * state.uav_vel + self.ki * self.integral
-        )
+        pid = -self.mass * (self.kp * error + self.kd * state.uav_vel + self.ki * self.integral)
         return weight + pid
 
     def run(self, seconds: float, every=None):

@@ -41,9 +41,7 @@ def energy(sim, s, force):
     kinetic = 0.5 * np.sum(m * np.sum(s.uav_vel**2, axis=1)) + 0.5 * sim.payload.mass * (
         s.payload_vel @ s.payload_vel
     )
-    gravity = GRAVITY_M_S2 * (
-        np.sum(m * s.uav_pos[:, 2]) + sim.payload.mass * s.payload_pos[2]
-    )
+    gravity = GRAVITY_M_S2 * (np.sum(m * s.uav_pos[:, 2]) + sim.payload.mass * s.payload_pos[2])
     return kinetic + gravity - np.sum(force * s.uav_pos)
 
 

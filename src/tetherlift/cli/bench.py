@@ -76,10 +76,7 @@ def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     py = (time.perf_counter() - t0) / py_steps
     drift = float(
         np.max(
-            np.abs(
-                np.linalg.norm(state.uav_pos - state.payload_pos, axis=1)
-                - sim.cables.length
-            )
+            np.abs(np.linalg.norm(state.uav_pos - state.payload_pos, axis=1) - sim.cables.length)
         )
     )
     return {
