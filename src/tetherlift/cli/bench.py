@@ -176,6 +176,34 @@ def bench_env(steps: int = 5_000) -> dict:
     }
 
 
+def bench_campaign(missions: int = 32, jobs: int = 2) -> dict:
+    """UAV-steps per second of a campaign of paper-sim-4uav missions (payload mass drawn
+    from 4-8 kg) on a LocalCluster of ``jobs`` workers, the cluster's start and the loop's
+    compilation (a first, untimed campaign) left out; the timed one includes starting its
+    cluster (about 2 s), as a user's campaign does."""
+
+    from tetherlift.studies.campaign import CampaignSpec, campaign_missions
+    from tetherlift.studies.engine import run_missions
+
+    spec = CampaignSpec(
+        name="bench", base="paper-sim-4uav", missions=missions, draws={"payload.mass": (4, 8)}
+    )
+    scenarios = [s for _, _, s in campaign_missions(spec)]
+    steps = sum(len(s.uavs) * round(s.duration / s.dt) for s in scenarios)
+    run_missions(scenarios[:jobs], lambda k, m: None, jobs)  # compile / load the cache
+    t0 = time.perf_counter()
+    run_missions(scenarios, lambda k, m: None, jobs)
+    wall = time.perf_counter() - t0
+    return {
+        "bench": "campaign",
+        "n_uavs": 4,
+        "missions": missions,
+        "jobs": jobs,
+        "uav_steps_per_s": round(steps / wall),
+        "seconds": round(wall, 2),
+    }
+
+
 BENCHES = {"sim": bench_sim, "flight": bench_flight, "loop": bench_loop}
 
 
@@ -184,6 +212,9 @@ def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
     its own mission). Returns the exit code."""
     if target == "env":
         print(json.dumps(bench_env(min(steps, 5_000))), flush=True)
+        return 0
+    if target == "campaign":
+        print(json.dumps(bench_campaign()), flush=True)
         return 0
     for n in sizes:
         print(json.dumps(BENCHES[target](n, steps=steps)), flush=True)

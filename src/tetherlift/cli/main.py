@@ -31,6 +31,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="output directory (default results/NAME)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--animate", action="store_true", help="also write animation.gif")
+    run.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="override a field, e.g. planner.c=0.7 or target.1=40 (repeat for more)",
+    )
     sweep = sub.add_parser("sweep", help="fly a scenario over a grid of field values")
     sweep.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
     sweep.add_argument(
@@ -61,14 +69,21 @@ def _parser() -> argparse.ArgumentParser:
     comp.add_argument("--random", type=int, default=0, help="add N generated missions (seeds 0..)")
     comp.add_argument("--out", default="results/compare", help="output directory")
     comp.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    camp = sub.add_parser("campaign", help="fly a Monte Carlo campaign file (resumable)")
+    camp.add_argument("campaign", help="path to a campaign YAML file")
+    camp.add_argument("--out", default=None, help="output directory (default results/NAME)")
+    camp.add_argument("--jobs", type=int, default=2, help="local worker processes")
+    camp.add_argument("--scheduler", default=None, help="a running Dask scheduler's address")
+    camp.add_argument("--no-progress", action="store_true", help="no progress bar")
     sub.add_parser("schema", help="print the JSON Schema of scenario files")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
         "target",
-        choices=["sim", "flight", "loop", "env"],
+        choices=["sim", "flight", "loop", "env", "campaign"],
         help="sim: the simulator alone; flight: simulator + motion capture + flight stack; "
-        "loop: the whole closed loop with the planner; env: the Gymnasium environment",
+        "loop: the whole closed loop with the planner; env: the Gymnasium environment; "
+        "campaign: missions on a LocalCluster",
     )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
@@ -87,7 +102,11 @@ def main(argv: list[str] | None = None) -> int:
             from tetherlift.cli import run
 
             return run.run(
-                args.scenario, args.out, figures=not args.no_figures, animate=args.animate
+                args.scenario,
+                args.out,
+                figures=not args.no_figures,
+                animate=args.animate,
+                settings=args.settings,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -102,6 +121,12 @@ def main(argv: list[str] | None = None) -> int:
 
             return compare.run(
                 args.scenarios, args.planners, args.controllers, args.random, args.out, args.jobs
+            )
+        if args.command == "campaign":
+            from tetherlift.cli import campaign
+
+            return campaign.run(
+                args.campaign, args.out, args.jobs, args.scheduler, not args.no_progress
             )
         if args.command == "schema":
             from tetherlift.cli import schema

@@ -19,6 +19,7 @@ from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_loop, fly
+from tetherlift.studies.sweep import apply_settings
 
 
 def _by_kind(counts: dict) -> str:
@@ -90,10 +91,19 @@ def summary_table(metrics: dict) -> str:
     return "\n".join(f"  {label:<{width}}  {value}" for label, value in rows)
 
 
-def run(scenario_ref: str, out_dir: str | None, figures: bool = True, animate: bool = False) -> int:
-    """Fly ``scenario_ref`` (a file or a built-in name) and write into ``out_dir``
-    (default ``results/<name>``). Returns the exit code (0 or 3)."""
+def run(
+    scenario_ref: str,
+    out_dir: str | None,
+    figures: bool = True,
+    animate: bool = False,
+    settings: list[str] = (),
+) -> int:
+    """Fly ``scenario_ref`` (a file or a built-in name), its fields overridden by
+    ``settings`` (``FIELD=VALUE``), and write into ``out_dir`` (default ``results/<name>``).
+    Returns the exit code (0 or 3)."""
     scenario = load_scenario(scenario_ref)
+    if settings:
+        scenario = apply_settings(scenario, list(settings))
     out = Path(out_dir) if out_dir else Path("results") / scenario.name
     loop = build_loop(scenario)
     try:

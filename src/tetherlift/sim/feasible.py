@@ -12,6 +12,7 @@ of n balls, a convex set. Two questions about it are answered here without the d
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from tetherlift.errors import ConfigError
 
@@ -65,12 +66,16 @@ def lowest_feasible_point(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
         }
         for c, r in zip(centers, radii, strict=True)
     ]
-    res = minimize(
-        lambda x: x[2],
-        start,
-        jac=lambda x: np.array([0.0, 0.0, 1.0]),
-        constraints=cons,
-        method="SLSQP",
-        options={"ftol": 1e-14, "maxiter": 500},
-    )
+    # SLSQP's BLAS calls round differently with the number of BLAS threads (Dask's workers
+    # run with one, a shell with all cores), and a flight amplifies a last-digit difference
+    # of its start: one thread, so a mission gives the same numbers wherever it flies.
+    with threadpool_limits(limits=1, user_api="blas"):
+        res = minimize(
+            lambda x: x[2],
+            start,
+            jac=lambda x: np.array([0.0, 0.0, 1.0]),
+            constraints=cons,
+            method="SLSQP",
+            options={"ftol": 1e-14, "maxiter": 500},
+        )
     return np.asarray(res.x, dtype=float)

@@ -20,7 +20,7 @@ import numpy as np
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, validate_scenario
 from tetherlift.scenarios.kinds import CONTROLLER_KINDS, PLANNER_KINDS
-from tetherlift.studies.sweep import fly_many
+from tetherlift.studies.engine import fly_many
 
 COLUMNS = (
     ("success", "success"),

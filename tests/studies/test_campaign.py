@@ -1,0 +1,83 @@
+"""Campaigns: deterministic missions, each written at once, resumable after kill -9."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import psutil
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from tetherlift.errors import ConfigError
+from tetherlift.studies.campaign import (
+    CampaignSpec,
+    campaign_missions,
+    finished,
+    load_campaign,
+    run_campaign,
+)
+
+SPEC = {"name": "small", "seed": 3, "missions": 10, "classes": ["lab"]}
+
+
+def test_the_same_seed_gives_the_same_missions_and_another_seed_others():
+    a = campaign_missions(CampaignSpec(**SPEC))
+    b = campaign_missions(CampaignSpec(**SPEC))
+    c = campaign_missions(CampaignSpec(**{**SPEC, "seed": 4}))
+    assert [m[2] for m in a] == [m[2] for m in b]
+    assert [m[2] for m in a] != [m[2] for m in c]
+    assert [m[0] for m in a] == [f"{k:06d}" for k in range(10)]
+
+
+def test_a_base_with_draws_and_a_grid_crosses_them():
+    spec = CampaignSpec(
+        name="g",
+        base="paper-sim-4uav",
+        missions=3,
+        draws={"payload.mass": (4.0, 8.0)},
+        grid={"planner.c": [0.3, 0.7]},
+    )
+    missions = campaign_missions(spec)
+    assert len(missions) == 6
+    masses = [m[2].payload.mass for m in missions]
+    assert all(4.0 <= x <= 8.0 for x in masses) and masses[0] == masses[1] != masses[2]
+    assert [m[2].planner.c for m in missions[:2]] == [0.3, 0.7]
+
+
+def test_a_wrong_campaign_file_names_the_field(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({"name": "x", "missions": -1}))
+    with pytest.raises(ConfigError, match=r"c.yaml: missions: Input should be greater"):
+        load_campaign(path)
+    path.write_text(yaml.safe_dump({"name": "x", "draws": {"payload.mass": [1, 2]}}))
+    with pytest.raises(ConfigError, match=r"missions: give a number of random missions"):
+        load_campaign(path)
+
+
+def test_kill_minus_9_keeps_finished_missions_and_the_rerun_finishes_the_same_table(tmp_path):
+    path = tmp_path / "small.yaml"
+    path.write_text(yaml.safe_dump(SPEC))
+    whole = tmp_path / "whole"
+    run_campaign(CampaignSpec(**SPEC), whole, jobs=1, progress=False)
+    killed = tmp_path / "killed"
+    command = [sys.executable, "-m", "tetherlift", "campaign", str(path), "--out", str(killed)]
+    command += ["--jobs", "2", "--no-progress"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while len(finished(killed)) < 3 and time.monotonic() < deadline:
+        time.sleep(0.02)
+    children = psutil.Process(process.pid).children(recursive=True)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    kept = finished(killed)
+    assert 3 <= len(kept) < 10  # killed midway, every finished mission kept
+    time.sleep(8.0)  # the workers give up 5 s after losing their scheduler
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    summary = run_campaign(load_campaign(path), killed, jobs=2, progress=False)
+    assert summary["flown_now"] == 10 - len(kept)
+    assert pq.read_table(killed / "campaign.parquet").equals(
+        pq.read_table(whole / "campaign.parquet")
+    )
