@@ -23,7 +23,7 @@ def test_demo_flies_the_paper_team(capsys):
 def test_bad_duration_is_one_message_and_exit_2(capsys):
     assert main(["demo", "--duration", "-1"]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["tetherlift: error: --duration: must be > 0, got -1.0"]
+    assert err == ["tetherlift: error: --duration: must be > 0 and at most 3600 s, got -1.0"]
 
 
 def test_bench_prints_one_json_object_per_size(capsys):

@@ -17,9 +17,9 @@ from tetherlift.sim.sensors import MotionCapture, Sensor
 @pytest.mark.parametrize(
     ("build", "field"),
     [
-        (lambda: ControlGains(position_c=(2.0, float("nan"), 2.0)), "control.position_c[1]"),
-        (lambda: ControlGains(max_tilt_rad=2.0), "control.max_tilt_rad"),
-        (lambda: ControlGains(attitude_acc_filter_s=0.0), "control.attitude_acc_filter_s"),
+        (lambda: ControlGains(position_c=(2.0, float("nan"), 2.0)), "controller.position_c[1]"),
+        (lambda: ControlGains(max_tilt_rad=2.0), "controller.max_tilt_rad"),
+        (lambda: ControlGains(attitude_acc_filter_s=0.0), "controller.attitude_acc_filter_s"),
         (lambda: MotionCapture(position_noise_m=-1.0), "sensors.position_noise_m"),
         (lambda: MotionCapture(delay_steps=1.5), "sensors.delay_steps"),
         (lambda: FormationTranslation(distance_m=1.0, speed_m_s=2.0), "reference.distance_m"),

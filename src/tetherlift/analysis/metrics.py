@@ -3,8 +3,11 @@
 Every metric is computed at the logged samples (every ``log_every`` steps). Definitions:
 
 * ``reached_target``: at the end the UAVs' centroid is within ``target_tolerance`` of the
-  target and moves slower than ``settle_speed``; ``arrival_time_s`` is the first time from
-  which it stays within the tolerance to the end (``None`` if it never does).
+  target and moves slower than ``settle_speed``, and the cables carry the payload
+  (``payload_carried_final``: the vertical pull of the cables over the payload's weight,
+  averaged over the last 5 s, at least 0.5; a team that lost its payload has not arrived);
+  ``arrival_time_s`` is the first time from which it stays within the tolerance to the end
+  (``None`` if it never does).
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -58,6 +61,7 @@ from tetherlift.scenarios.mission import control_gains
 from tetherlift.vehicles import GRAVITY_M_S2
 
 FINAL_WINDOW_S = 5.0
+CARRIED_SHARE = 0.5  # of the payload's weight the cables must hold up for a mission to count
 ESTIMATOR_SKIP_S = 2.0
 
 
@@ -98,12 +102,16 @@ def compute_metrics(
     centroid_speed = np.linalg.norm(log.uav_vel.mean(axis=1), axis=1)
     off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
     within = off_target <= scenario.target_tolerance
-    reached = bool(within[-1] and centroid_speed[-1] <= scenario.settle_speed)
+    final = t >= t[-1] - FINAL_WINDOW_S
+    weight = scenario.payload.mass * GRAVITY_M_S2
+    carried = float(np.mean(log.tension[final, :, 2].sum(axis=1)) / weight)
+    reached = bool(
+        within[-1] and centroid_speed[-1] <= scenario.settle_speed and carried >= CARRIED_SHARE
+    )
     arrival = None
     if within[-1]:
         outside = np.flatnonzero(~within)
         arrival = float(t[outside[-1] + 1] if outside.size else t[0])
-    final = t >= t[-1] - FINAL_WINDOW_S
     planned = log.planning if log.planning.any() else np.ones_like(log.planning)
     first = int(np.argmax(planned))
     separation, _ = pair_distances(log.uav_pos)
@@ -113,7 +121,6 @@ def compute_metrics(
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
-    weight = scenario.payload.mass * GRAVITY_M_S2
     swing = payload_swing_deg(log)[planned]
     gains = control_gains(scenario)
     margins = None if gains is None else condition_margins(gains, scenario.uav.mass)
@@ -122,6 +129,7 @@ def compute_metrics(
         "n_uavs": len(scenario.uavs),
         "planned_from_s": float(t[first]),
         "reached_target": reached,
+        "payload_carried_final": carried,
         "arrival_time_s": arrival,
         "final_distance_to_target_m": float(off_target[-1]),
         "duration_s": simulated,

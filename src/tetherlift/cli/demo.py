@@ -38,8 +38,8 @@ def run(duration_s: float | None = None) -> int:
         direction=(12.0, 70.0, 0.0), distance_m=30.0, speed_m_s=1.5, ramp_s=4.0, start_s=5.0
     )
     duration_s = motion.end_s + 5.0 if duration_s is None else duration_s
-    if not duration_s > 0.0:
-        raise ConfigError(f"--duration: must be > 0, got {duration_s}")
+    if not 0.0 < duration_s <= 3600.0:
+        raise ConfigError(f"--duration: must be > 0 and at most 3600 s, got {duration_s}")
     loop = ClosedLoop(sim, reference=motion)
     t0 = time.perf_counter()
     log = loop.run(duration_s, log_every=10)

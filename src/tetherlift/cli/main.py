@@ -139,9 +139,11 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_OK
         from tetherlift.cli import bench
 
+        if not 1 <= args.steps <= 10**8:
+            raise ConfigError(f"--steps: must be in [1, 1e8], got {args.steps}")
         sizes = args.sizes if args.sizes else bench.DEFAULT_SIZES
-        if any(n < 3 for n in sizes):
-            raise ConfigError(f"--sizes: every UAV count must be >= 3, got {sizes}")
+        if any(not 3 <= n <= 4096 for n in sizes):
+            raise ConfigError(f"--sizes: every UAV count must be in [3, 4096], got {sizes}")
         return bench.run(args.target, sizes=sizes, steps=args.steps)
     except ConfigError as err:
         print(f"tetherlift: error: {err}", file=sys.stderr)

@@ -11,12 +11,16 @@ from __future__ import annotations
 import json
 import sys
 import time
+from dataclasses import fields
 from pathlib import Path
+
+import numpy as np
 
 from tetherlift.analysis.figures import write_figures
 from tetherlift.analysis.logfile import write_log
 from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
+from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_loop, fly
 from tetherlift.studies.sweep import apply_settings
@@ -91,6 +95,28 @@ def summary_table(metrics: dict) -> str:
     return "\n".join(f"  {label:<{width}}  {value}" for label, value in rows)
 
 
+def check_writable(out: Path, names: list[str]) -> None:
+    """Refuse, before anything flies, an output folder that cannot take ``names``."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".tetherlift-write-probe"
+        probe.touch()
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"--out: cannot write into {str(out)!r}: {err.strerror}") from None
+    for name in names:
+        if (out / name).is_dir():
+            raise ConfigError(f"--out: {str(out / name)!r} is a directory; cannot write {name}")
+
+
+def _finite_rows(log: RunLog) -> RunLog:
+    """The log up to its last row whose states are all finite (what the figures can draw)."""
+    finite = np.isfinite(log.uav_pos).all(axis=(1, 2)) & np.isfinite(log.payload_pos).all(axis=1)
+    finite &= np.isfinite(log.tension).all(axis=(1, 2))
+    keep = len(finite) if finite.all() else int(np.argmin(finite))
+    return RunLog(**{f.name: getattr(log, f.name)[:keep] for f in fields(RunLog)})
+
+
 def run(
     scenario_ref: str,
     out_dir: str | None,
@@ -106,10 +132,7 @@ def run(
         scenario = apply_settings(scenario, list(settings))
     out = Path(out_dir) if out_dir else Path("results") / scenario.name
     loop = build_loop(scenario)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ConfigError(f"--out: cannot create {str(out)!r}: {err.strerror}") from None
+    check_writable(out, ["metrics.json", "log.parquet"])
     for notice in loop.notices:
         print(f"note: {notice}")
     flight = fly(scenario, loop, progress=ProgressBar(scenario.name))
@@ -123,12 +146,13 @@ def run(
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    if figures and len(flight.log.time) > 1:
-        write_figures(flight.log, scenario, out)
-    if animate and len(flight.log.time) > 1:
+    drawn = _finite_rows(flight.log)
+    if figures and len(drawn.time) > 1:
+        write_figures(drawn, scenario, out)
+    if animate and len(drawn.time) > 1:
         from tetherlift.analysis.animation import write_animation
 
-        write_animation(flight.log, scenario, out / "animation.gif")
+        write_animation(drawn, scenario, out / "animation.gif")
     print(
         f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s "
         f"(compiling or loading the compiled loop took {flight.compile_time_s:.1f} s before)"

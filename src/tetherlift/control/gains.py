@@ -93,15 +93,15 @@ class ControlGains:
             "attitude_c",
             "attitude_r",
         ):
-            arr = as_array(f"control.{name}", getattr(self, name), (3,))
+            arr = as_array(f"controller.{name}", getattr(self, name), (3,))
             object.__setattr__(self, name, tuple(float(x) for x in arr))
-        tilt = float(as_array("control.max_tilt_rad", self.max_tilt_rad, ()))
+        tilt = float(as_array("controller.max_tilt_rad", self.max_tilt_rad, ()))
         if not 0.0 < tilt < 0.5 * math.pi - 0.05:
             raise ConfigError(
-                f"control.max_tilt_rad: must be in (0, {0.5 * math.pi - 0.05:.3f}), got {tilt}"
+                f"controller.max_tilt_rad: must be in (0, {0.5 * math.pi - 0.05:.3f}), got {tilt}"
             )
-        tau = as_array("control.attitude_acc_filter_s", self.attitude_acc_filter_s, ())
-        require_positive("control.attitude_acc_filter_s", tau)
+        tau = as_array("controller.attitude_acc_filter_s", self.attitude_acc_filter_s, ())
+        require_positive("controller.attitude_acc_filter_s", tau)
         object.__setattr__(self, "max_tilt_rad", tilt)
         object.__setattr__(self, "attitude_acc_filter_s", float(tau))
 
@@ -146,7 +146,7 @@ def _require_positive_gains(gains: ControlGains, names: tuple[str, ...], why: st
         if bad.size:
             k = int(bad[0])
             raise GainConditionError(
-                f"control.{name}[{k}]: {why} needs it > 0, got {arr[k]} on axis {AXES[k]}"
+                f"controller.{name}[{k}]: {why} needs it > 0, got {arr[k]} on axis {AXES[k]}"
             )
 
 
@@ -167,7 +167,7 @@ def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> Condi
         if bad.size:
             k = int(bad[0])
             raise GainConditionError(
-                f"control.{name}[{k}]: the observer error matrix L = [[-L1, I], [-L2, 0]] is "
+                f"controller.{name}[{k}]: the observer error matrix L = [[-L1, I], [-L2, 0]] is "
                 f"not Hurwitz on axis {AXES[k]} (needs L1 > 0 and L2 > 0, got L1 = {l1[k]}, "
                 f"L2 = {l2[k]}; max Re(eig L) = {np.max(margins.observer_eigenvalues.real):.3g})"
             )
@@ -175,7 +175,7 @@ def check_gains(gains: ControlGains, uav_mass, dt: float | None = None) -> Condi
         radius = float(np.max(np.abs(1.0 + dt * margins.observer_eigenvalues)))
         if radius >= 1.0:
             raise GainConditionError(
-                f"control.observer gains: too fast for the control step dt = {dt} s: the "
+                f"controller.observer gains: too fast for the control step dt = {dt} s: the "
                 f"discrete observer's error matrix I + dt L has spectral radius {radius:.3f} "
                 ">= 1 (keep dt * L1 well below 2)"
             )

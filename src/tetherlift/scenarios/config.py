@@ -19,8 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.kinds import (
@@ -30,14 +29,21 @@ from tetherlift.scenarios.kinds import (
     SmcSpec,
     TensionBalanceSpec,
 )
+from tetherlift.scenarios.yamlfile import read_yaml
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
-Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Every number is strict (a boolean or a string is not one), finite, and within magnitudes
+# that no mission needs to exceed and that keep every computation from overflowing.
+LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a field may take
+Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0.0, le=LIMIT, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]
+MAX_STEPS = 10**9  # simulated steps of one mission
+MAX_LOG_BYTES = 4 * 2**30  # the log of one mission
+LOG_BYTES_PER_UAV = 8 * 40  # about 40 logged numbers per UAV and sample
 
 
 class _Strict(BaseModel):
@@ -94,8 +100,8 @@ class SensorSpec(_Strict):
     velocity_noise_m_s: NonNegative = 0.0
     attitude_noise_rad: NonNegative = 0.0
     rate_noise_rad_s: NonNegative = 0.0
-    delay_steps: Annotated[int, Field(ge=0)] = 0
-    seed: int = 0
+    delay_steps: Annotated[int, Strict(), Field(ge=0, le=100_000)] = 0
+    seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
 
 
 class Scenario(_Strict):
@@ -104,9 +110,9 @@ class Scenario(_Strict):
     name: str
     description: str = ""
     duration: Positive
-    dt: Annotated[float, Field(gt=0.0, le=0.05)] = 1e-3
+    dt: Annotated[float, Strict(), Field(ge=1e-5, le=0.05, allow_inf_nan=False)] = 1e-3
     uav: UavSpec
-    uavs: list[Vec3]
+    uavs: Annotated[list[Vec3], Field(max_length=4096)]
     payload: PayloadSpec
     cables: CableSpec
     obstacles: list[ObstacleSpec] = []
@@ -120,7 +126,7 @@ class Scenario(_Strict):
     planner: PlannerSpec = TensionBalanceSpec()
     controller: ControllerSpec = SmcSpec()
     sensors: SensorSpec = SensorSpec()
-    log_every: Annotated[int, Field(ge=1)] = 10
+    log_every: Annotated[int, Strict(), Field(ge=1, le=MAX_STEPS)] = 10
 
     @model_validator(mode="before")
     @classmethod
@@ -143,7 +149,46 @@ class Scenario(_Strict):
                 f"cables.lengths: {len(self.cables.lengths)} cables for {len(self.uavs)} UAVs; "
                 "need one per UAV"
             )
+        self._check_sizes()
+        self._check_start()
         return self
+
+    def _check_sizes(self) -> None:
+        """Bounds on what a mission allocates and how long it runs."""
+        steps = self.duration / self.dt
+        if steps > MAX_STEPS:
+            raise ValueError(
+                f"duration: {self.duration:g} s at dt = {self.dt:g} s is {steps:.3g} steps; at "
+                f"most {MAX_STEPS:.0e}"
+            )
+        log_bytes = steps / self.log_every * len(self.uavs) * LOG_BYTES_PER_UAV
+        if log_bytes > MAX_LOG_BYTES:
+            raise ValueError(
+                f"log_every: logging every {self.log_every} steps for {self.duration:g} s takes "
+                f"{log_bytes / 2**30:.1f} GiB; at most {MAX_LOG_BYTES / 2**30:.0f} GiB (raise "
+                "log_every)"
+            )
+        before = self.hold if self.takeoff is None else self.takeoff.duration + self.takeoff.hold
+        if before >= self.duration:
+            field = "hold" if self.takeoff is None else "takeoff"
+            raise ValueError(
+                f"{field}: the planner would start at {before:g} s, after the mission ends "
+                f"(duration {self.duration:g} s)"
+            )
+
+    def _check_start(self) -> None:
+        """No two UAVs start inside each other's bodies."""
+        contact = 2.0 * self.uav.body_radius
+        points = self.uavs
+        for i, a in enumerate(points):
+            for j in range(i + 1, len(points)):
+                b = points[j]
+                d = sum((x - y) ** 2 for x, y in zip(a, b, strict=True)) ** 0.5
+                if d < contact:
+                    raise ValueError(
+                        f"uavs: uavs[{i}] and uavs[{j}] start {d:.3g} m apart, closer than two "
+                        f"bodies ({contact:.3g} m, uav.body_radius)"
+                    )
 
     @property
     def goal(self) -> tuple[float, float, float]:
@@ -183,6 +228,8 @@ def validate_scenario(data, source: str = "scenario") -> Scenario:
         elif first["type"] == "extra_forbidden":
             message = "unknown field"
         extra = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
+        if where and message.startswith(f"{where}."):
+            where = ""  # the message names the field itself (a gains check)
         prefix = f"{source}: {where}: " if where else f"{source}: "
         raise ConfigError(f"{prefix}{message}{extra}") from None
 
@@ -203,12 +250,5 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
                 f"(built-ins: {', '.join(builtin_names())})"
             )
         path = builtin
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(
-            f"{path.name}:{where}: not valid YAML ({err.__class__.__name__})"
-        ) from None
+    data = read_yaml(path)
     return validate_scenario(data, path.name)

@@ -52,6 +52,7 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    Strict,
     Tag,
     ValidationError,
     create_model,
@@ -67,7 +68,10 @@ from tetherlift.plan.fixed import FixedFormationPlanner
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.plan.planner import FormationPlanner
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+LIMIT = 1e6  # the largest magnitude a gain or a length may take (as in scenario files)
+Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
+StrictInt = Annotated[int, Strict(), Field(ge=-(2**31), lt=2**31)]
+StrictBool = Annotated[bool, Strict()]
 PLUGIN_PATTERN = r"^[A-Za-z_][\w.]*:[A-Za-z_][\w.]*$"
 SHARING_FIELDS = ("tension_sharing_sign", "share_speed_m_s", "share_gain_m_s", "share_scale")
 
@@ -75,11 +79,28 @@ SHARING_FIELDS = ("tension_sharing_sign", "share_speed_m_s", "share_gain_m_s", "
 class _Kind(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    @model_validator(mode="after")
+    def _gains_hold(self):
+        """The checks of the gains' own dataclass (ranges that depend on one another), at
+        validation time, so that a wrong value names its field before anything is built."""
+        gains = getattr(self, "gains", None)
+        if gains is not None:
+            try:
+                gains()
+            except ConfigError as err:
+                raise ValueError(str(err)) from None
+        return self
+
 
 def _finite(hint):
-    """``hint`` with every float made finite-only (NaN and infinities refused by name)."""
+    """``hint`` made strict: every float finite and bounded, every int an int and every bool
+    a bool (a boolean is not a number, "yes" is not true)."""
     if hint is float:
         return Finite
+    if hint is int:
+        return StrictInt
+    if hint is bool:
+        return StrictBool
     origin = typing.get_origin(hint)
     if origin in (Union, types.UnionType):
         return Union[tuple(_finite(a) for a in typing.get_args(hint))]  # noqa: UP007
@@ -135,7 +156,7 @@ PositionOnlySpec = create_model(
     **_fields_of(PlannerGains, exclude=SHARING_FIELDS),
 )
 
-PositiveOrNone = Annotated[float, Field(gt=0.0, allow_inf_nan=False)] | None
+PositiveOrNone = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)] | None
 
 
 class FixedFormationSpec(_Kind):
@@ -154,20 +175,25 @@ class FixedFormationSpec(_Kind):
 
 
 class _DecentralizedBase(_Kind):
+    def gains(self) -> PlannerGains:
+        """The :class:`PlannerGains` of every UAV's law."""
+        values = _values(self)
+        return PlannerGains(**{k: v for k, v in values.items() if k not in DECENTRALIZED_FIELDS})
+
     def build(self, context) -> DecentralizedPlanner:
         """The planner, from a :class:`~tetherlift.plugins.PlannerContext`."""
         values = _values(self)
-        own = {name: values.pop(name) for name in DECENTRALIZED_FIELDS}
-        return DecentralizedPlanner(context, **own, gains=PlannerGains(**values))
+        own = {name: values[name] for name in DECENTRALIZED_FIELDS}
+        return DecentralizedPlanner(context, **own, gains=self.gains())
 
 
 DECENTRALIZED_FIELDS = {
     "graph": (Literal["ring", "k-nearest"], "ring"),
-    "k": (Annotated[int, Field(ge=1)], 2),
-    "period_s": (Annotated[float, Field(gt=0.0, allow_inf_nan=False)], 0.02),
-    "delay_s": (Annotated[float, Field(ge=0.0, allow_inf_nan=False)], 0.0),
-    "drop_rate": (Annotated[float, Field(ge=0.0, lt=1.0)], 0.0),
-    "seed": (int, 0),
+    "k": (Annotated[int, Strict(), Field(ge=1, le=64)], 2),
+    "period_s": (Annotated[float, Strict(), Field(gt=0.0, le=10.0, allow_inf_nan=False)], 0.02),
+    "delay_s": (Annotated[float, Strict(), Field(ge=0.0, le=10.0, allow_inf_nan=False)], 0.0),
+    "drop_rate": (Annotated[float, Strict(), Field(ge=0.0, lt=1.0)], 0.0),
+    "seed": (Annotated[int, Strict(), Field(ge=0, lt=2**31)], 0),
     "consensus": (Literal["gossip", "dynamic"], "gossip"),
     "consensus_gain": (PositiveOrNone, None),
 }
@@ -289,8 +315,13 @@ PLUGIN_TAG = "plugin"
 
 
 def _tagger(default: str, kinds: dict):
-    def tag(value) -> str:
-        kind = value.get("kind", default) if isinstance(value, dict) else value.kind
+    def tag(value) -> str | None:
+        if isinstance(value, dict):
+            kind = value.get("kind", default)
+        else:
+            kind = getattr(value, "kind", None)
+        if not isinstance(kind, str):
+            return None  # not a mapping with a kind: pydantic names the field
         return kind if kind in kinds else PLUGIN_TAG
 
     return tag

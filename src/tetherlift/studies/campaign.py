@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import CLASSES, LAYOUTS, random_scenario
+from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.studies.engine import run_missions
 from tetherlift.studies.sweep import assign_field
 
@@ -74,12 +75,9 @@ class CampaignSpec(BaseModel):
 def load_campaign(path: str | Path) -> CampaignSpec:
     """A campaign file, validated; a ConfigError names the field."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"campaign: no file {str(path)!r}") from None
-    except (yaml.YAMLError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path.name}: not a valid YAML file ({type(err).__name__})") from None
+    if not path.is_file():
+        raise ConfigError(f"campaign: no file {str(path)!r}")
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(f"{path.name}: expected a mapping of fields")
     try:
