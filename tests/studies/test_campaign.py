@@ -81,3 +81,32 @@ def test_kill_minus_9_keeps_finished_missions_and_the_rerun_finishes_the_same_ta
     assert pq.read_table(killed / "campaign.parquet").equals(
         pq.read_table(whole / "campaign.parquet")
     )
+
+
+def test_the_report_counts_successes_with_wilson_intervals_and_replays_the_worst(tmp_path):
+    from scipy.stats import binomtest
+
+    from tetherlift.scenarios.config import load_scenario
+    from tetherlift.studies.engine import fly_point
+    from tetherlift.studies.report import campaign_report
+
+    spec = CampaignSpec(**{**SPEC, "missions": 6})
+    run_campaign(spec, tmp_path, jobs=1, progress=False)
+    rows = pq.read_table(tmp_path / "campaign.parquet").to_pylist()
+    ok = sum(r["completed"] and r["reached_target"] and r["collisions"] == 0 for r in rows)
+    ci = binomtest(ok, 6).proportion_ci(method="wilson")
+    text = campaign_report(tmp_path)
+    assert f"| all | | {ok}/6 | {ok / 6:.1%} | {ci.low:.1%} - {ci.high:.1%} |" in text
+    assert "| class | lab |" in text
+    replays = [
+        line.split("`tetherlift run ")[1].rstrip("`")
+        for line in text.splitlines()
+        if "`tetherlift run " in line
+    ]
+    assert len(replays) == min(6 - ok, 5)
+    for path in replays:  # the command replays the very mission
+        label = path.split("/")[-2]
+        row = next(r for r in rows if r["mission"] == label)
+        again = fly_point(load_scenario(path))
+        assert again["collisions"] == row["collisions"]
+        assert again["tension_spread_final"] == row["tension_spread_final"]

@@ -75,6 +75,8 @@ def _parser() -> argparse.ArgumentParser:
     camp.add_argument("--jobs", type=int, default=2, help="local worker processes")
     camp.add_argument("--scheduler", default=None, help="a running Dask scheduler's address")
     camp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    report = sub.add_parser("report", help="a campaign's success rates, metrics, worst missions")
+    report.add_argument("campaign_dir", help="the campaign's output directory")
     sub.add_parser("schema", help="print the JSON Schema of scenario files")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
@@ -128,6 +130,10 @@ def main(argv: list[str] | None = None) -> int:
             return campaign.run(
                 args.campaign, args.out, args.jobs, args.scheduler, not args.no_progress
             )
+        if args.command == "report":
+            from tetherlift.cli import report
+
+            return report.run(args.campaign_dir)
         if args.command == "schema":
             from tetherlift.cli import schema
 

@@ -1,0 +1,78 @@
+"""A campaign's results report: success rates with their uncertainty, the distributions of
+the key metrics, and the worst missions with the command that replays each.
+
+Success is the target reached with no contact of any kind. Each rate comes with its Wilson
+95 % interval (``scipy.stats.binomtest``), per team class, layout and fault when the
+campaign's table has them (``set.class``, ``set.layout``, ``set.fault``), and overall.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from scipy.stats import binomtest
+
+from tetherlift.errors import ConfigError
+
+GROUPS = ("set.class", "set.layout", "set.fault")
+KEY_METRICS = (
+    "tension_spread_final",
+    "payload_in_hull_fraction",
+    "min_cable_clearance_m",
+    "payload_swing_rms_deg",
+    "arrival_time_s",
+)
+WORST = 5
+
+
+def _success(row: dict) -> bool:
+    return bool(row.get("completed") and row.get("reached_target") and row.get("collisions") == 0)
+
+
+def _rate(rows: list[dict]) -> tuple[int, int, float, float]:
+    k, n = sum(_success(r) for r in rows), len(rows)
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return k, n, float(ci.low), float(ci.high)
+
+
+def campaign_report(out: Path) -> str:
+    """The report of the campaign in ``out`` as Markdown."""
+    path = out / "campaign.parquet"
+    if not path.is_file():
+        raise ConfigError(f"report: no campaign.parquet in {str(out)!r} (run the campaign first)")
+    rows = pq.read_table(path).to_pylist()
+    if not rows:
+        raise ConfigError(f"report: {str(path)!r} has no missions")
+    lines = [f"# Campaign report: {out.name}", "", "## Success (Wilson 95 % intervals)", ""]
+    lines += ["| group | value | success | rate | 95 % interval |", "|---|---|---|---|---|"]
+    k, n, lo, hi = _rate(rows)
+    lines.append(f"| all | | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    for group in GROUPS:
+        values = sorted({r[group] for r in rows if r.get(group) is not None}, key=str)
+        for value in values:
+            k, n, lo, hi = _rate([r for r in rows if r.get(group) == value])
+            name = group.removeprefix("set.")
+            lines.append(f"| {name} | {value} | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    lines += ["", "## Key metrics (over the missions that have them)", ""]
+    lines += ["| metric | min | 5 % | median | 95 % | max |", "|---|---|---|---|---|---|"]
+    for key in KEY_METRICS:
+        values = np.array([r[key] for r in rows if r.get(key) is not None], dtype=float)
+        if values.size:
+            q = np.percentile(values, [0, 5, 50, 95, 100])
+            lines.append(f"| {key} | " + " | ".join(f"{x:.3g}" for x in q) + " |")
+    failed = [r for r in rows if not _success(r)]
+    failed.sort(key=lambda r: (r.get("collisions") or 0, r.get("tension_spread_final") or 0))
+    lines += ["", f"## Worst missions ({len(failed)} failed)", ""]
+    for r in failed[::-1][:WORST]:
+        why = []
+        if not r.get("completed"):
+            why.append("diverged")
+        if not r.get("reached_target"):
+            why.append("did not reach the target")
+        if r.get("collisions"):
+            why.append(f"{r['collisions']} contacts")
+        scenario = out / "missions" / r["mission"] / "scenario.yaml"
+        lines.append(f"- {r['mission']}: {', '.join(why)}: `tetherlift run {scenario}`")
+    return "\n".join(lines) + "\n"
