@@ -44,6 +44,7 @@ class LogArrays(NamedTuple):
     payload_pos: np.ndarray  # (K, 3) m, true
     payload_vel: np.ndarray  # (K, 3) m/s, true
     taut: np.ndarray  # (K, n) bool
+    cable_cut: np.ndarray  # (K, n) bool, the cable has snapped or been released (a fault)
     impulse: np.ndarray  # (K, n) N s, slack-to-taut impulse at the end of the step
     saturated: np.ndarray  # (K, n, 3) bool: thrust, tilt, torque limit active
     obstacle_center: np.ndarray  # (K, m, 2) m, as observed
@@ -74,6 +75,7 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         payload_pos=f((rows, 3)),
         payload_vel=f((rows, 3)),
         taut=np.zeros((rows, n), dtype=np.bool_),
+        cable_cut=np.zeros((rows, n), dtype=np.bool_),
         impulse=f((rows, n)),
         saturated=np.zeros((rows, n, 3), dtype=np.bool_),
         obstacle_center=f((rows, m, 2)),
@@ -109,6 +111,7 @@ def write_log_row(log, st, signals, planning):
             log.saturated[row, i, c] = ctrl.saturated[i, c]
         log.thrust[row, i] = cmd.thrust[i]
         log.taut[row, i] = st.taut[i]
+        log.cable_cut[row, i] = st.cable_cut[i]
         log.impulse[row, i] = st.impulse[i]
     for c in range(3):
         log.payload_pos[row, c] = st.payload_pos[c]
@@ -145,6 +148,7 @@ class RunLog:
     payload_pos: np.ndarray
     payload_vel: np.ndarray
     taut: np.ndarray
+    cable_cut: np.ndarray
     impulse: np.ndarray
     saturated: np.ndarray
     obstacle_center: np.ndarray

@@ -31,6 +31,7 @@ def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
         uav_pos=np.repeat(uavs[None], k, axis=0),
         payload_pos=np.zeros((k, 3)),
         obstacle_center=np.stack([path, np.zeros(k)], axis=1)[:, None, :],
+        cable_cut=np.zeros((k, len(uavs)), dtype=bool),
     )
     scenario = SimpleNamespace(
         obstacles=[SimpleNamespace(radius=0.3)], uav=SimpleNamespace(body_radius=0.2)

@@ -228,3 +228,18 @@ def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_foot
     assert by_term["footprint"]["reached_share"] == 1.0
     for path in write_split_study(rows, tmp_path):
         assert path.stat().st_size > 100
+
+
+@pytest.mark.parametrize(("seed", "fault"), [(4, "uav_lost"), (5, "dropout")])
+def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault):
+    scenario = random_scenario(seed, fault=fault)
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    assert m["reached_target"] and m["collisions"] == 0
+    assert m["tension_spread_final"] < 0.05  # over the cables left
+    if fault == "uav_lost":
+        (lost,) = m["faults"]
+        assert lost["kind"] == "uav_lost" and lost["mode"] == "cable"
+        assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, lost["uav"]]
+    else:
+        assert scenario.sensors.dropout_rate == 0.05 and m["faults"] == []

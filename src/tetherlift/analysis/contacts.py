@@ -54,7 +54,9 @@ def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     return {
         "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body,
         "uav_uav": separation - 2.0 * body,
-        "cable_obstacle": segment_point_distance(uav, payload, centre) - radius,
+        "cable_obstacle": np.where(
+            log.cable_cut[:, :, None], np.inf, segment_point_distance(uav, payload, centre) - radius
+        ),  # a cut cable hits nothing
         "payload_obstacle": np.linalg.norm(payload[:, 0] - centre[:, 0], axis=-1) - radius,
     }
 

@@ -21,7 +21,8 @@ Every metric is computed at the logged samples (every ``log_every`` steps). Defi
   (the team split around it, the failure of the paper's Fig. 4 left).
 * ``payload_in_hull_fraction``: share of the samples of the planned flight with the
   payload's xy inside the convex polygon of the UAVs' xy.
-* ``tension_spread_initial`` / ``_final``: (max - min) / mean of the true tension magnitudes,
+* ``tension_spread_initial`` / ``_final``: (max - min) / mean of the true tension magnitudes
+  (over the cables not cut, see ``faults``),
   at the first sample of the planned flight / averaged over the samples of the last 5 s.
 * ``J1_initial`` / ``J1_final``: J1 of (3) of the true tensions (N^2), at the first sample
   of the planned flight / averaged over the last 5 s.
@@ -66,12 +67,14 @@ ESTIMATOR_SKIP_S = 2.0
 
 
 def _spread(gamma: np.ndarray) -> np.ndarray:
-    mean = gamma.mean(axis=-1)
-    return (gamma.max(axis=-1) - gamma.min(axis=-1)) / np.maximum(mean, 1e-12)
+    """(max - min) / mean over the cables (NaN: a cut cable, left out)."""
+    mean = np.nanmean(gamma, axis=-1)
+    return (np.nanmax(gamma, axis=-1) - np.nanmin(gamma, axis=-1)) / np.maximum(mean, 1e-12)
 
 
 def _j1(gamma: np.ndarray) -> np.ndarray:
-    return np.sum((gamma - gamma.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+    """J1 over the cables (NaN: a cut cable, left out)."""
+    return np.nansum((gamma - np.nanmean(gamma, axis=-1, keepdims=True)) ** 2, axis=-1)
 
 
 def _min_or_none(values: np.ndarray) -> float | None:
@@ -97,7 +100,7 @@ def compute_metrics(
     """All metrics of the run as a JSON-ready dict (see the module docstring); ``waypoints``
     (m) are those the planner flew to, when known (``Flight.waypoints``)."""
     t = log.time
-    gamma = np.linalg.norm(log.tension, axis=2)
+    gamma = np.where(log.cable_cut, np.nan, np.linalg.norm(log.tension, axis=2))  # (K, n) N
     centroid = log.uav_pos.mean(axis=1)
     centroid_speed = np.linalg.norm(log.uav_vel.mean(axis=1), axis=1)
     off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
@@ -149,7 +152,7 @@ def compute_metrics(
         else None,
         "payload_weight_N": weight,
         "tension_spread_mean": float(_spread(gamma[planned]).mean()),
-        "max_tension_N": float(gamma.max()),
+        "max_tension_N": float(np.nanmax(gamma)),
         "max_thrust_N": float(log.thrust.max()),
         "mean_thrust_N": float(log.thrust.mean()),
         "thrust_impulse_Ns": float(log.thrust.sum() * sample_s),
@@ -158,6 +161,10 @@ def compute_metrics(
         "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),
         "collisions": sum(episodes.values()),
         "collisions_by_kind": episodes,
+        "faults": [{"kind": "uav_lost", **f.model_dump()} for f in scenario.faults.uav_lost]
+        + [{"kind": "cable_snap", **f.model_dump()} for f in scenario.faults.cable_snap],
+        "cables_cut": int(log.cable_cut[-1].sum()),
+        "wind_mean_m_s": None if scenario.wind is None else list(scenario.wind.mean_m_s),
         "stalled": bool(log.stalls[-1] > 0),
         "stalls": int(log.stalls[-1]),
         "waypoints": scenario.waypoints if waypoints is None else waypoints,

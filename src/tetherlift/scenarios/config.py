@@ -95,12 +95,49 @@ class TakeoffSpec(_Strict):
     hold: NonNegative = 2.0
 
 
+class UavLostSpec(_Strict):
+    """UAV ``uav`` is lost at ``at_s``: its rotors stop, or its cable is released."""
+
+    uav: Annotated[int, Strict(), Field(ge=0, lt=4096)]
+    at_s: NonNegative
+    mode: Literal["rotors", "cable"] = "rotors"
+
+
+class CableSnapSpec(_Strict):
+    """Cable ``cable`` snaps at ``at_s``."""
+
+    cable: Annotated[int, Strict(), Field(ge=0, lt=4096)]
+    at_s: NonNegative
+
+
+class FaultSpec(_Strict):
+    """What breaks in flight (the simulator's truth; the team is not told)."""
+
+    uav_lost: list[UavLostSpec] = []
+    cable_snap: list[CableSnapSpec] = []
+
+
+class WindSpec(_Strict):
+    """A mean wind and first-order (Dryden) gusts, by linear drag on the UAVs and the payload
+    (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; ``payload_drag_n_s_m``: the
+    payload's own)."""
+
+    mean_m_s: Vec3 = (0.0, 0.0, 0.0)
+    gust_m_s: tuple[NonNegative, NonNegative, NonNegative] = (0.0, 0.0, 0.0)
+    gust_time_s: NonNegative = 2.0
+    uav_drag_n_s_m: NonNegative | None = None
+    payload_drag_n_s_m: NonNegative = 0.0
+
+
 class SensorSpec(_Strict):
     position_noise_m: NonNegative = 0.0
     velocity_noise_m_s: NonNegative = 0.0
     attitude_noise_rad: NonNegative = 0.0
     rate_noise_rad_s: NonNegative = 0.0
     delay_steps: Annotated[int, Strict(), Field(ge=0, le=100_000)] = 0
+    dropout_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
+    outlier_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
+    outlier_m: NonNegative = 0.0
     seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
 
 
@@ -126,6 +163,8 @@ class Scenario(_Strict):
     planner: PlannerSpec = TensionBalanceSpec()
     controller: ControllerSpec = SmcSpec()
     sensors: SensorSpec = SensorSpec()
+    faults: FaultSpec = FaultSpec()
+    wind: WindSpec | None = None
     log_every: Annotated[int, Strict(), Field(ge=1, le=MAX_STEPS)] = 10
 
     @model_validator(mode="before")
@@ -151,6 +190,14 @@ class Scenario(_Strict):
             )
         self._check_sizes()
         self._check_start()
+        for k, lost in enumerate(self.faults.uav_lost):
+            if lost.uav >= len(self.uavs):
+                raise ValueError(f"faults.uav_lost[{k}].uav: no UAV {lost.uav} in {len(self.uavs)}")
+        for k, snap in enumerate(self.faults.cable_snap):
+            if snap.cable >= len(self.uavs):
+                raise ValueError(
+                    f"faults.cable_snap[{k}].cable: no cable {snap.cable} in {len(self.uavs)}"
+                )
         return self
 
     def _check_sizes(self) -> None:

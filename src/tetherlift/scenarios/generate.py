@@ -36,6 +36,7 @@ CLASSES = {  # uav mass (kg), cable length (m), thrust to weight
     "heavy": ((15.0, 30.0), (15.0, 25.0), 2.5),
 }
 LAYOUTS = ("clear", "slim", "cup", "traffic")
+FAULTS = ("none", "uav_lost", "wind", "dropout")
 PAYLOAD_START_M = 1.0  # the payload's start height above the ground
 LENGTH_SPREAD = 0.3  # each cable within 30 % of the team's nominal length (the paper: 1.7:1)
 
@@ -91,19 +92,43 @@ def _cylinders(rng, layout: str, ring: float, distance: float, cruise: float) ->
     return out
 
 
+def _fault(fault: str, seed: int, n: int, start_s: float, cruise_s: float) -> dict:
+    """The scenario fields of a fault class (drawn apart from the layout's stream)."""
+    rng = np.random.default_rng([seed, 1])
+    if fault == "uav_lost":  # one UAV's cable released 40 % of the way
+        return {
+            "faults": {
+                "uav_lost": [{"uav": seed % n, "at_s": start_s + 0.4 * cruise_s, "mode": "cable"}]
+            }
+        }
+    if fault == "wind":  # 5 m/s from a random heading, gusts of 1 m/s (0.5 vertically)
+        heading = rng.uniform(0.0, 2.0 * np.pi)
+        mean = [5.0 * math.cos(heading), 5.0 * math.sin(heading), 0.0]
+        return {"wind": {"mean_m_s": mean, "gust_m_s": [1.0, 1.0, 0.5], "gust_time_s": 2.0}}
+    if fault == "dropout":  # 5 % of the motion-capture frames lost
+        return {"sensors": {"dropout_rate": 0.05, "seed": seed}}
+    return {}
+
+
 def random_scenario(
-    seed: int, team_class: str | None = None, layout: str | None = None
+    seed: int, team_class: str | None = None, layout: str | None = None, fault: str = "none"
 ) -> Scenario:
-    """A random feasible scenario; the same arguments give the same scenario."""
+    """A random feasible scenario; the same arguments give the same scenario. ``fault`` adds
+    one of FAULTS: ``uav_lost`` (a UAV of at least four releases its cable 40 % of the way),
+    ``wind`` (5 m/s mean and gusts) or ``dropout`` (5 % of the motion-capture frames lost)."""
     team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
     layout = LAYOUTS[(seed // 3) % 4] if layout is None else layout
     if team_class not in CLASSES:
         raise ConfigError(f"team_class: one of {', '.join(CLASSES)}, got {team_class!r}")
     if layout not in LAYOUTS:
         raise ConfigError(f"layout: one of {', '.join(LAYOUTS)}, got {layout!r}")
+    if fault not in FAULTS:
+        raise ConfigError(f"fault: one of {', '.join(FAULTS)}, got {fault!r}")
     rng = np.random.default_rng(seed)
     (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
     n = int(rng.integers(3, 17))
+    if fault == "uav_lost":
+        n = max(n, 4)  # three left to carry the payload
     mass = float(math.exp(rng.uniform(math.log(mass_lo), math.log(mass_hi))))
     uav = _airframe(mass, thrust_to_weight)
     # neighbours at least four body radii apart: the ring needs that radius, the cables more
@@ -136,10 +161,12 @@ def random_scenario(
         velocity = v_s * route + v_l * left
         obstacles.append({"center": centre.tolist(), "radius": r, "velocity": velocity.tolist()})
     target = [*(distance * route), height + float(rng.uniform(-0.1, 0.3)) * ring]
+    suffix = "" if fault == "none" else f"-{fault}"
     return validate_scenario(
         {
-            "name": f"random-{seed}",
-            "description": f"random {team_class} team, {layout} layout, seed {seed}",
+            "name": f"random-{seed}{suffix}",
+            "description": f"random {team_class} team, {layout} layout, seed {seed}"
+            + ("" if fault == "none" else f", fault {fault}"),
             "duration": 1.6 * distance / cruise + 20.0 * ring / cruise + 10.0,
             "uav": uav,
             "uavs": uavs.tolist(),
@@ -150,6 +177,7 @@ def random_scenario(
             "target_tolerance": 0.1 * ring,
             "settle_speed": 0.05 * cruise,
             "hold": 3.0,
+            **_fault(fault, seed, n, 3.0, distance / cruise),
         },
         source=f"random-{seed}",
     )

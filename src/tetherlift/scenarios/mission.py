@@ -22,7 +22,7 @@ from tetherlift.plan.scripted import FormationTransition, regular_polygon_format
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
-from tetherlift.sim import Cables, Cylinder, Ground, Payload, Simulator, UavTeam
+from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, UavTeam, Wind
 from tetherlift.sim.sensors import MotionCapture
 from tetherlift.vehicles import GRAVITY_M_S2
 
@@ -53,15 +53,24 @@ def build_simulator(scenario: Scenario) -> Simulator:
         for k, o in enumerate(scenario.obstacles)
     ]
     ground = None if scenario.ground is None else Ground(**scenario.ground.model_dump())
+    faults = scenario.faults
+    cut = [(f.uav, f.at_s) for f in faults.uav_lost if f.mode == "cable"]
+    cut += [(f.cable, f.at_s) for f in faults.cable_snap]
+    rotors = [(f.uav, f.at_s) for f in faults.uav_lost if f.mode == "rotors"]
+    wind = scenario.wind
     return Simulator(
         team,
-        Payload(scenario.payload.mass),
+        Payload(scenario.payload.mass, 0.0 if wind is None else wind.payload_drag_n_s_m),
         Cables.build(scenario.cables.lengths, model=scenario.cables.model),
         uav_positions=np.array(scenario.uavs),
         payload_position=scenario.payload.position,
         ground=ground,
         obstacles=obstacles,
         dt=scenario.dt,
+        faults=Faults.build(n, uav_lost=rotors, cable_cut=cut),
+        wind=None
+        if wind is None
+        else Wind(wind.mean_m_s, wind.gust_m_s, wind.gust_time_s, wind.uav_drag_n_s_m),
     )
 
 

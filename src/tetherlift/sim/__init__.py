@@ -13,7 +13,16 @@ Quick start::
     state = sim.step(thrust, torque, external_force=None)
 """
 
-from tetherlift.sim.params import AttitudeModel, CableModel, Cables, Cylinder, Ground, Payload
+from tetherlift.sim.params import (
+    AttitudeModel,
+    CableModel,
+    Cables,
+    Cylinder,
+    Faults,
+    Ground,
+    Payload,
+    Wind,
+)
 from tetherlift.sim.simulator import Simulator
 from tetherlift.sim.state import PayloadContact, TrueState
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -24,10 +33,12 @@ __all__ = [
     "CableModel",
     "Cables",
     "Cylinder",
+    "Faults",
     "Ground",
     "Payload",
     "PayloadContact",
     "Simulator",
     "TrueState",
     "UavTeam",
+    "Wind",
 ]

@@ -14,12 +14,15 @@ construction. Stiff elastic cables are integrated with enough sub-steps to keep
 
 import math
 
+import numpy as np
+
 from tetherlift.contracts import LoopStatus
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
 from tetherlift.sim.translation import translation_step
 
+CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
 STATUS_OK = int(LoopStatus.OK)
 STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
 NONFINITE_QUANTITIES = (
@@ -79,6 +82,26 @@ def refresh_reports(model, st):
         st.cable_hits,
         st.payload_hits,
     )
+    for i in range(st.cable_cut.shape[0]):
+        if st.cable_cut[i]:  # no cable left to hit anything
+            for k in range(st.cable_hits.shape[1]):
+                st.cable_hits[i, k] = False
+
+
+@kernel
+def _blow(model, st):
+    """Advance the wind by one step: the mean plus first-order (Dryden) gusts, each axis an
+    Ornstein-Uhlenbeck process (numba's generator, seeded with the motion capture)."""
+    tau = model.gust_time
+    for c in range(3):
+        gust = st.wind[c] - model.wind_mean[c]
+        if tau > 0.0 and model.gust_sigma[c] > 0.0:
+            decay = math.exp(-model.dt / tau)
+            spread = model.gust_sigma[c] * math.sqrt(1.0 - decay * decay)
+            gust = decay * gust + spread * np.random.normal(0.0, 1.0)
+        else:
+            gust = 0.0
+        st.wind[c] = model.wind_mean[c] + gust
 
 
 @kernel
@@ -91,11 +114,24 @@ def step_kernel(model, st, ws, thrust, torque, f_ext):
     STATUS_TENSION_SOLVE if a tension solve failed.
     """
     n = st.uav_pos.shape[0]
+    now = st.time[0]
     for i in range(n):
         st.thrust_applied[i] = min(model.thrust_max[i], max(model.thrust_min[i], thrust[i]))
         for c in range(3):
             lim = model.torque_max[i, c]
             st.torque_applied[i, c] = min(lim, max(-lim, torque[i, c]))
+        if now >= model.uav_lost_time[i]:  # its rotors have stopped
+            st.thrust_applied[i] = 0.0
+            for c in range(3):
+                st.torque_applied[i, c] = 0.0
+        if now >= model.cable_cut_time[i] and not st.cable_cut[i]:
+            st.cable_cut[i] = True
+            model.cable_length[i] = CUT_LENGTH_M
+    _blow(model, st)
+    for i in range(n):
+        for c in range(3):
+            drag = model.uav_drag[i] * (st.wind[c] - st.uav_vel[i, c])
+            ws.force_held[i, c] = f_ext[i, c] + drag
     h = model.dt / model.substeps
     status = 0
     for i in range(n):
@@ -125,7 +161,7 @@ def step_kernel(model, st, ws, thrust, torque, f_ext):
             st.body_rate,
             st.rotation,
         )
-        if translation_step(model, st, st.thrust_applied, f_ext, h, ws) < 0:
+        if translation_step(model, st, st.thrust_applied, ws.force_held, h, ws) < 0:
             status = STATUS_TENSION_SOLVE
         for i in range(n):
             taut_now = ws.lam_avg[i] > 0.0 or st.impulse[i] > 0.0

@@ -43,6 +43,12 @@ class ModelArrays(NamedTuple):
     obstacle_wp_time: np.ndarray  # (K,) s
     obstacle_wp_xy: np.ndarray  # (K, 2) m
     obstacle_velocity: np.ndarray  # (m, 2) m/s, drift after the last waypoint
+    uav_lost_time: np.ndarray  # (n,) s, when UAV i's rotors stop (inf: never)
+    cable_cut_time: np.ndarray  # (n,) s, when cable i snaps or is released (inf: never)
+    wind_mean: np.ndarray  # (3,) m/s, the mean wind
+    gust_sigma: np.ndarray  # (3,) m/s, the gusts' standard deviation per axis
+    gust_time: float  # s, the gusts' correlation time (first-order Dryden form; 0: no gusts)
+    uav_drag: np.ndarray  # (n,) N s/m, linear air drag of each UAV (relative to the wind)
 
 
 class StateArrays(NamedTuple):
@@ -71,6 +77,8 @@ class StateArrays(NamedTuple):
     uav_clearance: np.ndarray  # (n, m) m, UAV body sphere to cylinder surface
     cable_hits: np.ndarray  # (n, m) bool, cable segment i passes through cylinder k
     payload_hits: np.ndarray  # (m,) bool, payload inside cylinder k
+    wind: np.ndarray  # (3,) m/s, the wind now (mean plus gust)
+    cable_cut: np.ndarray  # (n,) bool, cable i has snapped or been released
 
 
 class Workspace(NamedTuple):
@@ -108,6 +116,7 @@ class Workspace(NamedTuple):
     index: np.ndarray  # (n,) int64
     taut_prev: np.ndarray  # (n,) bool, cable taut at the end of the previous sub-step
     lam_step: np.ndarray  # (n,) N, mean tension magnitude over the step's sub-steps
+    force_held: np.ndarray  # (n, 3) N, the extra force plus the wind's drag, held over a step
 
 
 def make_workspace(n: int) -> Workspace:
@@ -146,6 +155,7 @@ def make_workspace(n: int) -> Workspace:
         index=np.zeros(n, dtype=np.int64),
         taut_prev=np.zeros(n, dtype=np.bool_),
         lam_step=f(n),
+        force_held=f((n, 3)),
     )
 
 
@@ -178,4 +188,6 @@ def make_state(n: int, m: int) -> StateArrays:
         uav_clearance=f((n, m)),
         cable_hits=np.zeros((n, m), dtype=np.bool_),
         payload_hits=np.zeros(m, dtype=np.bool_),
+        wind=f(3),
+        cable_cut=np.zeros(n, dtype=np.bool_),
     )

@@ -156,3 +156,84 @@ class Cylinder:
             if np.any(np.diff(t) <= 0.0):
                 raise ConfigError(f"{name}.times: must be strictly increasing, got {t.tolist()}")
         return cls(float(r), wp, t, vel)
+
+
+@dataclass(frozen=True)
+class Faults:
+    """What breaks during a flight (truth side: the team is not told).
+
+    Attributes
+    ----------
+    uav_lost_s : (n,) s, when each UAV's rotors stop (its thrust and torques drop to zero;
+        ``inf``: never).
+    cable_cut_s : (n,) s, when each cable snaps, or is released from its UAV (from then it
+        carries nothing; ``inf``: never).
+    """
+
+    uav_lost_s: np.ndarray
+    cable_cut_s: np.ndarray
+
+    @classmethod
+    def none(cls, n: int) -> Faults:
+        """No faults for n UAVs."""
+        return cls(np.full(n, np.inf), np.full(n, np.inf))
+
+    @classmethod
+    def build(cls, n: int, uav_lost=(), cable_cut=()) -> Faults:
+        """From ``(uav, at_s)`` pairs: rotors stopping and cables cut."""
+        lost, cut = np.full(n, np.inf), np.full(n, np.inf)
+        for name, pairs, times in (("uav_lost", uav_lost, lost), ("cable_cut", cable_cut, cut)):
+            for k, (i, at_s) in enumerate(pairs):
+                if not 0 <= int(i) < n:
+                    raise ConfigError(f"faults.{name}[{k}]: no UAV {i} in a team of {n}")
+                t = as_array(f"faults.{name}[{k}].at_s", at_s, ())
+                require_non_negative(f"faults.{name}[{k}].at_s", t)
+                times[int(i)] = min(times[int(i)], float(t))
+        return cls(lost, cut)
+
+    def check(self, n: int) -> None:
+        """Shapes and values for a team of n."""
+        for name in ("uav_lost_s", "cable_cut_s"):
+            times = np.asarray(getattr(self, name), dtype=float)
+            if times.shape != (n,) or np.any(np.isnan(times)) or np.any(times < 0.0):
+                raise ConfigError(f"faults.{name}: need {n} times >= 0 s (inf: never)")
+
+
+DRAG_PER_KG = 0.1  # N s/m of linear air drag per kg of airframe, when none is given
+
+
+@dataclass(frozen=True)
+class Wind:
+    """A mean wind plus gusts, pushing the UAVs and the payload by linear drag.
+
+    The gusts follow the first-order (Dryden) form on each axis: an Ornstein-Uhlenbeck
+    process of standard deviation ``gust_m_s`` and correlation time ``gust_time_s``. A UAV of
+    drag ``c`` (N s/m) feels ``c (w - v)``; the payload its own ``Payload.drag`` times the
+    same relative velocity.
+
+    Attributes
+    ----------
+    mean_m_s : (3,) m/s.  gust_m_s : (3,) m/s.  gust_time_s : s (0: no gusts).
+    uav_drag_n_s_m : N s/m per UAV, or ``None`` for ``DRAG_PER_KG`` times its mass.
+    """
+
+    mean_m_s: tuple = (0.0, 0.0, 0.0)
+    gust_m_s: tuple = (0.0, 0.0, 0.0)
+    gust_time_s: float = 0.0
+    uav_drag_n_s_m: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("mean_m_s", "gust_m_s"):
+            value = as_array(f"wind.{name}", getattr(self, name), (3,))
+            object.__setattr__(self, name, tuple(float(x) for x in value))
+        require_non_negative("wind.gust_m_s", np.array(self.gust_m_s))
+        require_non_negative("wind.gust_time_s", as_array("wind.gust_time_s", self.gust_time_s, ()))
+        if self.uav_drag_n_s_m is not None:
+            drag = as_array("wind.uav_drag_n_s_m", self.uav_drag_n_s_m, ())
+            require_non_negative("wind.uav_drag_n_s_m", drag)
+
+    def drag_per_uav(self, mass: np.ndarray) -> np.ndarray:
+        """(n,) N s/m."""
+        if self.uav_drag_n_s_m is None:
+            return DRAG_PER_KG * np.asarray(mass, dtype=float)
+        return np.full(len(mass), float(self.uav_drag_n_s_m))

@@ -11,6 +11,7 @@ them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -41,6 +42,12 @@ class MotionCapture:
     delay_steps : int >= 0
         The observation at step k is the measurement taken at step ``k - delay_steps``
         (the first measurement is repeated until enough steps have passed).
+    dropout_rate : in [0, 1)
+        The probability that a UAV's measurement of a step is lost: the team keeps what it
+        saw of that UAV last.
+    outlier_rate : in [0, 1); outlier_m : m
+        The probability that a UAV's position of a step is off by ``outlier_m`` in a random
+        direction (a mis-tracked marker).
     seed : int
         Seeds numba's random generator when the sensor is built; runs with the same seed and
         the same inputs are identical.
@@ -51,6 +58,9 @@ class MotionCapture:
     attitude_noise_rad: float = 0.0
     rate_noise_rad_s: float = 0.0
     delay_steps: int = 0
+    dropout_rate: float = 0.0
+    outlier_rate: float = 0.0
+    outlier_m: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -68,6 +78,11 @@ class MotionCapture:
             raise ConfigError(f"sensors.delay_steps: expected an integer, got {self.delay_steps!r}")
         if self.delay_steps < 0:
             raise ConfigError(f"sensors.delay_steps: must be >= 0, got {self.delay_steps}")
+        for name in ("dropout_rate", "outlier_rate"):
+            value = float(as_array(f"sensors.{name}", getattr(self, name), ()))
+            if not 0.0 <= value < 1.0:
+                raise ConfigError(f"sensors.{name}: must be in [0, 1), got {value}")
+        require_non_negative("sensors.outlier_m", as_array("sensors.outlier_m", self.outlier_m, ()))
 
     def build(self, n: int) -> SensorArrays:
         """Allocate the sensor's buffers for n UAVs and seed the generator."""
@@ -85,6 +100,7 @@ class MotionCapture:
         )
         return SensorArrays(
             noise_std=noise,
+            faults=np.array([self.dropout_rate, self.outlier_rate, self.outlier_m], dtype=float),
             history=np.zeros((d + 1, n, _MEASURED)),
             history_time=np.zeros(d + 1),
             head=np.zeros(1, dtype=np.int64),
@@ -122,6 +138,7 @@ class SensorArrays(NamedTuple):
     """Buffers of one motion-capture system."""
 
     noise_std: np.ndarray  # (5,) std of position, velocity, angles, Euler rates, body rates
+    faults: np.ndarray  # (3,) dropout rate, outlier rate, outlier size (m)
     history: np.ndarray  # (d + 1, n, 15) ring buffer of true measurements
     history_time: np.ndarray  # (d + 1,) s, when each buffered measurement was taken
     head: np.ndarray  # (1,) int64, the slot the next measurement goes into
@@ -150,7 +167,10 @@ def observe(model, st, sensor, obs):
     lag = min(slots - 1, sensor.count[0])
     slot = (head - lag) % slots
     obs.time[0] = sensor.history_time[slot]
+    dropout, outlier_rate, outlier_m = sensor.faults[0], sensor.faults[1], sensor.faults[2]
     for i in range(n):
+        if dropout > 0.0 and sensor.count[0] > 0 and np.random.random() < dropout:
+            continue  # this UAV's frame is lost: the team keeps its last view of it
         for c in range(3):
             measured = sensor.history[slot, i]
             obs.uav_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
@@ -158,6 +178,8 @@ def observe(model, st, sensor, obs):
             obs.euler[i, c] = measured[EULER + c] + _noise(sensor.noise_std[2])
             obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(sensor.noise_std[3])
             obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(sensor.noise_std[4])
+        if outlier_rate > 0.0 and np.random.random() < outlier_rate:
+            _displace(obs.uav_pos[i], outlier_m)
     sensor.head[0] = (head + 1) % slots
     sensor.count[0] += 1
     for k in range(st.obstacle_center.shape[0]):
@@ -172,6 +194,16 @@ def observe(model, st, sensor, obs):
         model.obstacle_velocity,
         obs.obstacle_velocity,
     )
+
+
+@kernel
+def _displace(point, distance):
+    """Move ``point`` (3,) by ``distance`` in a uniformly random direction."""
+    x, y, z = np.random.normal(), np.random.normal(), np.random.normal()
+    norm = max(math.sqrt(x * x + y * y + z * z), 1e-12)
+    point[0] += distance * x / norm
+    point[1] += distance * y / norm
+    point[2] += distance * z / norm
 
 
 @kernel

@@ -26,7 +26,16 @@ from tetherlift.sim.kernel import (
     step_kernel,
 )
 from tetherlift.sim.layout import ModelArrays, StateArrays, make_state, make_workspace
-from tetherlift.sim.params import AttitudeModel, CableModel, Cables, Cylinder, Ground, Payload
+from tetherlift.sim.params import (
+    AttitudeModel,
+    CableModel,
+    Cables,
+    Cylinder,
+    Faults,
+    Ground,
+    Payload,
+    Wind,
+)
 from tetherlift.sim.state import TrueState
 from tetherlift.validation import as_array
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -53,6 +62,8 @@ class Simulator:
     ground : a floor, or ``None``.
     obstacles : cylinders, reported on, never enforced.
     attitude_model : ``"euler"`` (the paper's (1d)-(1f), default) or ``"so3"``.
+    faults : :class:`Faults` (rotors stopping, cables cut, at given times), default none.
+    wind : :class:`Wind` (mean and gusts, by drag on the UAVs and the payload), default none.
     dt : s, the fixed step.
     start_tolerance_m : a start whose cables are over-stretched by at most this is repaired by
         moving the payload to the nearest feasible point (``notices`` says so); beyond it, an
@@ -73,6 +84,8 @@ class Simulator:
         ground: Ground | None = None,
         obstacles: Sequence[Cylinder] = (),
         attitude_model: str | AttitudeModel = "euler",
+        faults: Faults | None = None,
+        wind: Wind | None = None,
         dt: float = 1e-3,
         start_tolerance_m: float = 0.02,
     ) -> None:
@@ -93,6 +106,7 @@ class Simulator:
                 f"attitude_model: expected 'euler' or 'so3', got {attitude_model!r}"
             ) from None
         self.team, self.payload, self.cables, self.ground = team, payload, cables, ground
+        self.faults, self.wind = faults, wind
         self.obstacles = tuple(obstacles)
         self.attitude_model = att
         self.notices: list[str] = []
@@ -121,6 +135,7 @@ class Simulator:
         st.uav_vel[:] = vel
         st.payload_pos[:] = ppos
         st.payload_vel[:] = pvel
+        st.wind[:] = self.model.wind_mean
         st.euler[:] = euler
         for i in range(n):
             st.quat[i] = quat_from_euler(*euler[i])
@@ -168,6 +183,9 @@ class Simulator:
 
     def _pack_model(self, dt: float) -> ModelArrays:
         team, cables = self.team, self.cables
+        faults = Faults.none(team.n) if self.faults is None else self.faults
+        wind = Wind() if self.wind is None else self.wind
+        faults.check(team.n)
         substeps = 1
         if cables.model == CableModel.ELASTIC:
             inv_mass = 1.0 / float(np.min(team.mass)) + 1.0 / self.payload.mass
@@ -197,7 +215,7 @@ class Simulator:
             payload_mass=self.payload.mass,
             payload_drag=self.payload.drag,
             cable_model=int(cables.model),
-            cable_length=cables.length,
+            cable_length=cables.length.copy(),  # a cut cable's grows out of reach
             cable_stiffness=cables.stiffness,
             cable_damping=cables.damping,
             capture_gap_m=CAPTURE_GAP_M,
@@ -210,6 +228,12 @@ class Simulator:
             obstacle_wp_time=np.ascontiguousarray(wp_time, dtype=float),
             obstacle_wp_xy=np.ascontiguousarray(wp_xy, dtype=float),
             obstacle_velocity=np.array([o.velocity for o in obs], dtype=float).reshape(-1, 2),
+            uav_lost_time=faults.uav_lost_s.copy(),
+            cable_cut_time=faults.cable_cut_s.copy(),
+            wind_mean=np.array(wind.mean_m_s),
+            gust_sigma=np.array(wind.gust_m_s),
+            gust_time=float(wind.gust_time_s),
+            uav_drag=np.zeros(team.n) if self.wind is None else wind.drag_per_uav(team.mass),
         )
 
     # ------------------------------------------------------------------ stepping

@@ -50,6 +50,8 @@ class TrueState:
     uav_clearance : (n, m) m, UAV body sphere to cylinder surface, negative inside
     cable_hits : (n, m) bool, the cable's segment crosses the cylinder (in xy)
     payload_hits : (m,) bool
+    wind : (3,) m/s, the wind now (mean plus gust)
+    cable_cut : (n,) bool, the cable has snapped or been released
     """
 
     time: float
@@ -75,6 +77,8 @@ class TrueState:
     uav_clearance: np.ndarray
     cable_hits: np.ndarray
     payload_hits: np.ndarray
+    wind: np.ndarray
+    cable_cut: np.ndarray
 
     @property
     def tension_magnitude(self) -> np.ndarray:

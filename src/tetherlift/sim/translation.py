@@ -287,7 +287,8 @@ def translation_step(model, st, thrust, f_ext, h, ws):
             ws.spl[1, c] = ws.pl0[1, c] + a * ws.kpl[s - 1, 1, c] if s else ws.pl0[1, c]
         _uav_forces(model, thrust, ws.thrust_dir[s], f_ext, landed, ws.force, ws.comp)
         for c in range(3):
-            ws.stage_payload_force[c] = ws.payload_force[c] - model.payload_drag * ws.spl[1, c]
+            airspeed = st.wind[c] - ws.spl[1, c]
+            ws.stage_payload_force[c] = ws.payload_force[c] + model.payload_drag * airspeed
         if (
             cable_tensions(
                 model,

@@ -1,10 +1,11 @@
 """Monte Carlo campaigns: many missions from one file, each written the moment it lands.
 
 A campaign is a YAML mapping (:class:`CampaignSpec`): either ``missions`` random missions of
-the generator (:mod:`tetherlift.scenarios.generate`, over the ``classes`` and ``layouts``
-given) or a ``base`` scenario with ``missions`` random ``draws`` of some of its fields
-(uniform in ``[low, high]``), optionally crossed with ``grid`` axes (``field: [values]``), and
-a ``seed``: the same file gives the same missions and the same metrics.
+the generator (:mod:`tetherlift.scenarios.generate`, over the ``classes``, ``layouts`` and
+``faults`` given, cycled in that order) or a ``base`` scenario with ``missions`` random
+``draws`` of some of its fields (uniform in ``[low, high]``), optionally crossed with
+``grid`` axes (``field: [values]``), and a ``seed``: the same file gives the same missions
+and the same metrics.
 
 Output (``out``): each finished mission writes ``missions/ID/metrics.json`` and
 ``missions/ID/scenario.yaml`` (to replay it with ``tetherlift run``), and one row of the
@@ -52,6 +53,7 @@ class CampaignSpec(BaseModel):
     missions: Annotated[int, Field(ge=0, le=MAX_MISSIONS)] = 0
     classes: list[Literal["lab", "field", "heavy"]] = list(CLASSES)
     layouts: list[Literal["clear", "slim", "cup", "traffic"]] = list(LAYOUTS)
+    faults: list[Literal["none", "uav_lost", "wind", "dropout"]] = ["none"]
     draws: dict[str, tuple[float, float]] = {}
     grid: dict[str, list] = {}
 
@@ -61,8 +63,8 @@ class CampaignSpec(BaseModel):
             raise ValueError("missions: give a number of random missions, or a base scenario")
         if self.base is None and self.draws:
             raise ValueError("draws: need a base scenario to draw its fields")
-        if not self.classes or not self.layouts:
-            raise ValueError("classes, layouts: give at least one of each")
+        if not self.classes or not self.layouts or not self.faults:
+            raise ValueError("classes, layouts, faults: give at least one of each")
         for field, (low, high) in self.draws.items():
             if not (np.isfinite(low) and np.isfinite(high) and low <= high):
                 raise ValueError(f"draws.{field}: need finite low <= high, got [{low}, {high}]")
@@ -95,9 +97,11 @@ def campaign_missions(spec: CampaignSpec) -> list[tuple[str, dict, Scenario]]:
         for k in range(spec.missions):
             team = spec.classes[k % len(spec.classes)]
             layout = spec.layouts[(k // len(spec.classes)) % len(spec.layouts)]
+            cycle = len(spec.classes) * len(spec.layouts)
+            fault = spec.faults[(k // cycle) % len(spec.faults)]
             seed = int(np.random.default_rng([spec.seed, k]).integers(2**31))
-            settings = {"class": team, "layout": layout, "generator_seed": seed}
-            bases.append((settings, random_scenario(seed, team, layout)))
+            settings = {"class": team, "layout": layout, "fault": fault, "generator_seed": seed}
+            bases.append((settings, random_scenario(seed, team, layout, fault)))
     else:
         base = load_scenario(spec.base)
         for k in range(max(spec.missions, 1)):
