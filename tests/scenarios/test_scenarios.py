@@ -243,3 +243,21 @@ def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault)
         assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, lost["uav"]]
     else:
         assert scenario.sensors.dropout_rate == 0.05 and m["faults"] == []
+
+
+def test_a_payload_mass_change_in_the_file_happens_at_its_time_and_the_estimates_follow():
+    base = load_scenario("paper-sim-4uav").model_dump(mode="json", exclude_unset=True)
+    base["duration"] = 30.0
+    base["faults"] = {"payload_mass": [{"at_s": 15.0, "mass": 9.0}]}
+    scenario = validate_scenario(base)
+    flight = fly(scenario)
+    log = flight.log
+    lift = log.tension[:, :, 2].sum(axis=1)
+    before = (log.time > 10.0) & (log.time < 15.0)
+    after = log.time > 25.0
+    g = GRAVITY_M_S2
+    assert np.mean(lift[before]) == pytest.approx(6.0 * g, rel=0.03)
+    assert np.mean(lift[after]) == pytest.approx(9.0 * g, rel=0.03)
+    assert np.mean(log.tension_est[after][:, :, 2].sum(axis=1)) == pytest.approx(9.0 * g, rel=0.03)
+    m = compute_metrics(log, scenario, flight.wall_time_s)
+    assert m["faults"] == [{"kind": "payload_mass", "at_s": 15.0, "mass": 9.0}]

@@ -97,3 +97,11 @@ def test_lost_frames_repeat_the_last_view_and_outliers_jump_by_their_size():
     wrong = errors > 1e-9
     assert 0.2 < wrong.mean() < 0.4
     np.testing.assert_allclose(errors[wrong], 0.7, rtol=1e-9)
+
+
+def test_a_cut_cable_stays_cut_when_the_payload_mass_changes():
+    sim, thrust = held(Faults.build(4, cable_cut=[(1, 0.1)]))
+    sim.advance(200, thrust)
+    sim.set_payload_mass(1.5)
+    state = sim.advance(200, thrust)
+    assert state.cable_cut[1] and np.linalg.norm(state.tension[1]) == 0.0

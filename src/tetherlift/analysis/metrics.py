@@ -162,7 +162,8 @@ def compute_metrics(
         "collisions": sum(episodes.values()),
         "collisions_by_kind": episodes,
         "faults": [{"kind": "uav_lost", **f.model_dump()} for f in scenario.faults.uav_lost]
-        + [{"kind": "cable_snap", **f.model_dump()} for f in scenario.faults.cable_snap],
+        + [{"kind": "cable_snap", **f.model_dump()} for f in scenario.faults.cable_snap]
+        + [{"kind": "payload_mass", **f.model_dump()} for f in scenario.faults.payload_mass],
         "cables_cut": int(log.cable_cut[-1].sum()),
         "wind_mean_m_s": None if scenario.wind is None else list(scenario.wind.mean_m_s),
         "stalled": bool(log.stalls[-1] > 0),

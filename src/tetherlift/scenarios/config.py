@@ -110,11 +110,19 @@ class CableSnapSpec(_Strict):
     at_s: NonNegative
 
 
+class PayloadMassSpec(_Strict):
+    """The payload's mass becomes ``mass`` (kg) at ``at_s`` (cargo picked up or dropped)."""
+
+    at_s: NonNegative
+    mass: Positive
+
+
 class FaultSpec(_Strict):
-    """What breaks in flight (the simulator's truth; the team is not told)."""
+    """What breaks or changes in flight (the simulator's truth; the team is not told)."""
 
     uav_lost: list[UavLostSpec] = []
     cable_snap: list[CableSnapSpec] = []
+    payload_mass: list[PayloadMassSpec] = []
 
 
 class WindSpec(_Strict):

@@ -140,7 +140,8 @@ def fly(
     progress: Callable[[float, float], None] | None = None,
 ) -> Flight:
     """Fly the scenario for its duration; ``progress(simulated_s, duration_s)`` after each
-    chunk. A divergence ends the flight early and is returned, not raised."""
+    chunk. The payload's mass changes at the steps its ``faults.payload_mass`` entries name.
+    A divergence ends the flight early and is returned, not raised."""
     loop = build_loop(scenario) if loop is None else loop
     compile_s = loop.compile()
     logs: list[RunLog] = []
@@ -149,9 +150,14 @@ def fly(
     chunk_steps = max(1, round(CHUNK_S / dt))
     done_steps = 0
     diverged = None
+    changes = sorted((round(c.at_s / dt), c.mass) for c in scenario.faults.payload_mass)
     t0 = time.perf_counter()
     while done_steps < total_steps:
+        while changes and changes[0][0] <= done_steps:
+            loop.sim.set_payload_mass(changes.pop(0)[1])  # from this step on
         steps = min(chunk_steps, total_steps - done_steps)
+        if changes:
+            steps = min(steps, changes[0][0] - done_steps)
         try:
             logs.append(loop.run(steps * dt, log_every=scenario.log_every))
         except SimulationDiverged as err:

@@ -19,6 +19,7 @@ from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.attitude import pack_attitude, unpack_attitude
 from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
 from tetherlift.sim.kernel import (
+    CUT_LENGTH_M,
     NONFINITE_QUANTITIES,
     STATUS_TENSION_SOLVE,
     advance_kernel,
@@ -285,6 +286,7 @@ class Simulator:
         """
         self.payload = Payload(mass_kg, self.payload.drag)
         self.model = self._pack_model(self.model.dt)
+        self.model.cable_length[self._state.cable_cut] = CUT_LENGTH_M  # still cut
 
     def check_status(self, status: int) -> None:
         """Raise :class:`SimulationDiverged` for a non-zero status of the step kernel."""
