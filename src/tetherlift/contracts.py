@@ -160,10 +160,3 @@ def make_controller_report(n: int) -> ControllerReport:
         euler_rate_d=np.zeros((n, 3)),
         saturated=np.zeros((n, 3), dtype=np.bool_),
     )
-
-
-def copy_fields(source, target) -> None:
-    """Copy every array of the named tuple ``source`` into the field of the same name of
-    ``target`` (twin types are mapped by name, never by position)."""
-    for name in source._fields:
-        np.copyto(getattr(target, name), getattr(source, name))

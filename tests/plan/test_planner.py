@@ -71,7 +71,7 @@ def test_f1_is_the_sharing_law_with_its_cap_and_slack_creep():
     formula: kappa (Gamma_ave - Gamma_i) along the regularised cable direction, capped, the
     cap shrunk for the slack cable (UAV 3) to SLACK_CREEP."""
     from tetherlift.observation import Observation
-    from tetherlift.plan.planner import SLACK_CREEP
+    from tetherlift.plan.admittance import SLACK_CREEP
 
     team = UavTeam.build(4, mass=4.0)
     arrays = make_observation_arrays(4, 0)
@@ -137,7 +137,7 @@ def test_a_slack_cable_creeps_taut_at_a_quarter_of_the_share_cap():
     """F1's cap shrinks with a UAV's share of the mean tension, to SLACK_CREEP of it for a
     slack cable: at the full cap an inextensible cable snaps taut at speed and chatters."""
     from tetherlift.observation import Observation
-    from tetherlift.plan.planner import SLACK_CREEP
+    from tetherlift.plan.admittance import SLACK_CREEP
 
     planner = FormationPlanner(UavTeam.build(4, mass=4.0), PAPER_UAVS)
     arrays = make_observation_arrays(4, 0)

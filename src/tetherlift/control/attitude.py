@@ -19,7 +19,7 @@ Torques are clipped to the UAV's own limits.
 import math
 
 from tetherlift.control.position import TORQUE_SATURATED
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 
 
 @kernel
@@ -58,9 +58,26 @@ def attitude_law(i, params, obs, cs):
         t1 = iy * wdy + (ix - iz) * wz * wx
         t2 = iz * wdz + (iy - ix) * wx * wy
     else:
-        t0 = ix * a0 - (iy - iz) * dp * dy
-        t1 = iy * a1 - (iz - ix) * dy * dr
-        t2 = iz * a2 - (ix - iy) * dr * dp
+        t0, t1, t2 = euler_model_torque(params.inertia[i], a0, a1, a2, dr, dp, dy)
+    command_torques(params, cs, i, t0, t1, t2)
+
+
+@inline_kernel
+def euler_model_torque(inertia, a0, a1, a2, dr, dp, dy):
+    """The torques (N m) that give Euler accelerations (a0, a1, a2) rad/s^2 on the paper's
+    model (1d)-(1f) at Euler rates (dr, dp, dy) rad/s: ``I a - h``."""
+    ix, iy, iz = inertia[0], inertia[1], inertia[2]
+    return (
+        ix * a0 - (iy - iz) * dp * dy,
+        iy * a1 - (iz - ix) * dy * dr,
+        iz * a2 - (ix - iy) * dr * dp,
+    )
+
+
+@inline_kernel
+def command_torques(params, cs, i, t0, t1, t2):
+    """UAV i's torque command (t0, t1, t2) N m clipped to its limits into cs.torque_cmd, and
+    whether the clip acted into cs.saturated."""
     clipped = False
     for c in range(3):
         t = t0 if c == 0 else (t1 if c == 1 else t2)

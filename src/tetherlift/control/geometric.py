@@ -34,12 +34,12 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.contracts import CommandArrays, ControllerReport, EstimateArrays
+from tetherlift.control.attitude import command_torques, euler_model_torque
 from tetherlift.control.gains import ControlGains, check_gains, gain_notices
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.position import (
     THRUST_SATURATED,
     TILT_SATURATED,
-    TORQUE_SATURATED,
     VERTICAL_FORCE_FLOOR,
 )
 from tetherlift.control.stack import inputs_finite
@@ -256,19 +256,11 @@ def geometric_step(params, cs, obs, ref, est, cmd, report):
         else:
             a0, a1, a2 = euler_rates_from_body_rates(roll, pitch, alpha[0], alpha[1], alpha[2])
             dr, dp, dy = obs.euler_rate[i, 0], obs.euler_rate[i, 1], obs.euler_rate[i, 2]
-            t0 = ix * a0 - (iy - iz) * dp * dy
-            t1 = iy * a1 - (iz - ix) * dy * dr
-            t2 = iz * a2 - (ix - iy) * dr * dp
-        torque_clipped = False
+            t0, t1, t2 = euler_model_torque(params.inertia[i], a0, a1, a2, dr, dp, dy)
+        command_torques(params, cs, i, t0, t1, t2)
         for c in range(3):
-            t = t0 if c == 0 else (t1 if c == 1 else t2)
-            lim = params.torque_max[i, c]
-            tc = min(lim, max(-lim, t))
-            torque_clipped = torque_clipped or tc != t
-            cs.torque_cmd[i, c] = tc
-            if not math.isfinite(tc):
+            if not math.isfinite(cs.torque_cmd[i, c]):
                 finite = False
-        cs.saturated[i, TORQUE_SATURATED] = torque_clipped
         if not math.isfinite(clipped):
             finite = False
         rd_roll, rd_pitch, _ = euler_from_rotation(rd)

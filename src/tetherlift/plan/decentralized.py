@@ -42,10 +42,16 @@ import numpy as np
 from tetherlift.contracts import PLANNER_COST_TERMS, PlannerReport
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
+from tetherlift.plan.admittance import (
+    cable_direction,
+    capped_share,
+    limit_motion,
+    publish_and_integrate,
+    share_scale,
+)
 from tetherlift.plan.cost import cost_gradient
 from tetherlift.plan.formation import start_ring
 from tetherlift.plan.gains import PlannerGains, make_planner_params
-from tetherlift.plan.planner import SLACK_CREEP, limit_motion
 
 GRAPHS = ("ring", "k-nearest")
 CONSENSUS = ("gossip", "dynamic")
@@ -208,20 +214,9 @@ def decentralized_step(dp, ds, obs, est, ref, report):
         t = ds.tension_f[i]
         g = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (g - mean) * (g - mean)
-        lift = pp.slack_blend * ds.average[i]
-        ux, uy, uz = t[0], t[1], t[2] + lift
-        norm = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if norm > 1e-9:
-            ux, uy, uz = ux / norm, uy / norm, uz / norm
-        else:
-            ux, uy, uz = 0.0, 0.0, 1.0
-        kappa = pp.share_scale
-        if pp.share_gain > 0.0:
-            kappa = pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight[i])
-        cap = pp.max_share
-        if ds.average[i] > 0.0:
-            cap *= min(1.0, max(SLACK_CREEP, g / ds.average[i]))
-        share = min(max(pp.sign * kappa * (ds.average[i] - g), -cap), cap)
+        ux, uy, uz = cable_direction(t, pp.slack_blend * ds.average[i])
+        raw = pp.sign * share_scale(pp, i) * (ds.average[i] - g)
+        share = capped_share(pp, raw, g, ds.average[i])
         f1 = (share * ux, share * uy, share * uz)
         for a in range(3):
             f2 = -pp.k3 * (ds.vel[i, a] + ds.grad[i, a])
@@ -230,18 +225,7 @@ def decentralized_step(dp, ds, obs, est, ref, report):
         limit_motion(pp, ds.vel[i], ds.acc[i], ds.jerk[i])
     ds.cost[0] = j1
     for i in range(n):
-        speed2 = 0.0
-        for a in range(3):
-            ref.pos[i, a] = ds.pos[i, a]
-            ref.vel[i, a] = ds.vel[i, a]
-            ref.acc[i, a] = ds.acc[i, a]
-            ref.jerk[i, a] = 0.0
-            ds.vel[i, a] += pp.dt * ds.acc[i, a]
-            speed2 += ds.vel[i, a] * ds.vel[i, a]
-        scale = 1.0 if speed2 <= pp.max_speed * pp.max_speed else pp.max_speed / math.sqrt(speed2)
-        for a in range(3):
-            ds.vel[i, a] *= scale
-            ds.pos[i, a] += pp.dt * ds.vel[i, a]
+        publish_and_integrate(pp, ds.pos, ds.vel, ds.acc, ds.jerk, ref, i)
     ds.steps[0] += 1
 
 

@@ -78,13 +78,18 @@ from tetherlift.contracts import (
 )
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
+from tetherlift.plan.admittance import (
+    cable_direction,
+    capped_share,
+    limit_motion,
+    publish_and_integrate,
+    share_scale,
+)
 from tetherlift.plan.cost import cost_gradient, payload_inside_term, separation_guard
 from tetherlift.plan.footprint import estimate_payload
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.progress import current_goal, watch_progress
 from tetherlift.plan.routing import reroute
-
-SLACK_CREEP = 0.25  # the share of F1's cap left to a slack cable (creeping it taut)
 
 
 class PlannerState(NamedTuple):
@@ -170,13 +175,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     lift = pp.slack_blend * mean
     mean_rate = 0.0
     for i in range(n):
-        t = tension_est[i]
-        ux, uy, uz = t[0], t[1], t[2] + lift
-        norm = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if norm > 1e-9:
-            ux, uy, uz = ux / norm, uy / norm, uz / norm
-        else:
-            ux, uy, uz = 0.0, 0.0, 1.0
+        ux, uy, uz = cable_direction(tension_est[i], lift)
         ps.direction[i, 0] = ux
         ps.direction[i, 1] = uy
         ps.direction[i, 2] = uz
@@ -190,14 +189,9 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         t = tension_est[i]
         gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (gamma - mean) * (gamma - mean)
-        kappa = pp.share_scale
-        if pp.share_gain > 0.0:
-            kappa = pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight[i])
+        kappa = share_scale(pp, i)
         raw = pp.sign * kappa * (mean - gamma)
-        cap = pp.max_share
-        if mean > 0.0:
-            cap *= min(1.0, max(SLACK_CREEP, gamma / mean))
-        share = min(max(raw, -cap), cap)
+        share = capped_share(pp, raw, gamma, mean)
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
         rate = pp.sign * kappa * (mean_rate - ps.share_rate[i])
@@ -222,26 +216,6 @@ def _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period):
             else:
                 ps.tension_f[i, a] += min(period / tau, 1.0) * (raw - ps.tension_f[i, a])
             ps.tension_f_rate[i, a] = (raw - ps.tension_f[i, a]) / tau
-
-
-@inline_kernel
-def limit_motion(pp, vel, acc, jerk):
-    """Keep one UAV's desired acceleration within ``max_accel`` (its jerk then loses the
-    component that would grow the magnitude: the derivative of the saturated vector) and stop
-    it accelerating beyond ``max_speed``. vel, acc, jerk: (3,) views, changed in place."""
-    norm = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
-    if norm > pp.max_accel:
-        scale = pp.max_accel / norm
-        radial = (jerk[0] * acc[0] + jerk[1] * acc[1] + jerk[2] * acc[2]) / (norm * norm)
-        for a in range(3):
-            jerk[a] = scale * (jerk[a] - radial * acc[a])
-            acc[a] *= scale
-    speed2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]
-    if speed2 >= pp.max_speed * pp.max_speed:
-        along = (acc[0] * vel[0] + acc[1] * vel[1] + acc[2] * vel[2]) / speed2
-        if along > 0.0:
-            for a in range(3):
-                acc[a] -= along * vel[a]
 
 
 @inline_kernel
@@ -331,18 +305,7 @@ def plan_step(pp, ps, obs, est, ref, report):
                 ps.acc[i, a] = acc
             limit_motion(pp, ps.vel[i], ps.acc[i], ps.jerk[i])
     for i in range(n):
-        speed2 = 0.0
-        for a in range(3):
-            ref.pos[i, a] = ps.pos[i, a]
-            ref.vel[i, a] = ps.vel[i, a]
-            ref.acc[i, a] = ps.acc[i, a]
-            ref.jerk[i, a] = ps.jerk[i, a]
-            ps.vel[i, a] += pp.dt * ps.acc[i, a]
-            speed2 += ps.vel[i, a] * ps.vel[i, a]
-        scale = 1.0 if speed2 <= pp.max_speed * pp.max_speed else pp.max_speed / math.sqrt(speed2)
-        for a in range(3):
-            ps.vel[i, a] *= scale
-            ps.pos[i, a] += pp.dt * ps.vel[i, a]
+        publish_and_integrate(pp, ps.pos, ps.vel, ps.acc, ps.jerk, ref, i)
     ps.steps[0] += 1
 
 
