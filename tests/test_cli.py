@@ -67,12 +67,13 @@ def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
     assert metrics["completed"] and metrics["reached_target"]
     table = pq.read_table(out / "log.parquet")
     assert table.num_rows == round(45.0 / 0.01)
-    assert {"time_s", "uav0_x", "tension_est2_N", "J1_true", "obstacle1_x"} <= set(
-        table.schema.names
-    )
+    assert {"time", "payload_x", "J1_true", "J1_est", "payload_swing"} <= set(table.schema.names)
+    uavs = pq.read_table(out / "log_uavs.parquet")
+    assert uavs.num_rows == 3 * table.num_rows
+    assert sorted(set(uavs["uav"].to_pylist())) == [1, 2, 3]
     for kind, count in metrics["collisions_by_kind"].items():
         assert count == 0 and not any(table[f"contacts_{kind}"].to_numpy())
-    clearance = table["clearance_uav_obstacle_m"].to_numpy()
+    clearance = table["clearance_uav_obstacle"].to_numpy()
     assert clearance.min() == metrics["min_obstacle_clearance_m"]
     for name in ("fig6_formation", "fig7_polygon", "fig8_distances", "fig9_tensions", "fig10_cost"):
         assert (out / f"{name}.png").stat().st_size > 10_000

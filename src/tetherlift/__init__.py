@@ -11,8 +11,10 @@ Frames and units: inertial world frame with z up, gravity (0, 0, -9.81) m/s^2, S
 throughout (m, s, kg, N, N m, rad).
 """
 
+from importlib.metadata import version
+
 from tetherlift.errors import ConfigError, SimulationDiverged, TetherliftError
 
-__version__ = "0.1.0"
+__version__ = version("tetherlift")  # pyproject.toml's, the one place it is written
 
 __all__ = ["ConfigError", "SimulationDiverged", "TetherliftError", "__version__"]

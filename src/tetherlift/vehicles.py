@@ -39,6 +39,11 @@ class UavTeam:
     torque_max: np.ndarray
 
     @property
+    def weight(self) -> np.ndarray:
+        """(n,) N, each UAV's weight."""
+        return self.mass * GRAVITY_M_S2
+
+    @property
     def n(self) -> int:
         """Number of UAVs."""
         return int(self.mass.shape[0])

@@ -18,7 +18,7 @@ def held(faults=None, wind=None, payload_drag=0.0):
         faults=faults,
         wind=wind,
     )
-    thrust = sim.hover_thrust() + 1.0 * GRAVITY_M_S2 / 4
+    thrust = sim.team.weight + 1.0 * GRAVITY_M_S2 / 4
     return sim, thrust
 
 
@@ -52,7 +52,7 @@ def test_a_payload_in_steady_wind_drifts_at_the_wind_speed():
         payload_position=[0.0, 0.0, 0.0],
         wind=Wind(mean_m_s=(3.0, -1.0, 0.0), uav_drag_n_s_m=0.0),
     )
-    sim.advance(3000, sim.hover_thrust())  # 12 time constants
+    sim.advance(3000, sim.team.weight)  # 12 time constants
     v = sim.state.payload_vel
     assert v[0] == pytest.approx(3.0, abs=1e-3) and v[1] == pytest.approx(-1.0, abs=1e-3)
 

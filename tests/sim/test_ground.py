@@ -57,7 +57,7 @@ def test_a_payload_sliding_on_the_floor_slows_at_mu_g():
         payload_velocity=[v0, 0.0, 0.0],
         ground=Ground(0.0, mu),
     )
-    hover = sim.hover_thrust()
+    hover = sim.team.weight
     for k in (50, 100):
         state = sim.advance(50, hover)
         assert not state.taut.any()

@@ -34,7 +34,7 @@ def fly(model, torque_fn, seconds=1.0):
         uav_positions=uavs,
         attitude_model=model,
     )
-    thrust = sim.hover_thrust() + 1.5 * 9.81 / 3
+    thrust = sim.team.weight + 1.5 * 9.81 / 3
     out = []
     for k in range(round(seconds / sim.dt)):
         s = sim.step(thrust, torque_fn(k * sim.dt))
@@ -74,7 +74,7 @@ def test_elastic_cables_approach_inextensible_ones_as_stiffness_grows():
         )
         # taut start, then the team climbs and sways: no impacts, only cable compliance
         force = np.array([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -0.5, 0.0]])
-        s = sim.advance(1500, sim.hover_thrust() + 2.0 * 9.81 / 3 + 2.0, None, force)
+        s = sim.advance(1500, sim.team.weight + 2.0 * 9.81 / 3 + 2.0, None, force)
         return s.payload_pos, s.tension_magnitude
 
     ref_pos, _ref_t = run("inextensible")

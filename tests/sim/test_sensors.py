@@ -17,7 +17,7 @@ def test_a_delay_of_d_steps_shows_the_true_state_of_d_steps_ago():
     )
     delay = 7
     sensor = Sensor(sim, MotionCapture(delay_steps=delay))
-    thrust = sim.hover_thrust() + 1.5 * 9.81 / 3
+    thrust = sim.team.weight + 1.5 * 9.81 / 3
     truths, seen = [], []
     for _ in range(40):
         state = sim.state

@@ -114,3 +114,26 @@ def test_default_start_hangs_the_payload_at_rest():
     np.testing.assert_allclose(
         sim.state.payload_pos, lowest_point_reference(uavs, lengths), atol=1e-6
     )
+
+
+def test_hover_thrust_carries_each_uavs_share_of_the_payload():
+    # n UAVs on a ring over the payload: by symmetry each cable carries m_p g / n vertically.
+    from tetherlift.cli.bench import held_ring
+
+    for n in (3, 7):
+        sim, _, _ = held_ring(n, payload_mass_kg=6.0)
+        thrust = sim.hover_thrust()
+        assert np.allclose(thrust, sim.team.weight + 6.0 * GRAVITY_M_S2 / n, rtol=1e-12)
+
+
+def test_hover_thrust_leaves_a_slack_cable_out_and_sums_to_the_system_weight():
+    sim = Simulator(
+        UavTeam.build(4, mass=2.0),
+        Payload(3.0),
+        Cables.build([5.0, 5.0, 5.0, 9.0]),  # the fourth cable hangs slack
+        uav_positions=[*ring(3, 3.0, 4.0), [0.5, 0.5, 4]],  # three cables exactly taut
+        payload_position=[0, 0, 0],
+    )
+    thrust = sim.hover_thrust()
+    assert thrust[3] == sim.team.weight[3]
+    assert np.isclose(thrust.sum(), sim.team.weight.sum() + 3.0 * GRAVITY_M_S2, rtol=1e-12)

@@ -8,7 +8,10 @@ plane (m, negative when intersecting):
   cable hangs in the vertical plane through its ends, so its xy trace is the same
   segment), to cylinder surface;
 * ``payload_obstacle`` (K, m): the payload (a point mass) to cylinder surface;
-* ``uav_uav`` (K, n(n-1)/2): the gap between two UAV bodies.
+* ``uav_uav`` (K, P): the gap between two UAV bodies, for the P pairs that come within
+  touching or are the closest of some sample (``uav_uav_pairs`` (P, 2), from 0; see
+  :func:`~tetherlift.analysis.geometry.near_pairs`): every contact and every sample's least
+  gap, in memory linear in the team (a 200-UAV team has 19,900 pairs).
 
 An episode is a contact of one pair (a body and a cylinder, or two bodies) from the sample
 it starts to the sample it ends; :func:`contact_episodes` counts them per kind, and
@@ -21,7 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.analysis.geometry import inside_hulls, pair_distances
+from tetherlift.analysis.geometry import inside_hulls, near_pairs
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -44,14 +47,15 @@ def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.nd
 
 
 def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
-    """Every clearance of the module docstring, keyed by kind."""
+    """Every clearance of the module docstring, keyed by kind, and ``uav_uav_pairs``."""
     uav = log.uav_pos[:, :, None, :2]  # (K, n, 1, 2)
     payload = log.payload_pos[:, None, None, :2]  # (K, 1, 1, 2)
     centre = log.obstacle_center[:, None, :, :]  # (K, 1, m, 2)
     radius = np.array([o.radius for o in scenario.obstacles], dtype=float)
     body = scenario.uav.body_radius
-    separation, _ = pair_distances(log.uav_pos)
+    separation, pairs = near_pairs(log.uav_pos, 2.0 * body)
     return {
+        "uav_uav_pairs": pairs,
         "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body,
         "uav_uav": separation - 2.0 * body,
         "cable_obstacle": np.where(
@@ -100,7 +104,7 @@ def contact_events(log: RunLog, scenario: Scenario) -> list[ContactEvent]:
     clearances = system_clearances(log, scenario)
     uav = log.uav_pos[:, :, :2]
     payload = log.payload_pos[:, :2]
-    _, pairs = pair_distances(log.uav_pos)
+    pairs = clearances["uav_uav_pairs"]
     events = []
     for kind in KINDS:
         contact = clearances[kind] < 0.0

@@ -6,8 +6,14 @@
 * ``fig7_polygon.png``: the UAVs' convex polygon at the snapshots and the payload's path.
 * ``fig8_distances.png``: UAV distances d_ij (true) against the desired d_ij^d.
 * ``fig9_tensions.png``: cable tension magnitudes, true and estimated.
-* ``fig10_cost.png``: the cost J = J1 + J2, with J1 (of the estimated tensions), J2, and J2's
-  spacing and obstacle parts (they rise when a potential activates).
+* ``fig10_cost.png``: J1 [N^2] (of the estimated tensions, and of the true ones) on one axis;
+  J2 [m^2/s] and its spacing and obstacle parts (they rise when a potential activates) on
+  another.
+
+The figures scale with the team: past ``MAX_LINES`` pairs or cables, Figs. 8 and 9 draw the
+spread over the team (its median, the 10-90 % band and the extremes) instead of one line
+each, and Fig. 8 adds the closest pair; no legend has more than ten entries. Time series are
+drawn at ``MAX_POINTS`` samples at most (a figure has fewer pixels).
 """
 
 from __future__ import annotations
@@ -19,17 +25,20 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
 from tetherlift.analysis.contacts import contact_events
-from tetherlift.analysis.geometry import convex_hull, pair_distances
+from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
 SNAPSHOTS = 8
+MAX_LINES = 10  # one line per pair or cable up to this many, then the team's spread
+MAX_POINTS = 2000  # time samples drawn per series at most
 
 
-def _save(fig, path: Path) -> None:
+def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -62,76 +71,127 @@ def _plan_view(ax, log: RunLog, scenario: Scenario, with_obstacles: bool) -> Non
     ax.grid(alpha=0.3)
 
 
-def plot_formation(log: RunLog, scenario: Scenario, path: Path) -> None:
+def plot_formation(log: RunLog, scenario: Scenario) -> Figure:
     fig, ax = plt.subplots(figsize=(6, 8))
-    for i in range(log.uav_pos.shape[1]):
-        ax.plot(log.uav_pos[:, i, 0], log.uav_pos[:, i, 1], lw=0.6, color="0.6")
+    paths = log.uav_pos[_drawn_rows(log), :, :2]
+    ax.plot(paths[..., 0], paths[..., 1], lw=0.6, color="0.6")
     _plan_view(ax, log, scenario, with_obstacles=True)
     starts = np.array([e.xy for e in contact_events(log, scenario) if e.first]).reshape(-1, 2)
     if len(starts):
         ax.plot(*starts.T, "x", color="red", ms=8, mew=2, label=f"contacts ({len(starts)})")
         ax.legend(loc="lower right", fontsize=8)
     ax.set_title(f"{scenario.name}\nformation (o UAVs, squares payload), obstacles", fontsize=10)
-    _save(fig, path)
+    return fig
 
 
-def plot_polygon(log: RunLog, scenario: Scenario, path: Path) -> None:
+def plot_polygon(log: RunLog, scenario: Scenario) -> Figure:
     fig, ax = plt.subplots(figsize=(6, 8))
-    ax.plot(log.payload_pos[:, 0], log.payload_pos[:, 1], color="k", lw=1.0, label="payload")
+    path_xy = log.payload_pos[_drawn_rows(log), :2]
+    ax.plot(*path_xy.T, color="k", lw=1.0, label="payload")
     _plan_view(ax, log, scenario, with_obstacles=False)
     ax.legend(loc="lower right")
     ax.set_title(f"{scenario.name}\nthe UAVs' convex polygon and the payload", fontsize=10)
-    _save(fig, path)
+    return fig
 
 
-def plot_distances(log: RunLog, scenario: Scenario, path: Path) -> None:
-    actual, pairs = pair_distances(log.uav_pos)
-    desired, _ = pair_distances(log.ref_pos)
+def _drawn_rows(log: RunLog, keep: np.ndarray | None = None) -> np.ndarray:
+    """At most MAX_POINTS evenly spaced rows (of those ``keep`` selects), the last included."""
+    rows = np.arange(len(log.time)) if keep is None else np.flatnonzero(keep)
+    if len(rows) <= MAX_POINTS:
+        return rows
+    return rows[np.unique(np.linspace(0, len(rows) - 1, MAX_POINTS).round().astype(int))]
+
+
+ENVELOPE = [0, 10, 50, 90, 100]  # percentiles drawn: extremes, band, median
+
+
+def _envelope(ax, t: np.ndarray, spread: np.ndarray, colour, label: str, ls: str = "-") -> None:
+    """A team's spread over time, ``spread`` (5, K) the ENVELOPE percentiles: median,
+    10-90 % band, extremes."""
+    low, p10, median, p90, high = spread
+    ax.fill_between(t, p10, p90, color=colour, alpha=0.3 if ls == "-" else 0.15, lw=0)
+    ax.plot(t, median, color=colour, lw=1.2, ls=ls, label=f"{label}: median, 10-90 %")
+    ax.plot(t, low, color=colour, lw=0.6, ls=ls, alpha=0.7)
+    ax.plot(t, high, color=colour, lw=0.6, ls=ls, alpha=0.7, label=f"{label}: min and max")
+
+
+def plot_distances(log: RunLog, scenario: Scenario) -> Figure:
+    rows = _drawn_rows(log)
+    t, uav, ref = log.time[rows], log.uav_pos[rows], log.ref_pos[rows]
+    n = uav.shape[1]
+    pair_count = n * (n - 1) // 2
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    colours = plt.cm.tab20(np.linspace(0.0, 1.0, len(pairs)))
-    for p, (i, j) in enumerate(pairs):
-        ax.plot(log.time, actual[:, p], color=colours[p], lw=1.0, label=f"d{i + 1}{j + 1}")
-        ax.plot(log.time, desired[:, p], color=colours[p], lw=1.0, ls="--")
+    if pair_count <= MAX_LINES:
+        (actual, pairs), (desired, _) = pair_distances(uav), pair_distances(ref)
+        colours = plt.cm.tab10(np.arange(pair_count) % 10)
+        for p, (i, j) in enumerate(pairs):
+            ax.plot(t, actual[:, p], color=colours[p], lw=1.0, label=f"d{i + 1},{j + 1}")
+            ax.plot(t, desired[:, p], color=colours[p], lw=1.0, ls="--")
+        title = "UAV distances d_ij (solid) and desired d_ij^d (dashed)"
+    else:
+        actual = pair_distance_percentiles(uav, ENVELOPE)
+        _envelope(ax, t, actual, "tab:blue", "d_ij")
+        desired = pair_distance_percentiles(ref, ENVELOPE)
+        _envelope(ax, t, desired, "tab:orange", "d_ij^d", ls="--")
+        ax.plot(t, actual[0], color="crimson", lw=1.0, label="closest pair")
+        ax.axhline(2.0 * scenario.uav.body_radius, color="k", lw=0.8, ls=":", label="bodies touch")
+        ax.set_yscale("log")
+        title = f"Distances of the {pair_count} UAV pairs (true solid, desired dashed)"
     ax.set_xlabel("t [s]")
     ax.set_ylabel("distance [m]")
-    ax.set_title("UAV distances d_ij (solid) and desired d_ij^d (dashed)")
-    if len(pairs) <= 10:
-        ax.legend(ncol=5, fontsize=7)
+    ax.set_title(title)
+    ax.legend(ncol=5 if pair_count <= MAX_LINES else 2, fontsize=7)
     ax.grid(alpha=0.3)
-    _save(fig, path)
+    return fig
 
 
-def plot_tensions(log: RunLog, scenario: Scenario, path: Path) -> None:
-    true = np.linalg.norm(log.tension, axis=2)
-    estimate = np.linalg.norm(log.tension_est, axis=2)
+def plot_tensions(log: RunLog, scenario: Scenario) -> Figure:
+    rows = _drawn_rows(log)
+    t = log.time[rows]
+    true = np.linalg.norm(log.tension[rows], axis=2)
+    estimate = np.linalg.norm(log.tension_est[rows], axis=2)
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    colours = plt.cm.tab10(np.arange(true.shape[1]) % 10)
-    for i in range(true.shape[1]):
-        ax.plot(log.time, true[:, i], color=colours[i], lw=1.0, label=f"cable {i + 1}")
-        ax.plot(log.time, estimate[:, i], color=colours[i], lw=0.8, ls="--")
+    n = true.shape[1]
+    if n <= MAX_LINES:
+        colours = plt.cm.tab10(np.arange(n) % 10)
+        for i in range(n):
+            ax.plot(t, true[:, i], color=colours[i], lw=1.0, label=f"cable {i + 1}")
+            ax.plot(t, estimate[:, i], color=colours[i], lw=0.8, ls="--")
+        title = "Cable tensions: true (solid) and estimated (dashed)"
+    else:
+        _envelope(ax, t, np.percentile(true, ENVELOPE, axis=1), "tab:blue", "true")
+        _envelope(
+            ax, t, np.percentile(estimate, ENVELOPE, axis=1), "tab:orange", "estimated", ls="--"
+        )
+        title = f"Tensions of the {n} cables: true (solid) and estimated (dashed)"
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tension [N]")
-    ax.set_title("Cable tensions: true (solid) and estimated (dashed)")
-    ax.legend(ncol=4, fontsize=7)
+    ax.set_title(title)
+    ax.legend(ncol=4 if n <= MAX_LINES else 2, fontsize=7)
     ax.grid(alpha=0.3)
-    _save(fig, path)
+    return fig
 
 
-def plot_cost(log: RunLog, scenario: Scenario, path: Path) -> None:
-    k = log.planning if log.planning.any() else np.ones_like(log.planning)
-    t, j1, j2 = log.time[k], log.cost[k, 0], log.cost[k, 1]
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    floor = 1e-6
-    ax.semilogy(t, np.maximum(j1 + j2, floor), color="k", lw=1.4, label="J = J1 + J2")
-    ax.semilogy(t, np.maximum(j1, floor), lw=1.0, label="J1 (estimated tensions) [N^2]")
-    ax.semilogy(t, np.maximum(j2, floor), lw=1.0, label="J2 [m^2/s]")
-    for part, label in ((2, "spacing"), (3, "obstacles")):
-        ax.semilogy(t, np.maximum(log.cost[k, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
-    ax.set_xlabel("t [s]")
-    ax.set_title("Planning cost")
-    ax.legend(loc="lower left", fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    _save(fig, path)
+def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
+    rows = _drawn_rows(log, log.planning if log.planning.any() else None)
+    t, cost = log.time[rows], log.cost[rows]
+    gamma = np.linalg.norm(log.tension[rows], axis=2)
+    j1_true = np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    floor = 1e-9
+    top.semilogy(t, np.maximum(cost[:, 0], floor), lw=1.0, label="J1 of the estimated tensions")
+    top.semilogy(t, np.maximum(j1_true, floor), lw=0.8, ls="--", label="J1 of the true tensions")
+    top.set_ylabel("J1 [N^2]")
+    top.set_title("Planning cost: tension sharing J1 (top), formation J2 (bottom)")
+    bottom.semilogy(t, np.maximum(cost[:, 1], floor), color="k", lw=1.2, label="J2")
+    for part, label in ((2, "spacing"), (3, "obstacles"), (4, "target")):
+        bottom.semilogy(t, np.maximum(cost[:, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
+    bottom.set_ylabel("J2 [m^2/s]")
+    bottom.set_xlabel("t [s]")
+    for ax in (top, bottom):
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    return fig
 
 
 FIGURES = {
@@ -148,6 +208,6 @@ def write_figures(log: RunLog, scenario: Scenario, out_dir: Path) -> list[Path]:
     paths = []
     for name, plot in FIGURES.items():
         path = out_dir / name
-        plot(log, scenario, path)
+        _save(plot(log, scenario), path)
         paths.append(path)
     return paths

@@ -1,6 +1,6 @@
 """The numbers of a run, from its log and its scenario (the truth is allowed here).
 
-Every metric is computed at the logged samples (every ``log_every`` steps). Definitions:
+Every metric is computed at the logged samples (every ``Scenario.log_steps`` steps). Definitions:
 
 * ``reached_target``: at the end the UAVs' centroid is within ``target_tolerance`` of the
   target and moves slower than ``settle_speed``, and the cables carry the payload
@@ -54,7 +54,7 @@ import math
 import numpy as np
 
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
-from tetherlift.analysis.geometry import inside_hulls, pair_distances
+from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import condition_margins
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -66,7 +66,7 @@ CARRIED_SHARE = 0.5  # of the payload's weight the cables must hold up for a mis
 ESTIMATOR_SKIP_S = 2.0
 
 
-def _spread(gamma: np.ndarray) -> np.ndarray:
+def tension_spread(gamma: np.ndarray) -> np.ndarray:
     """(max - min) / mean over the cables (NaN: a cut cable, left out)."""
     mean = np.nanmean(gamma, axis=-1)
     return (np.nanmax(gamma, axis=-1) - np.nanmin(gamma, axis=-1)) / np.maximum(mean, 1e-12)
@@ -117,10 +117,10 @@ def compute_metrics(
         arrival = float(t[outside[-1] + 1] if outside.size else t[0])
     planned = log.planning if log.planning.any() else np.ones_like(log.planning)
     first = int(np.argmax(planned))
-    separation, _ = pair_distances(log.uav_pos)
     clearances = system_clearances(log, scenario)
+    separation = clearances["uav_uav"] + 2.0 * scenario.uav.body_radius
     episodes = contact_episodes(clearances)
-    sample_s = scenario.dt * scenario.log_every
+    sample_s = scenario.dt * scenario.log_steps
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
@@ -142,8 +142,8 @@ def compute_metrics(
         "min_payload_clearance_m": _min_or_none(clearances["payload_obstacle"]),
         "obstacle_in_polygon_s": float(obstacle_in_polygon(log).sum() * sample_s),
         "payload_in_hull_fraction": float(payload_in_hull(log)[planned].mean()),
-        "tension_spread_initial": float(_spread(gamma[first])),
-        "tension_spread_final": float(_spread(gamma[final]).mean()),
+        "tension_spread_initial": float(tension_spread(gamma[first])),
+        "tension_spread_final": float(tension_spread(gamma[final]).mean()),
         "J1_initial": float(_j1(gamma[first])),
         "J1_final": float(_j1(gamma[final]).mean()),
         "tracking_rms_m": float(np.sqrt(np.mean(tracking**2))),
@@ -151,7 +151,7 @@ def compute_metrics(
         if estimate_error.size
         else None,
         "payload_weight_N": weight,
-        "tension_spread_mean": float(_spread(gamma[planned]).mean()),
+        "tension_spread_mean": float(tension_spread(gamma[planned]).mean()),
         "max_tension_N": float(np.nanmax(gamma)),
         "max_thrust_N": float(log.thrust.max()),
         "mean_thrust_N": float(log.thrust.mean()),

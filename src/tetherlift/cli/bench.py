@@ -56,7 +56,7 @@ def held_ring(
     )
     q = (uavs - payload) / lengths[:, None]
     tension = payload_mass_kg * GRAVITY_M_S2 / (n * q[0, 2])
-    return sim, sim.hover_thrust(), tension * q
+    return sim, sim.team.weight, tension * q
 
 
 def bench_sim(n: int, steps: int = 20_000, repeats: int = 5) -> dict:

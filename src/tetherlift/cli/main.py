@@ -32,6 +32,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--animate", action="store_true", help="also write animation.gif")
     run.add_argument(
+        "--rerun", action="store_true", help="also write replay.rrd, a 3D replay (viz extra)"
+    )
+    run.add_argument("--mcap", action="store_true", help="also write log.mcap (Foxglove)")
+    run.add_argument(
         "--set",
         dest="settings",
         action="append",
@@ -77,6 +81,14 @@ def _parser() -> argparse.ArgumentParser:
     camp.add_argument("--no-progress", action="store_true", help="no progress bar")
     report = sub.add_parser("report", help="a campaign's success rates, metrics, worst missions")
     report.add_argument("campaign_dir", help="the campaign's output directory")
+    replay = sub.add_parser("replay", help="open a run's 3D replay (replay.rrd) in Rerun")
+    replay.add_argument("run_dir", help="a run's output directory (or a .rrd file)")
+    replay.add_argument("--web", action="store_true", help="serve the web viewer, open a browser")
+    replay.add_argument("--port", type=int, default=9090, help="the web viewer's port (--web)")
+    replay.add_argument("--no-open", action="store_true", help="do not open a browser (--web)")
+    export = sub.add_parser("export", help="write a run's log in another format")
+    export.add_argument("run_dir", help="a run's output directory")
+    export.add_argument("--csv", action="store_true", help="the log tables as CSV")
     sub.add_parser("schema", help="print the JSON Schema of scenario files")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
@@ -109,6 +121,8 @@ def main(argv: list[str] | None = None) -> int:
                 figures=not args.no_figures,
                 animate=args.animate,
                 settings=args.settings,
+                rerun=args.rerun,
+                mcap=args.mcap,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -134,6 +148,14 @@ def main(argv: list[str] | None = None) -> int:
             from tetherlift.cli import report
 
             return report.run(args.campaign_dir)
+        if args.command == "replay":
+            from tetherlift.cli import replay
+
+            return replay.run(args.run_dir, args.web, args.port, not args.no_open)
+        if args.command == "export":
+            from tetherlift.cli import export
+
+            return export.run(args.run_dir, args.csv)
         if args.command == "schema":
             from tetherlift.cli import schema
 

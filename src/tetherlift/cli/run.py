@@ -1,9 +1,12 @@
 """``tetherlift run SCENARIO [--out DIR]``: fly a scenario and write its results.
 
-DIR receives ``metrics.json`` (see :mod:`tetherlift.analysis.metrics`), ``log.parquet``
-(see :mod:`tetherlift.analysis.logfile`) and the figures of :mod:`tetherlift.analysis.figures`.
-``--animate`` adds ``animation.gif`` (:mod:`tetherlift.analysis.animation`).
-A diverged run still writes the log and metrics up to the divergence, then exits 3.
+DIR receives ``metrics.json`` (see :mod:`tetherlift.analysis.metrics`), the log's three
+Parquet tables (``log.parquet``, ``log_uavs.parquet``, ``log_obstacles.parquet``; see
+:mod:`tetherlift.analysis.logfile`) and the figures of :mod:`tetherlift.analysis.figures`.
+``--animate`` adds ``animation.gif`` (:mod:`tetherlift.analysis.animation`), ``--rerun`` the
+3D replay ``replay.rrd`` (:mod:`tetherlift.analysis.replay`), ``--mcap`` ``log.mcap`` for
+Foxglove (:mod:`tetherlift.analysis.mcap_log`). A diverged run still writes the log and
+metrics up to the divergence, then exits 3.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from tetherlift.analysis.figures import write_figures
-from tetherlift.analysis.logfile import write_log
+from tetherlift.analysis.logfile import TABLES, write_log
 from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
 from tetherlift.runlog import RunLog
@@ -123,6 +126,8 @@ def run(
     figures: bool = True,
     animate: bool = False,
     settings: list[str] = (),
+    rerun: bool = False,
+    mcap: bool = False,
 ) -> int:
     """Fly ``scenario_ref`` (a file or a built-in name), its fields overridden by
     ``settings`` (``FIELD=VALUE``), and write into ``out_dir`` (default ``results/<name>``).
@@ -132,7 +137,11 @@ def run(
         scenario = apply_settings(scenario, list(settings))
     out = Path(out_dir) if out_dir else Path("results") / scenario.name
     loop = build_loop(scenario)
-    check_writable(out, ["metrics.json", "log.parquet"])
+    if rerun:
+        from tetherlift.analysis.replay import require_rerun
+
+        require_rerun()  # before anything flies
+    check_writable(out, ["metrics.json", *(f"{t}.parquet" for t in TABLES)])
     for notice in loop.notices:
         print(f"note: {notice}")
     flight = fly(scenario, loop, progress=ProgressBar(scenario.name))
@@ -142,25 +151,35 @@ def run(
         metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
         metrics["completed"] = flight.diverged is None
         metrics["compile_time_s"] = flight.compile_time_s
-        write_log(out / "log.parquet", flight.log, scenario)
+        write_log(out, flight.log, scenario)
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     drawn = _finite_rows(flight.log)
     if figures and len(drawn.time) > 1:
         write_figures(drawn, scenario, out)
+    made = ["metrics.json", "log*.parquet"] + (["figures"] if figures else [])
     if animate and len(drawn.time) > 1:
         from tetherlift.analysis.animation import write_animation
 
         write_animation(drawn, scenario, out / "animation.gif")
+        made.append("animation.gif")
+    if rerun and len(drawn.time) > 1:
+        from tetherlift.analysis.replay import write_replay
+
+        write_replay(out / "replay.rrd", drawn, scenario)
+        made.append("replay.rrd")
+    if mcap and len(drawn.time) > 1:
+        from tetherlift.analysis.mcap_log import write_mcap
+
+        write_mcap(out / "log.mcap", drawn, scenario)
+        made.append("log.mcap")
     print(
         f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s "
         f"(compiling or loading the compiled loop took {flight.compile_time_s:.1f} s before)"
     )
     if len(flight.log.time):
         print(summary_table(metrics))
-    made = ["metrics.json", "log.parquet"] + (["figures"] if figures else [])
-    made += ["animation.gif"] if animate else []
     print(f"results in {out}/ ({', '.join(made)})")
     if flight.diverged is not None:
         print(f"tetherlift: {flight.diverged} (partial results written)", file=sys.stderr)

@@ -16,6 +16,7 @@ Errors name the field (``obstacles[2].radius``) and the reason, as one
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -44,6 +45,7 @@ Vec3 = tuple[Finite, Finite, Finite]
 MAX_STEPS = 10**9  # simulated steps of one mission
 MAX_LOG_BYTES = 4 * 2**30  # the log of one mission
 LOG_BYTES_PER_UAV = 8 * 40  # about 40 logged numbers per UAV and sample
+LOG_UAV_SAMPLES_PER_S = 8000  # the default log's budget: UAV-samples per simulated second
 
 
 class _Strict(BaseModel):
@@ -173,7 +175,9 @@ class Scenario(_Strict):
     sensors: SensorSpec = SensorSpec()
     faults: FaultSpec = FaultSpec()
     wind: WindSpec | None = None
-    log_every: Annotated[int, Strict(), Field(ge=1, le=MAX_STEPS)] = 10
+    # steps between logged samples; by default every 10 steps (100 Hz at dt = 1 ms) up to 80
+    # UAVs, then fewer, so that a large team logs at most LOG_UAV_SAMPLES_PER_S
+    log_every: Annotated[int, Strict(), Field(ge=1, le=MAX_STEPS)] | None = None
 
     @model_validator(mode="before")
     @classmethod
@@ -216,10 +220,10 @@ class Scenario(_Strict):
                 f"duration: {self.duration:g} s at dt = {self.dt:g} s is {steps:.3g} steps; at "
                 f"most {MAX_STEPS:.0e}"
             )
-        log_bytes = steps / self.log_every * len(self.uavs) * LOG_BYTES_PER_UAV
+        log_bytes = steps / self.log_steps * len(self.uavs) * LOG_BYTES_PER_UAV
         if log_bytes > MAX_LOG_BYTES:
             raise ValueError(
-                f"log_every: logging every {self.log_every} steps for {self.duration:g} s takes "
+                f"log_every: logging every {self.log_steps} steps for {self.duration:g} s takes "
                 f"{log_bytes / 2**30:.1f} GiB; at most {MAX_LOG_BYTES / 2**30:.0f} GiB (raise "
                 "log_every)"
             )
@@ -244,6 +248,15 @@ class Scenario(_Strict):
                         f"uavs: uavs[{i}] and uavs[{j}] start {d:.3g} m apart, closer than two "
                         f"bodies ({contact:.3g} m, uav.body_radius)"
                     )
+
+    @property
+    def log_steps(self) -> int:
+        """Steps between logged samples: ``log_every``, or its default for this team: every
+        10 steps, or more for a team that would log over LOG_UAV_SAMPLES_PER_S (a 200-UAV
+        team at dt = 1 ms: every 25 steps, 40 Hz)."""
+        if self.log_every is not None:
+            return self.log_every
+        return max(10, math.ceil(len(self.uavs) / (LOG_UAV_SAMPLES_PER_S * self.dt)))
 
     @property
     def goal(self) -> tuple[float, float, float]:

@@ -111,11 +111,16 @@ def _fault(fault: str, seed: int, n: int, start_s: float, cruise_s: float) -> di
 
 
 def random_scenario(
-    seed: int, team_class: str | None = None, layout: str | None = None, fault: str = "none"
+    seed: int,
+    team_class: str | None = None,
+    layout: str | None = None,
+    fault: str = "none",
+    uav_count: int | None = None,
 ) -> Scenario:
     """A random feasible scenario; the same arguments give the same scenario. ``fault`` adds
     one of FAULTS: ``uav_lost`` (a UAV of at least four releases its cable 40 % of the way),
-    ``wind`` (5 m/s mean and gusts) or ``dropout`` (5 % of the motion-capture frames lost)."""
+    ``wind`` (5 m/s mean and gusts) or ``dropout`` (5 % of the motion-capture frames lost).
+    ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms."""
     team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
     layout = LAYOUTS[(seed // 3) % 4] if layout is None else layout
     if team_class not in CLASSES:
@@ -127,6 +132,10 @@ def random_scenario(
     rng = np.random.default_rng(seed)
     (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
     n = int(rng.integers(3, 17))
+    if uav_count is not None:
+        if not 3 <= uav_count <= 4096:
+            raise ConfigError(f"uav_count: must be in [3, 4096], got {uav_count}")
+        n = int(uav_count)
     if fault == "uav_lost":
         n = max(n, 4)  # three left to carry the payload
     mass = float(math.exp(rng.uniform(math.log(mass_lo), math.log(mass_hi))))

@@ -159,7 +159,7 @@ def fly(
         if changes:
             steps = min(steps, changes[0][0] - done_steps)
         try:
-            logs.append(loop.run(steps * dt, log_every=scenario.log_every))
+            logs.append(loop.run(steps * dt, log_every=scenario.log_steps))
         except SimulationDiverged as err:
             logs.append(err.partial_log)
             diverged = err

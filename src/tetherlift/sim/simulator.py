@@ -3,7 +3,7 @@
 >>> from tetherlift.sim import Simulator, UavTeam, Payload, Cables
 >>> sim = Simulator(UavTeam.build(3), Payload(1.0), Cables.build([2.0, 2.0, 2.0]),
 ...                 uav_positions=[[1, 0, 3], [-0.5, 0.87, 3], [-0.5, -0.87, 3]])
->>> state = sim.step(thrust=sim.hover_thrust(), torque=[[0, 0, 0]] * 3)
+>>> state = sim.step(thrust=sim.hover_thrust(), torque=[[0, 0, 0]] * 3)  # payload carried
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.optimize import nnls
 
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.rotations import quat_from_euler
@@ -265,8 +266,25 @@ class Simulator:
         return self._ws
 
     def hover_thrust(self) -> np.ndarray:
-        """(n,) N: each UAV's own weight, a convenient neutral thrust."""
-        return self.team.mass * GRAVITY_M_S2
+        """(n,) N: the thrust of each UAV, level, that carries its own weight and its share of
+        the payload's in the current geometry: its weight plus the vertical part of its
+        cable's tension, the tensions being the non-negative ones of least norm that hold the
+        payload's weight (slack cables carry none). The thrusts sum to the whole system's
+        weight when the taut cables can hold the payload at rest (otherwise the shares are
+        the least-squares ones). ``team.weight`` is the UAVs' weight alone."""
+        st = self._state
+        span = st.uav_pos - st.payload_pos
+        length = np.linalg.norm(span, axis=1)
+        taut = length >= self.cables.length - TAUT_REPORT_TOL_M
+        share = np.zeros(self.n)
+        if taut.any():
+            directions = (span[taut] / length[taut, None]).T  # (3, k), payload to UAV
+            weight = np.array([0.0, 0.0, self.payload.mass * GRAVITY_M_S2])
+            tension = np.linalg.pinv(directions) @ weight
+            if np.any(tension < 0.0):  # the least-norm solution pushes on a cable
+                tension = nnls(directions, weight)[0]
+            share[taut] = tension * directions[2]
+        return self.team.weight + share
 
     def _inputs(self, thrust, torque, external_force):
         n = self.n

@@ -1,0 +1,58 @@
+"""Every file of examples/ runs as a user would run it, and says what it promises."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXPECTED = {  # what each script prints when it works
+    "scenario_from_scratch.py": "reached the target: True, collisions: 0",
+    "simulator_alone.py": "the cables lift",
+    "sweep.py": "c = 0.7: arrived",
+    "gym_env.py": "200 random steps",
+}
+
+
+def test_every_example_is_covered():
+    scripts = {p.name for p in EXAMPLES.glob("*.py")} - {"line_planner.py"}  # a plug-in
+    assert scripts == set(EXPECTED)
+
+
+@pytest.mark.parametrize("script", sorted(EXPECTED))
+def test_example_runs(script, tmp_path):
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), str(tmp_path / "out")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    assert EXPECTED[script] in done.stdout
+
+
+def test_simulator_example_carries_the_payload(tmp_path):
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / "simulator_alone.py")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    numbers = re.search(r"lift ([\d.]+) N of the payload's ([\d.]+) N", done.stdout)
+    lifted, weight = float(numbers[1]), float(numbers[2])
+    assert abs(lifted - weight) < 0.01 * weight
+
+
+def test_line_planner_scenario_runs_from_its_folder(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "tetherlift", "run", "line-planner.yaml", "--out", str(tmp_path)],
+        cwd=EXAMPLES,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "metrics.json").is_file() and (tmp_path / "log_uavs.parquet").is_file()
