@@ -34,7 +34,8 @@ def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
         cable_cut=np.zeros((k, len(uavs)), dtype=bool),
     )
     scenario = SimpleNamespace(
-        obstacles=[SimpleNamespace(radius=0.3)], uav=SimpleNamespace(body_radius=0.2)
+        obstacles=[SimpleNamespace(radius=0.3)],
+        airframe_array=lambda name: np.full(len(uavs), 0.2),
     )
     clearance = system_clearances(log, scenario)
     row = int(np.argmin(path))

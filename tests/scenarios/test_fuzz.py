@@ -134,7 +134,7 @@ def test_a_boolean_is_not_a_number_and_two_uavs_at_one_point_is_a_uavs_error(tmp
         tmp_path, capsys, yaml.safe_dump(data).encode()
     )
     data = mutated(("uavs", 1), [3.0, 0.0, 5.0])
-    assert "uavs: uavs[0] and uavs[1] start 0 m apart" in run_bytes(
+    assert "uavs: uavs[0] and uavs[1] (UAVs 1 and 2) start 0 m apart" in run_bytes(
         tmp_path, capsys, yaml.safe_dump(data).encode()
     )
     data = mutated(("duration",), 1e6)

@@ -30,14 +30,16 @@ def write_animation(
     """Write the animation to ``path`` (a .gif); returns the path."""
     rows = np.unique(np.linspace(0, len(log.time) - 1, max_frames).round().astype(int))
     xy = log.uav_pos[:, :, :2]
-    static = [
-        np.array(o.center) + sign * o.radius
-        for o in scenario.obstacles
-        if o.velocity == (0.0, 0.0)
-        for sign in (-1.0, 1.0)
-    ]
+    radius = np.array([o.radius for o in scenario.obstacles]).reshape(1, -1, 1)
+    cylinders = log.obstacle_center[rows]  # where the cylinders are in the frames drawn
     everything = np.concatenate(
-        [xy.reshape(-1, 2), log.payload_pos[:, :2], [scenario.goal[:2]], *[[p] for p in static]]
+        [
+            xy.reshape(-1, 2),
+            log.payload_pos[:, :2],
+            [scenario.goal[:2]],
+            (cylinders - radius).reshape(-1, 2),
+            (cylinders + radius).reshape(-1, 2),
+        ]
     )
     margin = 0.1 * np.ptp(everything, axis=0).max()
     low, high = everything.min(axis=0) - margin, everything.max(axis=0) + margin

@@ -52,12 +52,12 @@ def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     payload = log.payload_pos[:, None, None, :2]  # (K, 1, 1, 2)
     centre = log.obstacle_center[:, None, :, :]  # (K, 1, m, 2)
     radius = np.array([o.radius for o in scenario.obstacles], dtype=float)
-    body = scenario.uav.body_radius
-    separation, pairs = near_pairs(log.uav_pos, 2.0 * body)
+    body = scenario.airframe_array("body_radius")  # (n,) m
+    separation, pairs = near_pairs(log.uav_pos, 2.0 * float(body.max()))
     return {
         "uav_uav_pairs": pairs,
-        "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body,
-        "uav_uav": separation - 2.0 * body,
+        "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body[:, None],
+        "uav_uav": separation - body[pairs[:, 0]] - body[pairs[:, 1]],
         "cable_obstacle": np.where(
             log.cable_cut[:, :, None], np.inf, segment_point_distance(uav, payload, centre) - radius
         ),  # a cut cable hits nothing

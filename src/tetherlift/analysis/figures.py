@@ -134,7 +134,8 @@ def plot_distances(log: RunLog, scenario: Scenario) -> Figure:
         desired = pair_distance_percentiles(ref, ENVELOPE)
         _envelope(ax, t, desired, "tab:orange", "d_ij^d", ls="--")
         ax.plot(t, actual[0], color="crimson", lw=1.0, label="closest pair")
-        ax.axhline(2.0 * scenario.uav.body_radius, color="k", lw=0.8, ls=":", label="bodies touch")
+        touch = 2.0 * scenario.airframe_array("body_radius").min()
+        ax.axhline(touch, color="k", lw=0.8, ls=":", label="the smallest bodies touch")
         ax.set_yscale("log")
         title = f"Distances of the {pair_count} UAV pairs (true solid, desired dashed)"
     ax.set_xlabel("t [s]")

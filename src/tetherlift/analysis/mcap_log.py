@@ -189,12 +189,13 @@ def scene_rows(log: RunLog) -> np.ndarray:
 def scene_update(log: RunLog, scenario: Scenario, k: int, tension_max_N: float) -> dict:
     """The ``foxglove.SceneUpdate`` of logged sample k."""
     t = float(log.time[k])
-    body = scenario.uav.body_radius
+    bodies = scenario.airframe_array("body_radius")
+    body = float(bodies.mean())  # the size of the marks
     gamma = np.linalg.norm(log.tension[k], axis=1)
     entities = []
     for i in range(log.uav_pos.shape[1]):
         quat = quat_from_euler(*log.euler[k, i])
-        sphere = {"pose": _pose(log.uav_pos[k, i], quat), "size": _vec([2 * body] * 3)}
+        sphere = {"pose": _pose(log.uav_pos[k, i], quat), "size": _vec([2 * bodies[i]] * 3)}
         sphere["color"] = _color(0.1, 0.1, 0.1)
         entities.append(_entity(t, f"uav{i + 1}", spheres=[sphere]))
         if not log.cable_cut[k, i]:

@@ -118,7 +118,9 @@ def compute_metrics(
     planned = log.planning if log.planning.any() else np.ones_like(log.planning)
     first = int(np.argmax(planned))
     clearances = system_clearances(log, scenario)
-    separation = clearances["uav_uav"] + 2.0 * scenario.uav.body_radius
+    body = scenario.airframe_array("body_radius")
+    pairs = clearances["uav_uav_pairs"]
+    separation = clearances["uav_uav"] + body[pairs[:, 0]] + body[pairs[:, 1]]
     episodes = contact_episodes(clearances)
     sample_s = scenario.dt * scenario.log_steps
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
@@ -126,7 +128,7 @@ def compute_metrics(
     simulated = float(t[-1])
     swing = payload_swing_deg(log)[planned]
     gains = control_gains(scenario)
-    margins = None if gains is None else condition_margins(gains, scenario.uav.mass)
+    margins = None if gains is None else condition_margins(gains, scenario.airframe_array("mass"))
     return {
         "scenario": scenario.name,
         "n_uavs": len(scenario.uavs),

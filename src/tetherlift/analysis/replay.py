@@ -72,7 +72,8 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
     t = log.time[rows]
     time_column = [rr.TimeColumn("time", duration=t)]
     n = log.uav_pos.shape[1]
-    body = scenario.uav.body_radius
+    bodies = scenario.airframe_array("body_radius")
+    body = float(bodies.mean())  # the size of the marks
     gamma = np.linalg.norm(log.tension, axis=2)
     highest = float(gamma.max())
 
@@ -82,7 +83,7 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
         quats = np.array([quat_from_euler(*e) for e in log.euler[rows, i]])  # (w, x, y, z)
         rr.log(
             entity,
-            rr.Boxes3D(half_sizes=[body, body, 0.2 * body], colors=[40, 40, 40]),
+            rr.Boxes3D(half_sizes=[bodies[i], bodies[i], 0.2 * bodies[i]], colors=[40, 40, 40]),
             static=True,
             recording=rec,
         )

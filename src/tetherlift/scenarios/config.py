@@ -17,10 +17,21 @@ Errors name the field (``obstacles[2].radius``) and the reason, as one
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    Tag,
+    ValidationError,
+    model_validator,
+)
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.kinds import (
@@ -51,9 +62,20 @@ LOG_UAV_SAMPLES_PER_S = 8000  # the default log's budget: UAV-samples per simula
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _empty_list_key(cls, data):
+        """A list key left empty (``obstacles:`` with nothing after it, YAML's null) means an
+        empty list, as a YAML user expects."""
+        if not isinstance(data, dict):
+            return data
+        lists = {k for k, f in cls.model_fields.items() if isinstance(f.default, list)}
+        return {k: v for k, v in data.items() if not (v is None and k in lists)}
+
 
 class UavSpec(_Strict):
-    """Every UAV's airframe (the same for all)."""
+    """A UAV's airframe: ``uav:`` gives one for every UAV, or a list of one per UAV (a mixed
+    team)."""
 
     mass: Positive
     inertia: tuple[Positive, Positive, Positive] = (0.08, 0.08, 0.14)
@@ -65,17 +87,58 @@ class UavSpec(_Strict):
 class PayloadSpec(_Strict):
     mass: Positive
     position: Vec3 | None = None  # None: hanging at rest below the UAVs
+    drag_n_s_m: NonNegative = 0.0  # linear air drag, force -drag (v - wind)
 
 
 class CableSpec(_Strict):
+    """The cables: one length per UAV; ``elastic`` cables are tension-only spring-dampers
+    with ``stiffness_n_m`` and ``damping_n_s_m`` (one value for all, or one per cable)."""
+
     lengths: list[Positive]
     model: Literal["inextensible", "elastic"] = "inextensible"
+    stiffness_n_m: Positive | list[Positive] | None = None  # elastic: default 2e4
+    damping_n_s_m: NonNegative | list[NonNegative] | None = None  # elastic: default 50
+
+    @model_validator(mode="after")
+    def _elastic_only(self) -> CableSpec:
+        for name in ("stiffness_n_m", "damping_n_s_m"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if self.model != "elastic":
+                raise ValueError(f"{name}: only elastic cables have it (model: elastic)")
+            if isinstance(value, list) and len(value) != len(self.lengths):
+                raise ValueError(f"{name}: {len(value)} values for {len(self.lengths)} cables")
+        return self
+
+    def elastic_parameters(self) -> dict:
+        """Keyword arguments of :meth:`~tetherlift.sim.Cables.build` for the given values."""
+        given = {"stiffness": self.stiffness_n_m, "damping": self.damping_n_s_m}
+        return {k: v for k, v in given.items() if v is not None}
 
 
 class ObstacleSpec(_Strict):
-    center: Vec2
+    """A vertical cylinder: its ``center`` at t = 0 moving at ``velocity``, or instead of a
+    centre, ``waypoints`` (each ``[x, y]`` m) at ``times`` (s, increasing; it holds the first
+    waypoint before the first time and moves on at ``velocity`` after the last)."""
+
+    center: Vec2 | None = None
     radius: Positive
     velocity: Vec2 = (0.0, 0.0)
+    waypoints: list[Vec2] = []
+    times: list[NonNegative] = []
+
+    @model_validator(mode="after")
+    def _waypoint_times(self) -> ObstacleSpec:
+        if (self.center is None) == (not self.waypoints):
+            raise ValueError("center: give either center or waypoints (with times)")
+        if len(self.times) != len(self.waypoints):
+            raise ValueError(
+                f"times: {len(self.times)} times for {len(self.waypoints)} waypoints; need one each"
+            )
+        if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
+            raise ValueError("times: must increase")
+        return self
 
 
 class GroundSpec(_Strict):
@@ -129,14 +192,13 @@ class FaultSpec(_Strict):
 
 class WindSpec(_Strict):
     """A mean wind and first-order (Dryden) gusts, by linear drag on the UAVs and the payload
-    (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; ``payload_drag_n_s_m``: the
-    payload's own)."""
+    (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; the payload's is
+    ``payload.drag_n_s_m``)."""
 
     mean_m_s: Vec3 = (0.0, 0.0, 0.0)
     gust_m_s: tuple[NonNegative, NonNegative, NonNegative] = (0.0, 0.0, 0.0)
     gust_time_s: NonNegative = 2.0
     uav_drag_n_s_m: NonNegative | None = None
-    payload_drag_n_s_m: NonNegative = 0.0
 
 
 class SensorSpec(_Strict):
@@ -158,7 +220,10 @@ class Scenario(_Strict):
     description: str = ""
     duration: Positive
     dt: Annotated[float, Strict(), Field(ge=1e-5, le=0.05, allow_inf_nan=False)] = 1e-3
-    uav: UavSpec
+    uav: Annotated[  # one airframe for all, or a list of one per UAV
+        Annotated[UavSpec, Tag("all")] | Annotated[list[UavSpec], Tag("per-uav")],
+        Discriminator(lambda v: "per-uav" if isinstance(v, list) else "all"),
+    ]
     uavs: Annotated[list[Vec3], Field(max_length=4096)]
     payload: PayloadSpec
     cables: CableSpec
@@ -175,6 +240,7 @@ class Scenario(_Strict):
     sensors: SensorSpec = SensorSpec()
     faults: FaultSpec = FaultSpec()
     wind: WindSpec | None = None
+    attitude_model: Literal["euler", "so3"] = "euler"  # the airframes' attitude dynamics
     # steps between logged samples; by default every 10 steps (100 Hz at dt = 1 ms) up to 80
     # UAVs, then fewer, so that a large team logs at most LOG_UAV_SAMPLES_PER_S
     log_every: Annotated[int, Strict(), Field(ge=1, le=MAX_STEPS)] | None = None
@@ -182,8 +248,12 @@ class Scenario(_Strict):
     @model_validator(mode="before")
     @classmethod
     def _renamed(cls, data):
-        if isinstance(data, dict) and "control" in data:
+        if not isinstance(data, dict):
+            return data
+        if "control" in data:
             raise ValueError("control: renamed to controller (kind: smc, with the same fields)")
+        if isinstance(data.get("wind"), dict) and "payload_drag_n_s_m" in data["wind"]:
+            raise ValueError("wind.payload_drag_n_s_m: moved to payload.drag_n_s_m")
         return data
 
     @model_validator(mode="after")
@@ -194,6 +264,11 @@ class Scenario(_Strict):
             raise ValueError(
                 "target: give either target (one point) or targets (waypoints, the last one the "
                 "target)"
+            )
+        if isinstance(self.uav, list) and len(self.uav) != len(self.uavs):
+            raise ValueError(
+                f"uav: {len(self.uav)} airframes for {len(self.uavs)} UAVs; give one for all "
+                "or one per UAV"
             )
         if len(self.cables.lengths) != len(self.uavs):
             raise ValueError(
@@ -237,17 +312,27 @@ class Scenario(_Strict):
 
     def _check_start(self) -> None:
         """No two UAVs start inside each other's bodies."""
-        contact = 2.0 * self.uav.body_radius
-        points = self.uavs
-        for i, a in enumerate(points):
-            for j in range(i + 1, len(points)):
-                b = points[j]
-                d = sum((x - y) ** 2 for x, y in zip(a, b, strict=True)) ** 0.5
-                if d < contact:
-                    raise ValueError(
-                        f"uavs: uavs[{i}] and uavs[{j}] start {d:.3g} m apart, closer than two "
-                        f"bodies ({contact:.3g} m, uav.body_radius)"
-                    )
+        points = np.array(self.uavs, dtype=float)
+        radius = self.airframe_array("body_radius")
+        gap = np.linalg.norm(points[:, None] - points[None], axis=2)
+        gap -= radius[:, None] + radius[None, :]
+        gap[np.diag_indices(len(points))] = np.inf
+        if gap.min() < 0.0:
+            i, j = (int(k) for k in np.unravel_index(np.argmin(gap), gap.shape))
+            d, contact = gap[i, j] + radius[i] + radius[j], radius[i] + radius[j]
+            raise ValueError(
+                f"uavs: uavs[{i}] and uavs[{j}] (UAVs {i + 1} and {j + 1}) start {d:.3g} m "
+                f"apart, closer than their bodies allow ({contact:.3g} m, uav.body_radius)"
+            )
+
+    @property
+    def airframes(self) -> list[UavSpec]:
+        """One airframe per UAV."""
+        return list(self.uav) if isinstance(self.uav, list) else [self.uav] * len(self.uavs)
+
+    def airframe_array(self, name: str) -> np.ndarray:
+        """A field of every UAV's airframe as an array, (n,) or (n, 3)."""
+        return np.array([getattr(a, name) for a in self.airframes], dtype=float)
 
     @property
     def log_steps(self) -> int:
@@ -274,6 +359,8 @@ def _field_path(loc: tuple) -> str:
     for k, part in enumerate(loc):
         if k > 0 and loc[k - 1] in ("planner", "controller") and part in KIND_TAGS:
             continue  # the kind pydantic chose, not a field
+        if k > 0 and loc[k - 1] == "uav" and part in ("all", "per-uav"):
+            continue  # the form of uav: pydantic chose, not a field
         if isinstance(part, int):
             out += f"[{part}]"
         else:
@@ -298,6 +385,9 @@ def validate_scenario(data, source: str = "scenario") -> Scenario:
         extra = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
         if where and message.startswith(f"{where}."):
             where = ""  # the message names the field itself (a gains check)
+        named = re.match(r"([A-Za-z_]\w*): ", message)
+        if where and named:  # a sub-model's check names its own field: join the paths
+            where, message = f"{where}.{named[1]}", message[named.end() :]
         prefix = f"{source}: {where}: " if where else f"{source}: "
         raise ConfigError(f"{prefix}{message}{extra}") from None
 

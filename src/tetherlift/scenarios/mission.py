@@ -22,6 +22,7 @@ from tetherlift.plan.scripted import FormationTransition, regular_polygon_format
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
+from tetherlift.scenarios.preflight import preflight_notices
 from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, UavTeam, Wind
 from tetherlift.sim.sensors import MotionCapture
 from tetherlift.vehicles import GRAVITY_M_S2
@@ -39,17 +40,24 @@ def control_gains(scenario: Scenario) -> ControlGains | None:
 def build_simulator(scenario: Scenario) -> Simulator:
     """The truth simulator of the scenario, at its start."""
     n = len(scenario.uavs)
-    spec = scenario.uav
+    mass = scenario.airframe_array("mass")
     team = UavTeam.build(
         n,
-        mass=spec.mass,
-        inertia=spec.inertia,
-        body_radius=spec.body_radius,
-        thrust_max=spec.thrust_to_weight * spec.mass * GRAVITY_M_S2,
-        torque_max=spec.torque_max,
+        mass=mass,
+        inertia=scenario.airframe_array("inertia"),
+        body_radius=scenario.airframe_array("body_radius"),
+        thrust_max=scenario.airframe_array("thrust_to_weight") * mass * GRAVITY_M_S2,
+        torque_max=scenario.airframe_array("torque_max"),
     )
     obstacles = [
-        Cylinder.build(o.center, o.radius, o.velocity, name=f"obstacles[{k}]")
+        Cylinder.build(
+            o.center,
+            o.radius,
+            o.velocity,
+            waypoints=o.waypoints or None,
+            times=o.times or None,
+            name=f"obstacles[{k}]",
+        )
         for k, o in enumerate(scenario.obstacles)
     ]
     ground = None if scenario.ground is None else Ground(**scenario.ground.model_dump())
@@ -60,12 +68,17 @@ def build_simulator(scenario: Scenario) -> Simulator:
     wind = scenario.wind
     return Simulator(
         team,
-        Payload(scenario.payload.mass, 0.0 if wind is None else wind.payload_drag_n_s_m),
-        Cables.build(scenario.cables.lengths, model=scenario.cables.model),
+        Payload(scenario.payload.mass, scenario.payload.drag_n_s_m),
+        Cables.build(
+            scenario.cables.lengths,
+            model=scenario.cables.model,
+            **scenario.cables.elastic_parameters(),
+        ),
         uav_positions=np.array(scenario.uavs),
         payload_position=scenario.payload.position,
         ground=ground,
         obstacles=obstacles,
+        attitude_model=scenario.attitude_model,
         dt=scenario.dt,
         faults=Faults.build(n, uav_lost=rotors, cable_cut=cut),
         wind=None
@@ -94,7 +107,7 @@ def build_loop(
     takeoff = takeoff_reference(scenario)
     plan_start_s = scenario.hold if takeoff is None else takeoff.end_s + scenario.takeoff.hold
     wrap = (lambda planner: planner) if wrap_planner is None else wrap_planner
-    return ClosedLoop(
+    loop = ClosedLoop(
         sim,
         controller=lambda context: build_or_config_error(
             scenario.controller, context, "controller"
@@ -107,6 +120,8 @@ def build_loop(
         waypoints=scenario.waypoints,
         compiled=compiled,
     )
+    loop.notices += preflight_notices(scenario, sim)
+    return loop
 
 
 @dataclass
