@@ -22,7 +22,7 @@ def test_a_target_inside_a_cylinder_or_crossed_by_one_is_named():
     crossing = _notices(obstacles=[{"center": [0.0, 70.0], "radius": 1.0, "velocity": [1.0, 0]}])
     assert "is inside obstacles[0] from 11.1 to 12.9 s" in crossing[0]
     close = _notices(obstacles=[{"center": [12.0, 72.0], "radius": 1.0}])
-    assert "0.5 m from obstacles[0] at the end" in close[0]
+    assert "is 1 m from obstacles[0] at the end" in close[0]
 
 
 def test_a_payload_in_mid_air_and_a_payload_too_heavy_are_named():
