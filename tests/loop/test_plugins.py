@@ -41,7 +41,7 @@ def test_the_user_planners_fields_are_validated_by_its_config(monkeypatch):
     monkeypatch.chdir(EXAMPLES)
     data = example()
     data["planner"] = {"kind": "line_planner:LinePlanner", "speed_m_s": -1.0}
-    with pytest.raises(ConfigError, match=r"planner: speed_m_s: Input should be greater"):
+    with pytest.raises(ConfigError, match=r"planner\.speed_m_s: Input should be greater"):
         validate_scenario(data)
     data["planner"] = {"kind": "line_planner:LinePlanner", "sped_m_s": 1.0}
     with pytest.raises(ConfigError, match=r"sped_m_s"):

@@ -240,7 +240,7 @@ def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault)
     if fault == "uav_lost":
         (lost,) = m["faults"]
         assert lost["kind"] == "uav_lost" and lost["mode"] == "cable"
-        assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, lost["uav"]]
+        assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, lost["uav"] - 1]  # numbered from 1
     else:
         assert scenario.sensors.dropout_rate == 0.05 and m["faults"] == []
 

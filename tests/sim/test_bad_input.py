@@ -40,7 +40,7 @@ def build(**over):
         (lambda: build(cables=Cables.build(PAPER_CABLES[:3])), r"3 cables for 4 UAVs"),
         (
             lambda: build(payload_position=[0.0, 0.0, -0.5]),
-            r"cable 1 spans 7\.8899 m but is 7\.55 m long \(over by",
+            r"cable 2 spans 7\.8899 m but is 7\.55 m long \(over by",
         ),
         (
             lambda: build(uav_positions=np.where(PAPER_UAVS == 5.0, np.nan, PAPER_UAVS)),
@@ -62,7 +62,7 @@ def test_bad_parameters_raise_one_clear_error(make, message):
 def test_rounded_paper_start_is_repaired_and_said():
     sim = build()
     assert len(sim.notices) == 1
-    assert "cable 2 was over-stretched by" in sim.notices[0]
+    assert "cable 3 was over-stretched by" in sim.notices[0]
     r = np.linalg.norm(PAPER_UAVS - sim.state.payload_pos, axis=1)
     assert np.all(r <= np.asarray(PAPER_CABLES) + 1e-9)
 

@@ -1,4 +1,4 @@
-"""``tetherlift bench sim|flight|loop|env``: microseconds per step, one JSON object per line.
+"""``tetherlift bench sim|flight|loop|env|campaign|log``: figures, one JSON object per line.
 
 ``sim`` times the simulator alone; ``flight`` the closed loop of the simulator, motion capture
 and the flight stack (observer, position and attitude laws) flying the same team in hover;
@@ -204,6 +204,43 @@ def bench_campaign(missions: int = 32, jobs: int = 2) -> dict:
     }
 
 
+def bench_log(n: int, seconds: float = 90.0) -> dict:
+    """What a large team's run leaves: a generated field-class mission of n UAVs (seed 1, a
+    clear layout) flown ``seconds`` s at the default log rate, its three Parquet tables (MB)
+    and the time to write them and the figures."""
+    import tempfile
+    from pathlib import Path
+
+    from tetherlift.analysis.figures import write_figures
+    from tetherlift.analysis.logfile import write_log
+    from tetherlift.scenarios.generate import random_scenario
+    from tetherlift.scenarios.mission import fly
+    from tetherlift.studies.sweep import apply_settings
+
+    base = random_scenario(1, team_class="field", layout="clear", uav_count=n)
+    scenario = apply_settings(base, [f"duration={seconds}"])
+    flight = fly(scenario)
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder)
+        t0 = time.perf_counter()
+        paths = write_log(out, flight.log, scenario)
+        t1 = time.perf_counter()
+        write_figures(flight.log, scenario, out)
+        t2 = time.perf_counter()
+        sizes = {p.stem + "_mb": round(p.stat().st_size / 1e6, 2) for p in paths}
+    return {
+        "bench": "log",
+        "n_uavs": n,
+        "simulated_s": seconds,
+        "log_hz": round(1.0 / (scenario.dt * scenario.log_steps), 1),
+        **sizes,
+        "total_mb": round(sum(sizes.values()), 2),
+        "flight_s": round(flight.wall_time_s, 1),
+        "write_log_s": round(t1 - t0, 1),
+        "figures_s": round(t2 - t1, 1),
+    }
+
+
 BENCHES = {"sim": bench_sim, "flight": bench_flight, "loop": bench_loop}
 
 
@@ -215,6 +252,10 @@ def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
         return 0
     if target == "campaign":
         print(json.dumps(bench_campaign()), flush=True)
+        return 0
+    if target == "log":
+        for n in sizes:
+            print(json.dumps(bench_log(n)), flush=True)
         return 0
     for n in sizes:
         print(json.dumps(BENCHES[target](n, steps=steps)), flush=True)

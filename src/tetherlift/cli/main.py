@@ -94,10 +94,10 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="print benchmark figures, one JSON object per line")
     bench.add_argument(
         "target",
-        choices=["sim", "flight", "loop", "env", "campaign"],
+        choices=["sim", "flight", "loop", "env", "campaign", "log"],
         help="sim: the simulator alone; flight: simulator + motion capture + flight stack; "
         "loop: the whole closed loop with the planner; env: the Gymnasium environment; "
-        "campaign: missions on a LocalCluster",
+        "campaign: missions on a LocalCluster; log: a 200-UAV run's log and figures",
     )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
@@ -169,7 +169,8 @@ def main(argv: list[str] | None = None) -> int:
 
         if not 1 <= args.steps <= 10**8:
             raise ConfigError(f"--steps: must be in [1, 1e8], got {args.steps}")
-        sizes = args.sizes if args.sizes else bench.DEFAULT_SIZES
+        default = (200,) if args.target == "log" else bench.DEFAULT_SIZES
+        sizes = args.sizes if args.sizes else default
         if any(not 3 <= n <= 4096 for n in sizes):
             raise ConfigError(f"--sizes: every UAV count must be in [3, 4096], got {sizes}")
         return bench.run(args.target, sizes=sizes, steps=args.steps)

@@ -59,30 +59,37 @@ SUMMARY = (
 
 
 class ProgressBar:
-    """Progress on stderr: a bar redrawn in place on a terminal, a line per tenth otherwise."""
+    """The flight's progress on stderr in simulated seconds, drawn by tqdm (as campaigns'
+    is): redrawn in place on a terminal, a line every tenth of the flight otherwise."""
 
-    WIDTH = 30
+    FORMAT = "{desc} |{bar:30}| {n:.1f}/{total:.1f} s simulated [{elapsed}]"
 
     def __init__(self, label: str) -> None:
         self.label = label
-        self.t0 = time.perf_counter()
         self.tty = sys.stderr.isatty()
         self.tenths_shown = 0
+        self.t0 = time.perf_counter()
+        self.bar = None
 
     def __call__(self, done_s: float, total_s: float) -> None:
-        tenths = int(10 * done_s / total_s + 1e-9)
-        if not self.tty and tenths <= self.tenths_shown:
-            return
-        self.tenths_shown = tenths
-        filled = round(self.WIDTH * done_s / total_s)
-        bar = "#" * filled + "." * (self.WIDTH - filled)
-        wall = time.perf_counter() - self.t0
-        line = f"{self.label} [{bar}] {done_s:6.1f}/{total_s:.1f} s  ({wall:.1f} s)"
+        from tqdm import tqdm
+
         if self.tty:
-            sys.stderr.write("\r" + line + ("\n" if done_s >= total_s else ""))
-        else:
+            if self.bar is None:
+                self.bar = tqdm(desc=self.label, total=total_s, bar_format=self.FORMAT)
+            self.bar.update(done_s - self.bar.n)
+            if done_s >= total_s:
+                self.bar.close()
+            return
+        tenths = int(10 * done_s / total_s + 1e-9)
+        if tenths > self.tenths_shown:
+            self.tenths_shown = tenths
+            elapsed = time.perf_counter() - self.t0
+            line = tqdm.format_meter(
+                done_s, total_s, elapsed, prefix=self.label, bar_format=self.FORMAT
+            )
             sys.stderr.write(line + "\n")
-        sys.stderr.flush()
+            sys.stderr.flush()
 
 
 def summary_table(metrics: dict) -> str:

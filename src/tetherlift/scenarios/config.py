@@ -42,6 +42,7 @@ from tetherlift.scenarios.kinds import (
     TensionBalanceSpec,
 )
 from tetherlift.scenarios.yamlfile import read_yaml
+from tetherlift.sim.params import check_mass_ratio
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
@@ -161,17 +162,18 @@ class TakeoffSpec(_Strict):
 
 
 class UavLostSpec(_Strict):
-    """UAV ``uav`` is lost at ``at_s``: its rotors stop, or its cable is released."""
+    """UAV number ``uav`` (from 1) is lost at ``at_s``: its rotors stop, or its cable is
+    released."""
 
-    uav: Annotated[int, Strict(), Field(ge=0, lt=4096)]
+    uav: Annotated[int, Strict(), Field(ge=1, le=4096)]
     at_s: NonNegative
     mode: Literal["rotors", "cable"] = "rotors"
 
 
 class CableSnapSpec(_Strict):
-    """Cable ``cable`` snaps at ``at_s``."""
+    """Cable number ``cable`` (from 1, UAV i's is cable i) snaps at ``at_s``."""
 
-    cable: Annotated[int, Strict(), Field(ge=0, lt=4096)]
+    cable: Annotated[int, Strict(), Field(ge=1, le=4096)]
     at_s: NonNegative
 
 
@@ -277,11 +279,15 @@ class Scenario(_Strict):
             )
         self._check_sizes()
         self._check_start()
+        try:
+            check_mass_ratio(self.airframe_array("mass"), self.payload.mass)
+        except ConfigError as err:
+            raise ValueError(str(err)) from None
         for k, lost in enumerate(self.faults.uav_lost):
-            if lost.uav >= len(self.uavs):
+            if lost.uav > len(self.uavs):
                 raise ValueError(f"faults.uav_lost[{k}].uav: no UAV {lost.uav} in {len(self.uavs)}")
         for k, snap in enumerate(self.faults.cable_snap):
-            if snap.cable >= len(self.uavs):
+            if snap.cable > len(self.uavs):
                 raise ValueError(
                     f"faults.cable_snap[{k}].cable: no cable {snap.cable} in {len(self.uavs)}"
                 )

@@ -98,7 +98,9 @@ def _fault(fault: str, seed: int, n: int, start_s: float, cruise_s: float) -> di
     if fault == "uav_lost":  # one UAV's cable released 40 % of the way
         return {
             "faults": {
-                "uav_lost": [{"uav": seed % n, "at_s": start_s + 0.4 * cruise_s, "mode": "cable"}]
+                "uav_lost": [
+                    {"uav": seed % n + 1, "at_s": start_s + 0.4 * cruise_s, "mode": "cable"}
+                ]
             }
         }
     if fault == "wind":  # 5 m/s from a random heading, gusts of 1 m/s (0.5 vertically)

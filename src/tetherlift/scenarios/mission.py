@@ -62,9 +62,10 @@ def build_simulator(scenario: Scenario) -> Simulator:
     ]
     ground = None if scenario.ground is None else Ground(**scenario.ground.model_dump())
     faults = scenario.faults
-    cut = [(f.uav, f.at_s) for f in faults.uav_lost if f.mode == "cable"]
-    cut += [(f.cable, f.at_s) for f in faults.cable_snap]
-    rotors = [(f.uav, f.at_s) for f in faults.uav_lost if f.mode == "rotors"]
+    # the file numbers UAVs and cables from 1, the simulator's arrays from 0
+    cut = [(f.uav - 1, f.at_s) for f in faults.uav_lost if f.mode == "cable"]
+    cut += [(f.cable - 1, f.at_s) for f in faults.cable_snap]
+    rotors = [(f.uav - 1, f.at_s) for f in faults.uav_lost if f.mode == "rotors"]
     wind = scenario.wind
     return Simulator(
         team,

@@ -192,3 +192,22 @@ def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
         if status != 0:
             return status
     return 0
+
+
+@kernel
+def advance_series_kernel(model, st, ws, thrust, torque, f_ext, payload_force, uav_accel, n_steps):
+    """Run ``n_steps`` steps with inputs that change every step: row k of ``thrust`` (K, n) N,
+    ``torque`` (K, n, 3) N m, ``f_ext`` (K, n, 3) N, ``payload_force`` (K, 3) N and
+    ``uav_accel`` (K, n, 3) m/s^2 (kinematic UAVs) drives step k. Stops at the first step
+    whose status is not 0 and returns it."""
+    n = st.uav_pos.shape[0]
+    for k in range(n_steps):
+        for c in range(3):
+            ws.payload_push[c] = payload_force[k, c]
+        for i in range(n):
+            for c in range(3):
+                ws.accel_held[i, c] = uav_accel[k, i, c]
+        status = step_kernel(model, st, ws, thrust[k], torque[k], f_ext[k])
+        if status != 0:
+            return status
+    return 0

@@ -22,6 +22,7 @@ class ModelArrays(NamedTuple):
     gravity: float  # m/s^2, magnitude; the gravity vector is (0, 0, -gravity)
     attitude_model: int  # 0 = Euler (paper), 1 = SO(3)
     uav_mass: np.ndarray  # (n,) kg
+    uav_inv_mass: np.ndarray  # (n,) 1/kg, 0 for a kinematic UAV (it follows ws.accel_held)
     uav_inertia: np.ndarray  # (n, 3) kg m^2, principal moments (Ix, Iy, Iz), body frame
     body_radius: np.ndarray  # (n,) m
     thrust_min: np.ndarray  # (n,) N
@@ -117,6 +118,8 @@ class Workspace(NamedTuple):
     taut_prev: np.ndarray  # (n,) bool, cable taut at the end of the previous sub-step
     lam_step: np.ndarray  # (n,) N, mean tension magnitude over the step's sub-steps
     force_held: np.ndarray  # (n, 3) N, the extra force plus the wind's drag, held over a step
+    payload_push: np.ndarray  # (3,) N, an external force on the payload, held over a step
+    accel_held: np.ndarray  # (n, 3) m/s^2, the acceleration of each kinematic UAV (else 0)
 
 
 def make_workspace(n: int) -> Workspace:
@@ -156,6 +159,8 @@ def make_workspace(n: int) -> Workspace:
         taut_prev=np.zeros(n, dtype=np.bool_),
         lam_step=f(n),
         force_held=f((n, 3)),
+        payload_push=f(3),
+        accel_held=f((n, 3)),
     )
 
 

@@ -52,6 +52,35 @@ class Payload:
         object.__setattr__(self, "drag", float(c))
 
 
+MASS_RATIO_LIMIT = 1e6  # n * (heaviest UAV / payload) up to which tensions solve to 1e-5
+
+
+def check_mass_ratio(uav_mass, payload_mass: float, kinematic=None) -> None:
+    """Refuse a team so much heavier than its payload that the cable tensions cannot be
+    solved accurately.
+
+    With UAVs M times heavier than the payload, the cables' Delassus matrix is the payload's
+    rank-3 part plus a UAV part M times smaller, and the tensions of more than three cables
+    are set by that small part alone: their relative error grows as about 1.6e-12 n M
+    (measured on rings of 4 to 1,024 UAVs, ``tests/sim/test_statics.py``). Up to
+    ``n M = MASS_RATIO_LIMIT`` it stays below 1e-5; beyond, the solve may not converge.
+    Kinematic UAVs do not count (they are held, not solved for).
+    """
+    mass = np.asarray(uav_mass, dtype=float)
+    if kinematic is not None:
+        mass = mass[~np.asarray(kinematic, dtype=bool)]
+    if mass.size == 0:
+        return
+    ratio = float(mass.max()) / float(payload_mass)
+    if ratio * mass.size > MASS_RATIO_LIMIT:
+        raise ConfigError(
+            f"payload.mass: {payload_mass:g} kg is {ratio:.3g} times lighter than the heaviest "
+            f"UAV ({mass.max():g} kg); with {mass.size} UAVs the cable tensions cannot be "
+            f"solved accurately beyond n x ratio = {MASS_RATIO_LIMIT:.0e} (here "
+            f"{ratio * mass.size:.3g})"
+        )
+
+
 @dataclass(frozen=True)
 class Cables:
     """The n massless cables, cable i from UAV i's centre to the payload.

@@ -24,7 +24,7 @@ def project_cables(model, st, ws):
         worst = 0.0
         for i in range(n):
             over = ws.r[i] - model.cable_length[i]
-            ws.comp[i] = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
+            ws.comp[i] = 0.0 if landed[i] else model.uav_inv_mass[i]
             ws.cand[i] = over > 0.0 and is_movable(ws.q, i, ws.comp[i], WL)
             ws.rhs[i] = over if ws.cand[i] else 0.0
             worst = max(worst, over)
@@ -47,7 +47,7 @@ def project_cables(model, st, ws):
     cable_geometry(pos, vel, ppos, pvel, ws.q, ws.r, ws.rdot)
     any_cand = False
     for i in range(n):
-        ws.comp[i] = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
+        ws.comp[i] = 0.0 if landed[i] else model.uav_inv_mass[i]
         ws.cand[i] = (
             ws.r[i] >= model.cable_length[i] - 1e-9
             and ws.rdot[i] > 0.0

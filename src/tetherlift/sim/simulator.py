@@ -24,8 +24,8 @@ from tetherlift.sim.kernel import (
     NONFINITE_QUANTITIES,
     STATUS_TENSION_SOLVE,
     advance_kernel,
+    advance_series_kernel,
     refresh_reports,
-    step_kernel,
 )
 from tetherlift.sim.layout import ModelArrays, StateArrays, make_state, make_workspace
 from tetherlift.sim.params import (
@@ -37,6 +37,7 @@ from tetherlift.sim.params import (
     Ground,
     Payload,
     Wind,
+    check_mass_ratio,
 )
 from tetherlift.sim.state import TrueState
 from tetherlift.validation import as_array
@@ -66,6 +67,10 @@ class Simulator:
     attitude_model : ``"euler"`` (the paper's (1d)-(1f), default) or ``"so3"``.
     faults : :class:`Faults` (rotors stopping, cables cut, at given times), default none.
     wind : :class:`Wind` (mean and gusts, by drag on the UAVs and the payload), default none.
+    kinematic : (n,) bool, UAVs that follow the accelerations given to :meth:`step` and
+        :meth:`advance` (``uav_accel``; zero: held still) whatever the cables pull, as if
+        infinitely heavy: a UAV on a test stand, or flown along a recorded trajectory.
+        Their thrust and extra force are ignored; their attitude still follows the torques.
     dt : s, the fixed step.
     start_tolerance_m : a start whose cables are over-stretched by at most this is repaired by
         moving the payload to the nearest feasible point (``notices`` says so); beyond it, an
@@ -88,6 +93,7 @@ class Simulator:
         attitude_model: str | AttitudeModel = "euler",
         faults: Faults | None = None,
         wind: Wind | None = None,
+        kinematic=None,
         dt: float = 1e-3,
         start_tolerance_m: float = 0.02,
     ) -> None:
@@ -107,6 +113,12 @@ class Simulator:
             raise ConfigError(
                 f"attitude_model: expected 'euler' or 'so3', got {attitude_model!r}"
             ) from None
+        self.kinematic = np.zeros(n, dtype=bool)
+        if kinematic is not None:
+            self.kinematic = np.asarray(kinematic, dtype=bool).reshape(-1)
+            if self.kinematic.shape != (n,):
+                raise ConfigError(f"kinematic: one flag per UAV ({n}), got {kinematic!r}")
+        check_mass_ratio(team.mass, payload.mass, self.kinematic)
         self.team, self.payload, self.cables, self.ground = team, payload, cables, ground
         self.faults, self.wind = faults, wind
         self.obstacles = tuple(obstacles)
@@ -148,8 +160,7 @@ class Simulator:
         r = np.linalg.norm(pos - ppos, axis=1)
         st.taut[:] = r >= cables.length - TAUT_REPORT_TOL_M
         refresh_reports(self.model, st)
-        self._zero_torque = np.zeros((n, 3))
-        self._zero_force = np.zeros((n, 3))
+        self._zeros = {shape: np.zeros(shape) for shape in ((n,), (n, 3), (3,))}
 
     # ------------------------------------------------------------------ construction
     def _feasible_start(self, pos: np.ndarray, payload_position, tol: float) -> np.ndarray:
@@ -164,19 +175,19 @@ class Simulator:
             return ppos
         if over[worst] > tol:
             raise ConfigError(
-                f"initial positions: cable {worst} spans {span[worst]:.4f} m but is "
+                f"initial positions: cable {worst + 1} spans {span[worst]:.4f} m but is "
                 f"{lengths[worst]} m long (over by {over[worst]:.4f} m, more than the "
                 f"{tol} m start tolerance)"
             )
         fixed = nearest_feasible_point(ppos, pos, lengths)
-        # land exactly on the spheres the repair touches (Dykstra stops a hair outside)
+        # land exactly on the spheres the repair touches (SLSQP may stop a hair outside)
         fixed_span = np.linalg.norm(pos - fixed, axis=1)
         shrink = fixed_span > lengths
         if np.any(shrink):
             fixed = nearest_feasible_point(fixed, pos, lengths - 1e-12)
         moved = float(np.linalg.norm(fixed - ppos))
         msg = (
-            f"start repaired: cable {worst} was over-stretched by {over[worst] * 1e3:.2f} mm; "
+            f"start repaired: cable {worst + 1} was over-stretched by {over[worst] * 1e3:.2f} mm; "
             f"payload moved {moved * 1e3:.2f} mm to {np.round(fixed, 4).tolist()}"
         )
         self.notices.append(msg)
@@ -209,6 +220,7 @@ class Simulator:
             gravity=GRAVITY_M_S2,
             attitude_model=int(self.attitude_model),
             uav_mass=team.mass,
+            uav_inv_mass=np.where(self.kinematic, 0.0, 1.0 / team.mass),
             uav_inertia=team.inertia,
             body_radius=team.body_radius,
             thrust_min=team.thrust_min,
@@ -286,23 +298,37 @@ class Simulator:
             share[taut] = tension * directions[2]
         return self.team.weight + share
 
-    def _inputs(self, thrust, torque, external_force):
+    def _inputs(self, steps, thrust, torque, external_force, payload_force, uav_accel):
+        """The inputs as arrays: each held (its own shape) or, with ``steps``, one row per step
+        (a leading axis of ``steps``). Returns them and whether any changes per step."""
         n = self.n
-        thrust = as_array("thrust", thrust, (n,))
-        torque = self._zero_torque if torque is None else as_array("torque", torque, (n, 3))
-        force = (
-            self._zero_force
-            if external_force is None
-            else as_array("external_force", external_force, (n, 3))
+        given = (
+            ("thrust", thrust, (n,)),
+            ("torque", torque, (n, 3)),
+            ("external_force", external_force, (n, 3)),
+            ("payload_force", payload_force, (3,)),
+            ("uav_accel", uav_accel, (n, 3)),
         )
-        return thrust, torque, force
+        arrays, series = [], False
+        for name, value, shape in given:
+            if value is None:
+                arrays.append(self._zeros[shape])  # read-only to the kernels
+                continue
+            per_step = steps is not None and np.ndim(value) == len(shape) + 1
+            arrays.append(as_array(name, value, ((steps, *shape) if per_step else shape)))
+            series |= per_step
+        if uav_accel is not None and not self.kinematic.any() and np.any(arrays[4] != 0.0):
+            raise ConfigError("uav_accel: only kinematic UAVs follow it (Simulator(kinematic=))")
+        return arrays, series
 
     def set_payload_mass(self, mass_kg: float) -> None:
         """Change the payload's mass from the next step on (cargo picked up or dropped mid-run).
 
         With elastic cables the number of sub-steps is recomputed for the new mass.
         """
-        self.payload = Payload(mass_kg, self.payload.drag)
+        payload = Payload(mass_kg, self.payload.drag)
+        check_mass_ratio(self.team.mass, payload.mass, self.kinematic)
+        self.payload = payload
         self.model = self._pack_model(self.model.dt)
         self.model.cable_length[self._state.cable_cut] = CUT_LENGTH_M  # still cut
 
@@ -316,7 +342,9 @@ class Simulator:
             raise SimulationDiverged(step, t, "the cable tension solve (pivot limit reached)")
         raise SimulationDiverged(step, t, NONFINITE_QUANTITIES[status])
 
-    def step(self, thrust, torque=None, external_force=None) -> TrueState:
+    def step(
+        self, thrust, torque=None, external_force=None, payload_force=None, uav_accel=None
+    ) -> TrueState:
         """Advance one step.
 
         Parameters
@@ -324,20 +352,49 @@ class Simulator:
         thrust : (n,) N, collective thrust along each body z axis (clipped to the limits).
         torque : (n, 3) N m, body-frame torques (clipped); default zero.
         external_force : (n, 3) N, world-frame extra force on each UAV (wind, a push).
+        payload_force : (3,) N, world-frame external force on the payload (a push, a hook).
+        uav_accel : (n, 3) m/s^2, world-frame acceleration of each kinematic UAV (rows of the
+            others must be 0); default zero: the kinematic UAVs keep their velocity.
 
         Returns the new :class:`TrueState`. Raises :class:`SimulationDiverged` (naming the
         step and the quantity) if the state stops being finite.
         """
-        thrust, torque, force = self._inputs(thrust, torque, external_force)
-        self.check_status(step_kernel(self.model, self._state, self._ws, thrust, torque, force))
-        return TrueState.snapshot(self._state)
+        return self.advance(1, thrust, torque, external_force, payload_force, uav_accel)
 
-    def advance(self, n_steps: int, thrust, torque=None, external_force=None) -> TrueState:
-        """Advance ``n_steps`` steps with the inputs held, in one compiled loop."""
-        if n_steps < 0:
-            raise ConfigError(f"n_steps: must be >= 0, got {n_steps}")
-        thrust, torque, force = self._inputs(thrust, torque, external_force)
-        self.check_status(
-            advance_kernel(self.model, self._state, self._ws, thrust, torque, force, int(n_steps))
+    def advance(
+        self,
+        n_steps: int,
+        thrust,
+        torque=None,
+        external_force=None,
+        payload_force=None,
+        uav_accel=None,
+    ) -> TrueState:
+        """Advance ``n_steps`` steps in one compiled loop. Each input (as in :meth:`step`) is
+        held over the steps, or given per step with a leading axis of ``n_steps`` (thrust
+        (n_steps, n), torque (n_steps, n, 3), ...): time-varying inputs at compiled speed."""
+        if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+            raise ConfigError(f"n_steps: must be an integer >= 0, got {n_steps!r}")
+        n_steps = int(n_steps)
+        arrays, series = self._inputs(
+            n_steps, thrust, torque, external_force, payload_force, uav_accel
         )
+        ws = self._ws
+        try:
+            if series:
+                shapes = ((self.n,), (self.n, 3), (self.n, 3), (3,), (self.n, 3))
+                rows = [
+                    np.ascontiguousarray(np.broadcast_to(a, (n_steps, *shape)))
+                    for a, shape in zip(arrays, shapes, strict=True)
+                ]
+                status = advance_series_kernel(self.model, self._state, ws, *rows, n_steps)
+            else:
+                thrust, torque, force, push, accel = arrays
+                ws.payload_push[:] = push
+                ws.accel_held[:] = accel
+                status = advance_kernel(self.model, self._state, ws, thrust, torque, force, n_steps)
+        finally:  # these inputs last for this call only
+            ws.payload_push[:] = 0.0
+            ws.accel_held[:] = 0.0
+        self.check_status(status)
         return TrueState.snapshot(self._state)

@@ -26,7 +26,12 @@ velocity-drift correction.
 
 Elastic cables: ``lam_i = max(0, k_i (r_i - l_i) + c_i r_i')`` while ``r_i > l_i``, else 0.
 
-Payload drag: ``-drag * v_L`` is added at every stage (zero by default).
+Payload drag: ``-drag * v_L`` is added at every stage (zero by default), and an external
+force on the payload (``ws.payload_push``, N) is held over the step.
+
+Kinematic UAVs (``model.uav_inv_mass`` 0) follow the acceleration ``ws.accel_held`` whatever
+the cables pull: thrust and extra force do not move them, and the cable problem sees them as
+infinitely heavy (a UAV held still, or flown along a given trajectory).
 
 Floor: the payload in contact either sticks (payload inverse mass W_L = 0, when the needed
 friction is within the Coulomb cone), slides (W_L = diag(1, 1, 0)/m_L with kinetic friction
@@ -67,14 +72,15 @@ def _set_payload_inverse_mass(WL, mode, payload_mass):
 
 @kernel
 def _uav_forces(model, thrust, bdir, f_ext, landed, force, comp):
-    """Non-cable force on each UAV (N) and its compliance along nothing yet (1/kg)."""
+    """Non-cable force on each UAV (N) and its compliance (1/kg: 0 when it stands on the floor
+    or is kinematic)."""
     n = force.shape[0]
     for i in range(n):
         m = model.uav_mass[i]
         force[i, 0] = thrust[i] * bdir[i, 0] + f_ext[i, 0]
         force[i, 1] = thrust[i] * bdir[i, 1] + f_ext[i, 1]
         force[i, 2] = thrust[i] * bdir[i, 2] + f_ext[i, 2] - m * model.gravity
-        comp[i] = 0.0 if landed[i] else 1.0 / m
+        comp[i] = 0.0 if landed[i] else model.uav_inv_mass[i]
 
 
 @kernel
@@ -104,7 +110,7 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
     wf2 = WL[2, 0] * payload_force[0] + WL[2, 1] * payload_force[1] + WL[2, 2] * payload_force[2]
     any_cand = False
     for i in range(n):
-        ws.comp[i] = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
+        ws.comp[i] = 0.0 if landed[i] else model.uav_inv_mass[i]
         ws.active[i] = False
         if not cand[i]:
             ws.rhs[i] = 0.0
@@ -115,8 +121,10 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
         dv2 = vel[i, 2] - pvel[2]
         centripetal = (dv0 * dv0 + dv1 * dv1 + dv2 * dv2 - rdot[i] * rdot[i]) / max(r[i], 1e-12)
         alpha = model.stabilization_rate
+        held = ws.accel_held  # a kinematic UAV's own acceleration (0 for the others)
         ws.rhs[i] = (
             ws.comp[i] * (q0 * force[i, 0] + q1 * force[i, 1] + q2 * force[i, 2])
+            + (q0 * held[i, 0] + q1 * held[i, 1] + q2 * held[i, 2])
             - (q0 * wf0 + q1 * wf1 + q2 * wf2)
             + centripetal
             + 2.0 * alpha * rdot[i]
@@ -147,11 +155,11 @@ def _accelerations(model, force, payload_force, landed, ws, lam, acc, pacc):
         s2 += li * q[i, 2]
         if landed[i]:
             acc[i, 0] = acc[i, 1] = acc[i, 2] = 0.0
-        else:
-            inv = 1.0 / model.uav_mass[i]
-            acc[i, 0] = (force[i, 0] - li * q[i, 0]) * inv
-            acc[i, 1] = (force[i, 1] - li * q[i, 1]) * inv
-            acc[i, 2] = (force[i, 2] - li * q[i, 2]) * inv
+        else:  # a kinematic UAV has inv 0 and follows its held acceleration
+            inv = model.uav_inv_mass[i]
+            acc[i, 0] = (force[i, 0] - li * q[i, 0]) * inv + ws.accel_held[i, 0]
+            acc[i, 1] = (force[i, 1] - li * q[i, 1]) * inv + ws.accel_held[i, 1]
+            acc[i, 2] = (force[i, 2] - li * q[i, 2]) * inv + ws.accel_held[i, 2]
     WL = ws.WL
     for a in range(3):
         pacc[a] = WL[a, 0] * s0 + WL[a, 1] * s1 + WL[a, 2] * s2
@@ -173,6 +181,7 @@ def _select_contacts(model, st, thrust, f_ext, ws):
     for i in range(n):
         landed[i] = (
             model.ground_enabled
+            and model.uav_inv_mass[i] > 0.0  # a kinematic UAV never lands
             and pos[i, 2] <= zg + CONTACT_TOL_M
             and vel[i, 2] <= CONTACT_TOL_VEL
             and ws.force[i, 2] <= 0.0
@@ -180,9 +189,9 @@ def _select_contacts(model, st, thrust, f_ext, ws):
         if landed[i]:
             vel[i, 0] = vel[i, 1] = vel[i, 2] = 0.0
     mL = model.payload_mass
-    ws.payload_force[0] = 0.0
-    ws.payload_force[1] = 0.0
-    ws.payload_force[2] = -mL * model.gravity
+    ws.payload_force[0] = ws.payload_push[0]
+    ws.payload_force[1] = ws.payload_push[1]
+    ws.payload_force[2] = ws.payload_push[2] - mL * model.gravity
     cable_geometry(pos, vel, ppos, pvel, ws.q, ws.r, ws.rdot)
     mode = CONTACT_FREE
     if model.ground_enabled and ppos[2] <= zg + CONTACT_TOL_M and pvel[2] <= CONTACT_TOL_VEL:
@@ -227,7 +236,7 @@ def _tension_candidates(model, landed, ws):
     held still at both ends. Needs ws.q, ws.r, ws.rdot."""
     n = ws.r.shape[0]
     for i in range(n):
-        comp = 0.0 if landed[i] else 1.0 / model.uav_mass[i]
+        comp = 0.0 if landed[i] else model.uav_inv_mass[i]
         ws.cand[i] = (
             model.cable_model == INEXTENSIBLE
             and ws.r[i] >= model.cable_length[i] - model.capture_gap_m
@@ -241,7 +250,7 @@ def _enforce_floor(model, st, sliding_vel_before):
     zg = model.ground_height
     n = st.uav_pos.shape[0]
     for i in range(n):
-        if st.uav_pos[i, 2] < zg:
+        if st.uav_pos[i, 2] < zg and model.uav_inv_mass[i] > 0.0:  # kinematic: as it is told
             st.uav_pos[i, 2] = zg
             st.uav_vel[i, 0] = st.uav_vel[i, 1] = st.uav_vel[i, 2] = 0.0
     if st.payload_pos[2] < zg:
