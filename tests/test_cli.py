@@ -198,3 +198,27 @@ def test_sweep_sets_items_of_tuple_fields():
     assert [s.target[1] for _, s in grid] == [30.0, 50.0]
     assert all(s.obstacles[2].center == (1.5, 35.0) for _, s in grid)
     assert all(s.target[0] == base.target[0] for _, s in grid)
+
+
+def test_run_with_rerun_and_mcap_writes_both_and_they_read_back(tmp_path):
+    pytest.importorskip("rerun")
+    from mcap.reader import make_reader
+
+    from tetherlift.analysis.replay import read_replay
+
+    out = tmp_path / "d"
+    assert main(["run", "paper-sim-4uav", "--rerun", "--mcap", "--out", str(out)]) == EXIT_OK
+    assert "/world/uav4" in read_replay(out / "replay.rrd")
+    with open(out / "log.mcap", "rb") as stream:
+        topics = {c.topic for c in make_reader(stream).get_summary().channels.values()}
+    assert topics == {"/scene", "/uavs", "/system"}
+    assert main(["export", str(out), "--csv"]) == EXIT_OK
+    assert (out / "log_uavs.csv").stat().st_size > 1000
+
+
+def test_replay_and_export_name_what_is_missing(tmp_path, capsys):
+    assert main(["replay", str(tmp_path)]) == EXIT_BAD_INPUT
+    assert "no recording at" in capsys.readouterr().err
+    assert main(["export", str(tmp_path), "--csv"]) == EXIT_BAD_INPUT
+    assert "has no log.parquet" in capsys.readouterr().err
+    assert main(["export", str(tmp_path)]) == EXIT_BAD_INPUT

@@ -1,6 +1,11 @@
-"""A top-down animation of a run: UAVs, their polygon, the cables, the payload, obstacles,
-and red crosses where anything is in contact at the frame's sample (see
-:func:`tetherlift.analysis.contacts.contact_events`).
+"""An animation of a run: the plan view beside the altitudes and the tensions over time.
+
+Left, from above: the UAVs, their polygon, the cables coloured by tension (the colour bar
+gives newtons), the payload, the cylinders where they are, the target, and red crosses where
+anything is in contact at the frame's sample (see
+:func:`tetherlift.analysis.contacts.contact_events`). Right, against time with a cursor at the
+frame: the UAVs' and the payload's altitude, and the cable tensions (one line per cable up to
+ten, the team's spread past that). The frame follows everything, moving cylinders included.
 
 Written as a GIF with matplotlib's Pillow writer (Pillow comes with matplotlib). The run is
 sped up so the animation has at most ``max_frames`` frames.
@@ -16,12 +21,41 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.collections import LineCollection
+from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
 from tetherlift.analysis.contacts import contact_events
+from tetherlift.analysis.figures import MAX_LINES
 from tetherlift.analysis.geometry import convex_hull
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
+
+
+def _plan_limits(log: RunLog, scenario: Scenario, rows: np.ndarray):
+    radius = np.array([o.radius for o in scenario.obstacles]).reshape(1, -1, 1)
+    cylinders = log.obstacle_center[rows]  # where the cylinders are in the frames drawn
+    everything = np.concatenate(
+        [
+            log.uav_pos[:, :, :2].reshape(-1, 2),
+            log.payload_pos[:, :2],
+            [scenario.goal[:2]],
+            (cylinders - radius).reshape(-1, 2),
+            (cylinders + radius).reshape(-1, 2),
+        ]
+    )
+    margin = 0.1 * np.ptp(everything, axis=0).max()
+    return everything.min(axis=0) - margin, everything.max(axis=0) + margin
+
+
+def _series(ax, t, values, colour, label):
+    """One line per column up to MAX_LINES, else the median and the extremes."""
+    if values.shape[1] <= MAX_LINES:
+        ax.plot(t, values, color=colour, lw=0.8, alpha=0.8)
+    else:
+        ax.fill_between(t, values.min(axis=1), values.max(axis=1), color=colour, alpha=0.25)
+        ax.plot(t, np.median(values, axis=1), color=colour, lw=1.0)
+    return Line2D([], [], color=colour, label=label)
 
 
 def write_animation(
@@ -30,56 +64,73 @@ def write_animation(
     """Write the animation to ``path`` (a .gif); returns the path."""
     rows = np.unique(np.linspace(0, len(log.time) - 1, max_frames).round().astype(int))
     xy = log.uav_pos[:, :, :2]
-    radius = np.array([o.radius for o in scenario.obstacles]).reshape(1, -1, 1)
-    cylinders = log.obstacle_center[rows]  # where the cylinders are in the frames drawn
-    everything = np.concatenate(
-        [
-            xy.reshape(-1, 2),
-            log.payload_pos[:, :2],
-            [scenario.goal[:2]],
-            (cylinders - radius).reshape(-1, 2),
-            (cylinders + radius).reshape(-1, 2),
-        ]
-    )
-    margin = 0.1 * np.ptp(everything, axis=0).max()
-    low, high = everything.min(axis=0) - margin, everything.max(axis=0) + margin
-    width, height = high - low
-    scale = 7.0 / max(width, height)
-    fig, ax = plt.subplots(figsize=(max(3.5, width * scale + 1.0), max(3.5, height * scale + 0.8)))
+    tension = np.linalg.norm(log.tension, axis=2)
+    highest = max(float(tension.max()), 1e-9)
+    fig = plt.figure(figsize=(11, 6), dpi=80)
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.2, 1.0])
+    ax = fig.add_subplot(grid[:, 0])
+    altitude_ax = fig.add_subplot(grid[0, 1])
+    tension_ax = fig.add_subplot(grid[1, 1], sharex=altitude_ax)
+    low, high = _plan_limits(log, scenario, rows)
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12)
+    ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12, label="target")
     circles = [
         ax.add_patch(Circle(log.obstacle_center[0, k], o.radius, color="0.5", alpha=0.5))
         for k, o in enumerate(scenario.obstacles)
     ]
     hull = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, fill=False, ec="tab:blue"))
-    cables = [ax.plot([], [], color="0.3", lw=0.7)[0] for _ in range(xy.shape[1])]
-    (uavs,) = ax.plot([], [], "o", color="tab:blue", ms=5)
-    (payload,) = ax.plot([], [], "s", color="k", ms=5)
-    (contacts,) = ax.plot([], [], "x", color="red", ms=9, mew=2)
+    cables = LineCollection([], cmap="plasma", norm=plt.Normalize(0.0, highest), lw=1.6)
+    ax.add_collection(cables)
+    fig.colorbar(cables, ax=ax, shrink=0.6, label="cable tension [N]")
+    (uavs,) = ax.plot([], [], "o", color="tab:blue", ms=5, label="UAVs")
+    (payload,) = ax.plot([], [], "s", color="k", ms=5, label="payload")
+    (contacts,) = ax.plot([], [], "x", color="red", ms=9, mew=2, label="contact")
+    ax.legend(loc="upper left", fontsize=7)
     at_sample: dict[int, list] = {}
     for event in contact_events(log, scenario):
         at_sample.setdefault(event.sample, []).append(event.xy)
     title = ax.set_title("")
 
+    t = log.time
+    handles = [
+        _series(altitude_ax, t, log.uav_pos[:, :, 2], "tab:blue", "UAVs"),
+        _series(altitude_ax, t, log.payload_pos[:, 2:], "k", "payload"),
+    ]
+    altitude_ax.legend(handles=handles, loc="lower right", fontsize=7)
+    altitude_ax.set_ylabel("altitude [m]")
+    handles = [_series(tension_ax, t, tension, "tab:red", "true")]
+    handles.append(
+        _series(tension_ax, t, np.linalg.norm(log.tension_est, axis=2), "tab:green", "estimated")
+    )
+    tension_ax.legend(handles=handles, loc="upper right", fontsize=7)
+    tension_ax.set_ylabel("tension [N]")
+    tension_ax.set_xlabel("t [s]")
+    cursors = [a.axvline(t[0], color="0.3", lw=0.8) for a in (altitude_ax, tension_ax)]
+    for a in (altitude_ax, tension_ax):
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+
     def draw(k):
         for circle, centre in zip(circles, log.obstacle_center[k], strict=True):
             circle.center = centre
         hull.set_xy(convex_hull(xy[k]))
-        for cable, p in zip(cables, xy[k], strict=True):
-            cable.set_data([p[0], log.payload_pos[k, 0]], [p[1], log.payload_pos[k, 1]])
+        live = ~log.cable_cut[k]
+        cables.set_segments([np.stack([p, log.payload_pos[k, :2]]) for p in xy[k][live]])
+        cables.set_array(tension[k][live])
         uavs.set_data(xy[k, :, 0], xy[k, :, 1])
         payload.set_data([log.payload_pos[k, 0]], [log.payload_pos[k, 1]])
         marks = np.array(at_sample.get(k, [])).reshape(-1, 2)
         contacts.set_data(marks[:, 0], marks[:, 1])
+        for cursor in cursors:
+            cursor.set_xdata([t[k], t[k]])
         touching = f"  {len(marks)} in contact" if len(marks) else ""
-        title.set_text(f"{scenario.name}  t = {log.time[k]:5.1f} s{touching}")
-        return [*circles, hull, *cables, uavs, payload, contacts, title]
+        title.set_text(f"{scenario.name}  t = {t[k]:5.1f} s{touching}")
+        return [*circles, hull, cables, uavs, payload, contacts, *cursors, title]
 
     animation = FuncAnimation(fig, draw, frames=rows, blit=False)
     animation.save(path, writer=PillowWriter(fps=fps))

@@ -214,7 +214,10 @@ class Faults:
         for name, pairs, times in (("uav_lost", uav_lost, lost), ("cable_cut", cable_cut, cut)):
             for k, (i, at_s) in enumerate(pairs):
                 if not 0 <= int(i) < n:
-                    raise ConfigError(f"faults.{name}[{k}]: no UAV {i} in a team of {n}")
+                    raise ConfigError(
+                        f"faults.{name}[{k}]: index {i} is not a UAV of a team of {n} "
+                        "(indices from 0)"
+                    )
                 t = as_array(f"faults.{name}[{k}].at_s", at_s, ())
                 require_non_negative(f"faults.{name}[{k}].at_s", t)
                 times[int(i)] = min(times[int(i)], float(t))
