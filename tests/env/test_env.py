@@ -57,3 +57,18 @@ def test_a_constant_correction_moves_the_formation_that_way():
         plain.step(np.zeros((4, 3), np.float32))
     dx = env.loop.sim.state.uav_pos[:, 0] - plain.loop.sim.state.uav_pos[:, 0]
     assert np.all(dx > 0.1)
+
+
+def test_actions_are_clipped_to_the_box_and_a_nan_action_ends_the_episode():
+    clipped, beyond = TransportEnv("paper-experiment-3uav"), TransportEnv("paper-experiment-3uav")
+    clipped.reset(seed=0)
+    beyond.reset(seed=0)
+    action = np.tile(np.float32([1.0, -1.0, 0.5]), (3, 1))
+    for _ in range(20):
+        a, *_ = clipped.step(action)
+        b, *_ = beyond.step(action * np.float32([7.0, 7.0, 1.0]))
+    assert np.array_equal(a, b)
+    bad = action.copy()
+    bad[1, 2] = np.nan
+    _, _, terminated, _, info = clipped.step(bad)
+    assert terminated and "diverged" in info

@@ -74,3 +74,14 @@ def readout(bound) -> None:
     """:func:`read_env` on arguments bound by :func:`tetherlift.loop.bound.bind`."""
     a = bound.args
     read_env(a[0], a[1], a[2], a[3], a[4], a[5])
+
+
+@njit(cache=True)
+def set_offset(action, offset, scale):
+    """``offset`` (n, 3) m/s^2 = ``action`` clipped to [-1, 1] (NaN stays NaN) times ``scale``;
+    one compiled call instead of numpy's clip, reshape and multiply (6 us of a 90 us step)."""
+    flat = action.reshape(offset.shape)
+    for i in range(offset.shape[0]):
+        for c in range(offset.shape[1]):
+            v = flat[i, c]
+            offset[i, c] = (v if math.isnan(v) else min(1.0, max(-1.0, v))) * scale

@@ -38,7 +38,7 @@ from gymnasium import spaces
 
 from tetherlift.contracts import LoopStatus
 from tetherlift.env.corrected import CorrectedPlanner
-from tetherlift.env.readout import DISTANCE, readout
+from tetherlift.env.readout import DISTANCE, readout, set_offset
 from tetherlift.errors import ConfigError
 from tetherlift.loop.bound import bind
 from tetherlift.runlog import make_log
@@ -122,9 +122,7 @@ class TransportEnv(gymnasium.Env):
     def step(self, action):
         if self.loop is None:
             raise RuntimeError("step before reset")
-        offset = self.planner.offset
-        np.clip(np.reshape(action, offset.shape), -1.0, 1.0, out=offset)
-        offset *= self.max_offset
+        set_offset(np.ascontiguousarray(action), self.planner.offset, self.max_offset)
         st = self._state
         goal_step = min(int(st.step[0]) + self.control_steps, self._end_step)
         status = self._advance(goal_step - int(st.step[0]))
@@ -137,7 +135,7 @@ class TransportEnv(gymnasium.Env):
         if status not in (LoopStatus.OK, LoopStatus.REPLAN):
             info = {"time_s": time_s, "diverged": f"loop status {int(status)} at t = {time_s} s"}
             return self._vector.copy(), -self.contact_penalty, True, False, info
-        distance, spread, contacts, speed = (float(x) for x in self._terms)
+        distance, spread, contacts, speed = self._terms.tolist()
         progress = (self._previous - distance) / self._cruise_step
         self._previous = distance
         reward = progress - self.spread_weight * spread - self.contact_penalty * contacts
