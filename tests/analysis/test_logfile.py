@@ -4,6 +4,7 @@ CSV export, the MCAP file (mcap) and the Rerun recording (rerun), each against t
 import json
 import math
 
+import jsonschema
 import numpy as np
 import pyarrow.csv as pacsv
 import pytest
@@ -125,10 +126,13 @@ def test_mcap_file_reads_back_with_the_log_in_it(flown, tmp_path):
         summary = reader.get_summary()
         schemas = {s.name for s in summary.schemas.values()}
         assert {"foxglove.SceneUpdate", "tetherlift.Uavs", "tetherlift.System"} <= schemas
-        messages = {}
+        messages, checked = {}, set()
         for schema, channel, message in reader.iter_messages():
             assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
             messages.setdefault(channel.topic, []).append(message)
+            if channel.topic not in checked:  # each channel's messages follow its schema
+                jsonschema.validate(json.loads(message.data), json.loads(schema.data))
+                checked.add(channel.topic)
     assert len(messages["/system"]) == len(log.time)
     assert len(messages["/scene"]) == len(scene_rows(log))
     k = len(log.time) // 2

@@ -33,109 +33,82 @@ from tetherlift.scenarios.config import Scenario
 SCENE_HZ = 30.0
 NS = 1_000_000_000
 
-_VECTOR = {
-    "type": "object",
-    "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
-}
-_QUATERNION = {
-    "type": "object",
-    "properties": {k: {"type": "number"} for k in ("x", "y", "z", "w")},
-}
-_COLOR = {"type": "object", "properties": {k: {"type": "number"} for k in ("r", "g", "b", "a")}}
-_POSE = {"type": "object", "properties": {"position": _VECTOR, "orientation": _QUATERNION}}
-_TIME = {
-    "type": "object",
-    "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
-}
-_PRIMITIVE = {
-    "type": "object",
-    "properties": {"pose": _POSE, "size": _VECTOR, "color": _COLOR},
-}
-_LINE = {
-    "type": "object",
-    "properties": {
-        "type": {"type": "integer"},
-        "pose": _POSE,
-        "thickness": {"type": "number"},
-        "scale_invariant": {"type": "boolean"},
-        "points": {"type": "array", "items": _VECTOR},
-        "color": _COLOR,
-        "colors": {"type": "array", "items": _COLOR},
-        "indices": {"type": "array", "items": {"type": "integer"}},
-    },
-}
-SCENE_SCHEMA = {
-    "title": "foxglove.SceneUpdate",
-    "type": "object",
-    "properties": {
-        "deletions": {"type": "array"},
-        "entities": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "timestamp": _TIME,
-                    "frame_id": {"type": "string"},
-                    "id": {"type": "string"},
-                    "lifetime": _TIME,
-                    "frame_locked": {"type": "boolean"},
-                    "metadata": {"type": "array"},
-                    "spheres": {"type": "array", "items": _PRIMITIVE},
-                    "cubes": {"type": "array", "items": _PRIMITIVE},
-                    "cylinders": {"type": "array", "items": _PRIMITIVE},
-                    "lines": {"type": "array", "items": _LINE},
-                    "arrows": {"type": "array"},
-                    "triangles": {"type": "array"},
-                    "texts": {"type": "array"},
-                    "models": {"type": "array"},
-                },
-            },
-        },
-    },
-}
-_NUMBERS = {"type": "array", "items": {"type": "number"}}
-UAVS_SCHEMA = {
-    "title": "tetherlift.Uavs",
-    "description": "per UAV, numbered from 1; SI units, world frame",
-    "type": "object",
-    "properties": {
-        "time_s": {"type": "number"},
-        "uavs": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "uav": {"type": "integer"},
-                    "position_m": _VECTOR,
-                    "velocity_m_s": _VECTOR,
-                    "reference_m": _VECTOR,
-                    "roll_rad": {"type": "number"},
-                    "pitch_rad": {"type": "number"},
-                    "yaw_rad": {"type": "number"},
-                    "tension_N": {"type": "number"},
-                    "tension_est_N": {"type": "number"},
-                    "thrust_N": {"type": "number"},
-                    "taut": {"type": "boolean"},
-                },
-            },
-        },
-    },
-}
-SYSTEM_SCHEMA = {
-    "title": "tetherlift.System",
-    "description": "the tethered system as a whole; SI units, world frame",
-    "type": "object",
-    "properties": {
-        "time_s": {"type": "number"},
-        "payload_m": _VECTOR,
-        "payload_swing_deg": {"type": "number"},
-        "tension_spread": {"type": "number"},
-        "J1_est_N2": {"type": "number"},
-        "J2_m2_s": {"type": "number"},
-        "contacts": {"type": "object", "properties": {k: {"type": "integer"} for k in KINDS}},
-        "tensions_N": _NUMBERS,
-    },
-}
+NUMBER, INTEGER, BOOLEAN, STRING = ({"type": t} for t in ("number", "integer", "boolean", "string"))
+
+
+def _object(title: str | None = None, description: str | None = None, **properties) -> dict:
+    """A JSON Schema object with these properties (and a title and description, if given)."""
+    named = {"title": title, "description": description}
+    return {**{k: v for k, v in named.items() if v}, "type": "object", "properties": properties}
+
+
+def _array(items: dict | None = None) -> dict:
+    return {"type": "array"} if items is None else {"type": "array", "items": items}
+
+
+_VECTOR = _object(x=NUMBER, y=NUMBER, z=NUMBER)
+_COLOR = _object(r=NUMBER, g=NUMBER, b=NUMBER, a=NUMBER)
+_POSE = _object(position=_VECTOR, orientation=_object(x=NUMBER, y=NUMBER, z=NUMBER, w=NUMBER))
+_TIME = _object(sec=INTEGER, nsec=INTEGER)
+_PRIMITIVE = _object(pose=_POSE, size=_VECTOR, color=_COLOR)
+_LINE = _object(
+    type=INTEGER,
+    pose=_POSE,
+    thickness=NUMBER,
+    scale_invariant=BOOLEAN,
+    points=_array(_VECTOR),
+    color=_COLOR,
+    colors=_array(_COLOR),
+    indices=_array(INTEGER),
+)
+_ENTITY = _object(
+    timestamp=_TIME,
+    frame_id=STRING,
+    id=STRING,
+    lifetime=_TIME,
+    frame_locked=BOOLEAN,
+    metadata=_array(),
+    spheres=_array(_PRIMITIVE),
+    cubes=_array(_PRIMITIVE),
+    cylinders=_array(_PRIMITIVE),
+    lines=_array(_LINE),
+    arrows=_array(),
+    triangles=_array(),
+    texts=_array(),
+    models=_array(),
+)
+SCENE_SCHEMA = _object("foxglove.SceneUpdate", deletions=_array(), entities=_array(_ENTITY))
+_UAV = _object(
+    uav=INTEGER,
+    position_m=_VECTOR,
+    velocity_m_s=_VECTOR,
+    reference_m=_VECTOR,
+    roll_rad=NUMBER,
+    pitch_rad=NUMBER,
+    yaw_rad=NUMBER,
+    tension_N=NUMBER,
+    tension_est_N=NUMBER,
+    thrust_N=NUMBER,
+    taut=BOOLEAN,
+)
+UAVS_SCHEMA = _object(
+    "tetherlift.Uavs",
+    "per UAV, numbered from 1; SI units, world frame",
+    time_s=NUMBER,
+    uavs=_array(_UAV),
+)
+SYSTEM_SCHEMA = _object(
+    "tetherlift.System",
+    "the tethered system as a whole; SI units, world frame",
+    time_s=NUMBER,
+    payload_m=_VECTOR,
+    payload_swing_deg=NUMBER,
+    tension_spread=NUMBER,
+    J1_est_N2=NUMBER,
+    J2_m2_s=NUMBER,
+    contacts=_object(**dict.fromkeys(KINDS, INTEGER)),
+    tensions_N=_array(NUMBER),
+)
 
 
 def _vec(v) -> dict:
@@ -240,13 +213,10 @@ def write_mcap(path: Path, log: RunLog, scenario: Scenario) -> Path:
         writer = Writer(stream)
         writer.start(profile="", library="tetherlift")
         channels = {}
-        for topic, schema in (("/scene", SCENE_SCHEMA), ("/uavs", UAVS_SCHEMA)):
+        topics = (("/scene", SCENE_SCHEMA), ("/uavs", UAVS_SCHEMA), ("/system", SYSTEM_SCHEMA))
+        for topic, schema in topics:
             sid = writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
             channels[topic] = writer.register_channel(topic, "json", sid)
-        sid = writer.register_schema(
-            SYSTEM_SCHEMA["title"], "jsonschema", json.dumps(SYSTEM_SCHEMA).encode()
-        )
-        channels["/system"] = writer.register_channel("/system", "json", sid)
 
         def put(topic: str, t: float, message: dict) -> None:
             ns = round(float(t) * NS)
