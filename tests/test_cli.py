@@ -222,3 +222,13 @@ def test_replay_and_export_name_what_is_missing(tmp_path, capsys):
     assert main(["export", str(tmp_path), "--csv"]) == EXIT_BAD_INPUT
     assert "has no log.parquet" in capsys.readouterr().err
     assert main(["export", str(tmp_path)]) == EXIT_BAD_INPUT
+
+
+def test_rerun_without_the_viz_extra_is_refused_before_flying(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "rerun", None)  # as if rerun-sdk were not installed
+    out = tmp_path / "r"
+    assert main(["run", "paper-sim-4uav", "--rerun", "--out", str(out)]) == EXIT_BAD_INPUT
+    assert "pip install 'tetherlift[viz]'" in capsys.readouterr().err
+    assert not (out / "metrics.json").exists()
