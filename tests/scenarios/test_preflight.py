@@ -44,3 +44,20 @@ def test_the_warnings_reach_the_runs_notices():
     data["obstacles"] = [{"center": [12.0, 70.5], "radius": 1.0}]
     assert any("cannot reach it" in n for n in build_loop(validate_scenario(data)).notices)
     assert preflight_notices(random_scenario(7), build_simulator(random_scenario(7))) == []
+
+
+def test_run_prints_the_warning_and_metrics_keep_it(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from tetherlift.cli.main import EXIT_OK, main
+
+    data = load_scenario("paper-sim-4uav").model_dump(mode="json")
+    data.update(duration=3.0, obstacles=[{"center": [12.0, 70.5], "radius": 1.0}])
+    path = tmp_path / "inside.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["run", str(path), "--no-figures", "--out", str(tmp_path / "out")]) == EXIT_OK
+    assert "note: target: [12.0, 70.0, 7.0] is inside obstacles[0]" in capsys.readouterr().out
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert any("cannot reach it" in n for n in metrics["notices"])

@@ -158,6 +158,7 @@ def run(
         metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
         metrics["completed"] = flight.diverged is None
         metrics["compile_time_s"] = flight.compile_time_s
+        metrics["notices"] = list(loop.notices)  # the set-up's repairs and pre-flight warnings
         write_log(out, flight.log, scenario)
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)

@@ -28,6 +28,7 @@ def fly_point(scenario: Scenario) -> dict:
         return {"completed": False, "diverged": str(flight.diverged)}
     metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     metrics["completed"] = flight.diverged is None
+    metrics["notices"] = list(flight.loop.notices)
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)
     return metrics
