@@ -179,11 +179,12 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
     gamma = np.linalg.norm(log.tension[rows], axis=2)
     j1_true = np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    floor = 1e-9
+    floor = 1e-7 * max(float(np.max(cost[:, 0], initial=0.0)), 1e-12)  # seven decades shown
     top.semilogy(t, np.maximum(cost[:, 0], floor), lw=1.0, label="J1 of the estimated tensions")
     top.semilogy(t, np.maximum(j1_true, floor), lw=0.8, ls="--", label="J1 of the true tensions")
     top.set_ylabel("J1 [N^2]")
     top.set_title("Planning cost: tension sharing J1 (top), formation J2 (bottom)")
+    floor = 1e-7 * max(float(np.max(cost[:, 1], initial=0.0)), 1e-12)
     bottom.semilogy(t, np.maximum(cost[:, 1], floor), color="k", lw=1.2, label="J2")
     for part, label in ((2, "spacing"), (3, "obstacles"), (4, "target")):
         bottom.semilogy(t, np.maximum(cost[:, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
