@@ -21,7 +21,8 @@ from tetherlift.analysis.logfile import (
     unit,
     write_log,
 )
-from tetherlift.analysis.mcap_log import scene_rows, write_mcap
+from tetherlift.analysis.mcap_log import write_mcap
+from tetherlift.analysis.scene import scene_rows
 from tetherlift.scenarios.config import load_scenario, validate_scenario
 from tetherlift.scenarios.generate import random_scenario
 from tetherlift.scenarios.mission import fly

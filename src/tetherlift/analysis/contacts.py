@@ -65,6 +65,14 @@ def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     }
 
 
+def contacts_per_sample(clearances: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """(K,) int per kind: the pairs in contact (clearance below zero) at each sample."""
+    return {
+        kind: np.sum(clearances[kind].reshape(len(clearances[kind]), -1) < 0.0, axis=1)
+        for kind in KINDS
+    }
+
+
 def _episodes(contact: np.ndarray) -> int:
     """How many times a column of a (K, ...) boolean array turns True (a True first sample
     counts)."""

@@ -30,6 +30,7 @@ from matplotlib.patches import Circle, Polygon
 
 from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
+from tetherlift.analysis.metrics import tension_j1
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -177,7 +178,7 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
     rows = _drawn_rows(log, log.planning if log.planning.any() else None)
     t, cost = log.time[rows], log.cost[rows]
     gamma = np.linalg.norm(log.tension[rows], axis=2)
-    j1_true = np.sum((gamma - gamma.mean(axis=1, keepdims=True)) ** 2, axis=1)
+    j1_true = tension_j1(gamma)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     floor = 1e-7 * max(float(np.max(cost[:, 0], initial=0.0)), 1e-12)  # seven decades shown
     top.semilogy(t, np.maximum(cost[:, 0], floor), lw=1.0, label="J1 of the estimated tensions")

@@ -31,8 +31,8 @@ import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 import yaml
 
-from tetherlift.analysis.contacts import KINDS, system_clearances
-from tetherlift.analysis.metrics import payload_swing_deg
+from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
+from tetherlift.analysis.metrics import payload_swing_deg, tension_j1
 from tetherlift.contracts import PLANNER_COST_TERMS
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -124,7 +124,7 @@ def system_columns(log: RunLog, scenario: Scenario) -> list[Column]:
         Column(
             "payload_swing", "deg", "off the centroid's downward vertical", payload_swing_deg(log)
         ),
-        Column("J1_true", "N^2", "J1 of the true tensions", np.var(gamma, axis=1) * gamma.shape[1]),
+        Column("J1_true", "N^2", "J1 of the true tensions", tension_j1(gamma)),
         Column("planning", "1", "the planner was in charge", log.planning),
         Column("route_index", "1", "the waypoint flown to (from 0)", log.route_index),
         Column("stalls", "1", "stalls noticed so far", log.stalls),
@@ -134,11 +134,10 @@ def system_columns(log: RunLog, scenario: Scenario) -> list[Column]:
         unit = units.get(term, "m^2/s")
         cols.append(Column(term, unit, f"the planner's cost term {term}", log.cost[:, k]))
     clearances = system_clearances(log, scenario)
+    in_contact = contacts_per_sample(clearances)
     for kind in KINDS:
         flat = clearances[kind].reshape(len(log.time), -1)
-        cols.append(
-            Column(f"contacts_{kind}", "1", f"pairs in contact ({kind})", np.sum(flat < 0, axis=1))
-        )
+        cols.append(Column(f"contacts_{kind}", "1", f"pairs in contact ({kind})", in_contact[kind]))
         least = flat.min(axis=1) if flat.shape[1] else np.full(len(log.time), np.nan)
         cols.append(Column(f"clearance_{kind}", "m", f"least clearance ({kind})", least))
     return cols

@@ -7,7 +7,8 @@ schema names so that its 3D panel draws them, the others are plain records for i
   attitude, each cable a line from its UAV to the payload coloured by its tension (blue
   slack, red at the run's highest tension), the payload a cube, each cylinder a cylinder
   (5 m tall per 1 m of radius at least, 1.5 times the highest UAV altitude), the target and
-  the waypoints as spheres; at most ``SCENE_HZ`` frames per second;
+  the waypoints as spheres; at most ``SCENE_HZ`` frames per second
+  (:mod:`tetherlift.analysis.scene`);
 * ``/uavs`` (``tetherlift.Uavs``): per UAV (numbered from 1) its position, velocity, attitude,
   desired position, true and estimated tension magnitude, thrust, taut flag;
 * ``/system`` (``tetherlift.System``): the payload's position and swing, the spread of the
@@ -24,13 +25,13 @@ from pathlib import Path
 import numpy as np
 from mcap.writer import Writer
 
-from tetherlift.analysis.contacts import KINDS, system_clearances
+from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
 from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
+from tetherlift.analysis.scene import scene_rows, tension_rgba
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
-SCENE_HZ = 30.0
 NS = 1_000_000_000
 
 NUMBER, INTEGER, BOOLEAN, STRING = ({"type": t} for t in ("number", "integer", "boolean", "string"))
@@ -129,12 +130,6 @@ def _color(r: float, g: float, b: float, a: float = 1.0) -> dict:
     return {"r": r, "g": g, "b": b, "a": a}
 
 
-def _tension_colour(fraction: float) -> dict:
-    """Blue (slack) to red (the run's highest tension)."""
-    f = float(np.clip(fraction, 0.0, 1.0))
-    return _color(f, 0.2, 1.0 - f)
-
-
 def _entity(t: float, entity_id: str, **shapes) -> dict:
     entity = {
         "timestamp": _stamp(t),
@@ -148,15 +143,6 @@ def _entity(t: float, entity_id: str, **shapes) -> dict:
     }
     entity.update(shapes)
     return entity
-
-
-def scene_rows(log: RunLog) -> np.ndarray:
-    """The logged samples drawn in ``/scene``: at most SCENE_HZ per second, the last one
-    included."""
-    if len(log.time) < 2:
-        return np.arange(len(log.time))
-    step = max(1, round(1.0 / (SCENE_HZ * float(log.time[1] - log.time[0]))))
-    return np.unique(np.append(np.arange(0, len(log.time), step), len(log.time) - 1))
 
 
 def scene_update(log: RunLog, scenario: Scenario, k: int, tension_max_N: float) -> dict:
@@ -178,7 +164,7 @@ def scene_update(log: RunLog, scenario: Scenario, k: int, tension_max_N: float) 
                 "thickness": 2.0,
                 "scale_invariant": True,
                 "points": [_vec(log.uav_pos[k, i]), _vec(log.payload_pos[k])],
-                "color": _tension_colour(gamma[i] / tension_max_N),
+                "color": _color(*tension_rgba(gamma[i], tension_max_N)),
                 "colors": [],
                 "indices": [],
             }
@@ -207,8 +193,7 @@ def write_mcap(path: Path, log: RunLog, scenario: Scenario) -> Path:
     gamma_est = np.linalg.norm(log.tension_est, axis=2)
     tension_max = max(float(gamma.max()), 1e-9)
     swing = payload_swing_deg(log)
-    clearances = system_clearances(log, scenario)
-    contacts = {kind: (clearances[kind] < 0.0).reshape(len(log.time), -1).sum(1) for kind in KINDS}
+    contacts = contacts_per_sample(system_clearances(log, scenario))
     with open(path, "wb") as stream:
         writer = Writer(stream)
         writer.start(profile="", library="tetherlift")

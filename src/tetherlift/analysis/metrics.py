@@ -72,7 +72,7 @@ def tension_spread(gamma: np.ndarray) -> np.ndarray:
     return (np.nanmax(gamma, axis=-1) - np.nanmin(gamma, axis=-1)) / np.maximum(mean, 1e-12)
 
 
-def _j1(gamma: np.ndarray) -> np.ndarray:
+def tension_j1(gamma: np.ndarray) -> np.ndarray:
     """J1 over the cables (NaN: a cut cable, left out)."""
     return np.nansum((gamma - np.nanmean(gamma, axis=-1, keepdims=True)) ** 2, axis=-1)
 
@@ -146,8 +146,8 @@ def compute_metrics(
         "payload_in_hull_fraction": float(payload_in_hull(log)[planned].mean()),
         "tension_spread_initial": float(tension_spread(gamma[first])),
         "tension_spread_final": float(tension_spread(gamma[final]).mean()),
-        "J1_initial": float(_j1(gamma[first])),
-        "J1_final": float(_j1(gamma[final]).mean()),
+        "J1_initial": float(tension_j1(gamma[first])),
+        "J1_final": float(tension_j1(gamma[final]).mean()),
         "tracking_rms_m": float(np.sqrt(np.mean(tracking**2))),
         "estimator_rms_N": float(np.sqrt(np.mean(estimate_error**2)))
         if estimate_error.size

@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherlift.analysis.contacts import KINDS, system_clearances
-from tetherlift.analysis.mcap_log import scene_rows
+from tetherlift.analysis.contacts import contacts_per_sample, system_clearances
 from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
+from tetherlift.analysis.scene import scene_rows, tension_rgba
 from tetherlift.errors import ConfigError
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
@@ -45,13 +45,6 @@ def require_rerun():
             "--rerun: the 3D replay needs the viz extra: pip install 'tetherlift[viz]'"
         ) from None
     return rerun
-
-
-def tension_colours(gamma: np.ndarray, highest_N: float) -> np.ndarray:
-    """(..., 4) uint8 RGBA from tensions (N): blue slack to red at ``highest_N``."""
-    f = np.clip(gamma / max(highest_N, 1e-12), 0.0, 1.0)
-    rgba = np.stack([f, np.full_like(f, 0.2), 1.0 - f, np.ones_like(f)], axis=-1)
-    return (255 * rgba).round().astype(np.uint8)
 
 
 def _scalars(rr, rec, path: str, seconds, values: np.ndarray) -> None:
@@ -100,7 +93,7 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
     for k in rows:
         live = np.flatnonzero(~log.cable_cut[k])
         strips += [np.stack([log.uav_pos[k, i], log.payload_pos[k]]) for i in live]
-        colours.append(tension_colours(gamma[k, live], highest))
+        colours.append((255 * tension_rgba(gamma[k, live], highest)).round().astype(np.uint8))
         lengths.append(len(live))
     rr.send_columns(
         "world/cables",
@@ -208,8 +201,7 @@ def _plots(rr, rec, log: RunLog, scenario: Scenario, gamma: np.ndarray) -> None:
     _scalars(rr, rec, "plots/J1", seconds, log.cost[:, 0])
     _scalars(rr, rec, "plots/J2", seconds, log.cost[:, 1])
     _scalars(rr, rec, "plots/swing_deg", seconds, payload_swing_deg(log))
-    clearances = system_clearances(log, scenario)
-    contacts = sum((clearances[kind] < 0.0).reshape(len(seconds), -1).sum(axis=1) for kind in KINDS)
+    contacts = sum(contacts_per_sample(system_clearances(log, scenario)).values())
     _scalars(rr, rec, "plots/contacts", seconds, contacts)
 
 

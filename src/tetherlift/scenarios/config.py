@@ -11,7 +11,8 @@ The rest have defaults: the UAV airframe, the cable model, the take-off (or a
 motion-capture noise (``sensors``), the arrival tolerance and the logging rate.
 
 Errors name the field (``obstacles[2].radius``) and the reason, as one
-:class:`~tetherlift.errors.ConfigError`.
+:class:`~tetherlift.errors.ConfigError`. The parts (airframe, payload, cables, ...) are in
+:mod:`tetherlift.scenarios.parts`.
 """
 
 from __future__ import annotations
@@ -23,8 +24,6 @@ from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import (
-    BaseModel,
-    ConfigDict,
     Discriminator,
     Field,
     Strict,
@@ -32,6 +31,7 @@ from pydantic import (
     ValidationError,
     model_validator,
 )
+from scipy.spatial import cKDTree
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.kinds import (
@@ -41,181 +41,33 @@ from tetherlift.scenarios.kinds import (
     SmcSpec,
     TensionBalanceSpec,
 )
+from tetherlift.scenarios.parts import (
+    CableSpec,
+    FaultSpec,
+    GroundSpec,
+    NonNegative,
+    ObstacleSpec,
+    PayloadSpec,
+    Positive,
+    SensorSpec,
+    StrictModel,
+    TakeoffSpec,
+    UavSpec,
+    Vec3,
+    WindSpec,
+)
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.sim.params import check_mass_ratio
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
-# Every number is strict (a boolean or a string is not one), finite, and within magnitudes
-# that no mission needs to exceed and that keep every computation from overflowing.
-LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a field may take
-Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
-NonNegative = Annotated[float, Strict(), Field(ge=0.0, le=LIMIT, allow_inf_nan=False)]
-Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
-Vec2 = tuple[Finite, Finite]
-Vec3 = tuple[Finite, Finite, Finite]
 MAX_STEPS = 10**9  # simulated steps of one mission
 MAX_LOG_BYTES = 4 * 2**30  # the log of one mission
 LOG_BYTES_PER_UAV = 8 * 40  # about 40 logged numbers per UAV and sample
 LOG_UAV_SAMPLES_PER_S = 8000  # the default log's budget: UAV-samples per simulated second
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _empty_list_key(cls, data):
-        """A list key left empty (``obstacles:`` with nothing after it, YAML's null) means an
-        empty list, as a YAML user expects."""
-        if not isinstance(data, dict):
-            return data
-        lists = {k for k, f in cls.model_fields.items() if isinstance(f.default, list)}
-        return {k: v for k, v in data.items() if not (v is None and k in lists)}
-
-
-class UavSpec(_Strict):
-    """A UAV's airframe: ``uav:`` gives one for every UAV, or a list of one per UAV (a mixed
-    team)."""
-
-    mass: Positive
-    inertia: tuple[Positive, Positive, Positive] = (0.08, 0.08, 0.14)
-    body_radius: Positive = 0.3
-    thrust_to_weight: Annotated[float, Field(gt=1.0, allow_inf_nan=False)] = 4.0
-    torque_max: tuple[Positive, Positive, Positive] = (5.0, 5.0, 2.0)
-
-
-class PayloadSpec(_Strict):
-    mass: Positive
-    position: Vec3 | None = None  # None: hanging at rest below the UAVs
-    drag_n_s_m: NonNegative = 0.0  # linear air drag, force -drag (v - wind)
-
-
-class CableSpec(_Strict):
-    """The cables: one length per UAV; ``elastic`` cables are tension-only spring-dampers
-    with ``stiffness_n_m`` and ``damping_n_s_m`` (one value for all, or one per cable)."""
-
-    lengths: list[Positive]
-    model: Literal["inextensible", "elastic"] = "inextensible"
-    stiffness_n_m: Positive | list[Positive] | None = None  # elastic: default 2e4
-    damping_n_s_m: NonNegative | list[NonNegative] | None = None  # elastic: default 50
-
-    @model_validator(mode="after")
-    def _elastic_only(self) -> CableSpec:
-        for name in ("stiffness_n_m", "damping_n_s_m"):
-            value = getattr(self, name)
-            if value is None:
-                continue
-            if self.model != "elastic":
-                raise ValueError(f"{name}: only elastic cables have it (model: elastic)")
-            if isinstance(value, list) and len(value) != len(self.lengths):
-                raise ValueError(f"{name}: {len(value)} values for {len(self.lengths)} cables")
-        return self
-
-    def elastic_parameters(self) -> dict:
-        """Keyword arguments of :meth:`~tetherlift.sim.Cables.build` for the given values."""
-        given = {"stiffness": self.stiffness_n_m, "damping": self.damping_n_s_m}
-        return {k: v for k, v in given.items() if v is not None}
-
-
-class ObstacleSpec(_Strict):
-    """A vertical cylinder: its ``center`` at t = 0 moving at ``velocity``, or instead of a
-    centre, ``waypoints`` (each ``[x, y]`` m) at ``times`` (s, increasing; it holds the first
-    waypoint before the first time and moves on at ``velocity`` after the last)."""
-
-    center: Vec2 | None = None
-    radius: Positive
-    velocity: Vec2 = (0.0, 0.0)
-    waypoints: list[Vec2] = []
-    times: list[NonNegative] = []
-
-    @model_validator(mode="after")
-    def _waypoint_times(self) -> ObstacleSpec:
-        if (self.center is None) == (not self.waypoints):
-            raise ValueError("center: give either center or waypoints (with times)")
-        if len(self.times) != len(self.waypoints):
-            raise ValueError(
-                f"times: {len(self.times)} times for {len(self.waypoints)} waypoints; need one each"
-            )
-        if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
-            raise ValueError("times: must increase")
-        return self
-
-
-class GroundSpec(_Strict):
-    height: Finite = 0.0
-    friction: NonNegative = 0.6
-
-
-class TakeoffSpec(_Strict):
-    """Climb from the start into a regular polygon before the planner takes over.
-
-    The polygon is centred above the start positions' centroid at ``height`` m with sides of
-    ``side`` m; each UAV keeps its angular order around the centroid. The climb takes
-    ``duration`` s, then the team holds for ``hold`` s while the estimates settle.
-    """
-
-    height: Finite
-    side: Positive
-    duration: Positive = 6.0
-    hold: NonNegative = 2.0
-
-
-class UavLostSpec(_Strict):
-    """UAV number ``uav`` (from 1) is lost at ``at_s``: its rotors stop, or its cable is
-    released."""
-
-    uav: Annotated[int, Strict(), Field(ge=1, le=4096)]
-    at_s: NonNegative
-    mode: Literal["rotors", "cable"] = "rotors"
-
-
-class CableSnapSpec(_Strict):
-    """Cable number ``cable`` (from 1, UAV i's is cable i) snaps at ``at_s``."""
-
-    cable: Annotated[int, Strict(), Field(ge=1, le=4096)]
-    at_s: NonNegative
-
-
-class PayloadMassSpec(_Strict):
-    """The payload's mass becomes ``mass`` (kg) at ``at_s`` (cargo picked up or dropped)."""
-
-    at_s: NonNegative
-    mass: Positive
-
-
-class FaultSpec(_Strict):
-    """What breaks or changes in flight (the simulator's truth; the team is not told)."""
-
-    uav_lost: list[UavLostSpec] = []
-    cable_snap: list[CableSnapSpec] = []
-    payload_mass: list[PayloadMassSpec] = []
-
-
-class WindSpec(_Strict):
-    """A mean wind and first-order (Dryden) gusts, by linear drag on the UAVs and the payload
-    (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; the payload's is
-    ``payload.drag_n_s_m``)."""
-
-    mean_m_s: Vec3 = (0.0, 0.0, 0.0)
-    gust_m_s: tuple[NonNegative, NonNegative, NonNegative] = (0.0, 0.0, 0.0)
-    gust_time_s: NonNegative = 2.0
-    uav_drag_n_s_m: NonNegative | None = None
-
-
-class SensorSpec(_Strict):
-    position_noise_m: NonNegative = 0.0
-    velocity_noise_m_s: NonNegative = 0.0
-    attitude_noise_rad: NonNegative = 0.0
-    rate_noise_rad_s: NonNegative = 0.0
-    delay_steps: Annotated[int, Strict(), Field(ge=0, le=100_000)] = 0
-    dropout_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
-    outlier_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
-    outlier_m: NonNegative = 0.0
-    seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
-
-
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """One mission: team, payload, cables, obstacles, target, and how to fly it."""
 
     name: str
@@ -229,9 +81,10 @@ class Scenario(_Strict):
     uavs: Annotated[list[Vec3], Field(max_length=4096)]
     payload: PayloadSpec
     cables: CableSpec
-    obstacles: list[ObstacleSpec] = []
+    obstacles: list[ObstacleSpec] = []  # noqa: RUF012 (pydantic copies defaults)
     target: Vec3 | None = None
-    targets: list[Vec3] = []  # instead of target: waypoints flown in order, the last the target
+    # instead of target: waypoints flown in order, the last one the target
+    targets: list[Vec3] = []  # noqa: RUF012 (pydantic copies defaults)
     target_tolerance: Positive = 0.5  # m, the centroid must settle within this of the target
     settle_speed: Positive = 0.05  # m/s, ... moving slower than this
     ground: GroundSpec | None = None
@@ -317,18 +170,23 @@ class Scenario(_Strict):
             )
 
     def _check_start(self) -> None:
-        """No two UAVs start inside each other's bodies."""
+        """No two UAVs start inside each other's bodies (the pairs near enough to touch are
+        found with a k-d tree: a 4,096-UAV team has 8 million pairs)."""
         points = np.array(self.uavs, dtype=float)
         radius = self.airframe_array("body_radius")
-        gap = np.linalg.norm(points[:, None] - points[None], axis=2)
-        gap -= radius[:, None] + radius[None, :]
-        gap[np.diag_indices(len(points))] = np.inf
-        if gap.min() < 0.0:
-            i, j = (int(k) for k in np.unravel_index(np.argmin(gap), gap.shape))
-            d, contact = gap[i, j] + radius[i] + radius[j], radius[i] + radius[j]
+        near = cKDTree(points).query_pairs(2.0 * float(radius.max()), output_type="ndarray")
+        if not len(near):
+            return
+        i, j = near[:, 0], near[:, 1]
+        contact = radius[i] + radius[j]
+        gap = np.linalg.norm(points[i] - points[j], axis=1) - contact
+        worst = int(np.argmin(gap))
+        if gap[worst] < 0.0:
+            a, b = int(i[worst]), int(j[worst])
+            d, touch = gap[worst] + contact[worst], contact[worst]
             raise ValueError(
-                f"uavs: uavs[{i}] and uavs[{j}] (UAVs {i + 1} and {j + 1}) start {d:.3g} m "
-                f"apart, closer than their bodies allow ({contact:.3g} m, uav.body_radius)"
+                f"uavs: uavs[{a}] and uavs[{b}] (UAVs {a + 1} and {b + 1}) start {d:.3g} m "
+                f"apart, closer than their bodies allow ({touch:.3g} m, uav.body_radius)"
             )
 
     @property

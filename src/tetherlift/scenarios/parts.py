@@ -1,0 +1,177 @@
+"""The parts of a scenario file, each a strict pydantic model: the airframe, the payload,
+the cables, the cylinders, the ground, the take-off, the faults, the wind and the motion
+capture (:mod:`tetherlift.scenarios.config` puts them together into a scenario).
+
+Every number is strict (a boolean or a string is not one), finite and within LIMIT.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+
+# magnitudes that no mission needs to exceed and that keep every computation from overflowing
+LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a field may take
+Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0.0, le=LIMIT, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+Vec3 = tuple[Finite, Finite, Finite]
+
+
+class StrictModel(BaseModel):
+    """A part of a scenario: unknown fields refused, frozen."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _empty_list_key(cls, data):
+        """A list key left empty (``obstacles:`` with nothing after it, YAML's null) means an
+        empty list, as a YAML user expects."""
+        if not isinstance(data, dict):
+            return data
+        lists = {k for k, f in cls.model_fields.items() if isinstance(f.default, list)}
+        return {k: v for k, v in data.items() if not (v is None and k in lists)}
+
+
+class UavSpec(StrictModel):
+    """A UAV's airframe: ``uav:`` gives one for every UAV, or a list of one per UAV (a mixed
+    team)."""
+
+    mass: Positive
+    inertia: tuple[Positive, Positive, Positive] = (0.08, 0.08, 0.14)
+    body_radius: Positive = 0.3
+    thrust_to_weight: Annotated[float, Field(gt=1.0, allow_inf_nan=False)] = 4.0
+    torque_max: tuple[Positive, Positive, Positive] = (5.0, 5.0, 2.0)
+
+
+class PayloadSpec(StrictModel):
+    mass: Positive
+    position: Vec3 | None = None  # None: hanging at rest below the UAVs
+    drag_n_s_m: NonNegative = 0.0  # linear air drag, force -drag (v - wind)
+
+
+class CableSpec(StrictModel):
+    """The cables: one length per UAV; ``elastic`` cables are tension-only spring-dampers
+    with ``stiffness_n_m`` and ``damping_n_s_m`` (one value for all, or one per cable)."""
+
+    lengths: list[Positive]
+    model: Literal["inextensible", "elastic"] = "inextensible"
+    stiffness_n_m: Positive | list[Positive] | None = None  # elastic: default 2e4
+    damping_n_s_m: NonNegative | list[NonNegative] | None = None  # elastic: default 50
+
+    @model_validator(mode="after")
+    def _elastic_only(self) -> CableSpec:
+        for name in ("stiffness_n_m", "damping_n_s_m"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if self.model != "elastic":
+                raise ValueError(f"{name}: only elastic cables have it (model: elastic)")
+            if isinstance(value, list) and len(value) != len(self.lengths):
+                raise ValueError(f"{name}: {len(value)} values for {len(self.lengths)} cables")
+        return self
+
+    def elastic_parameters(self) -> dict:
+        """Keyword arguments of :meth:`~tetherlift.sim.Cables.build` for the given values."""
+        given = {"stiffness": self.stiffness_n_m, "damping": self.damping_n_s_m}
+        return {k: v for k, v in given.items() if v is not None}
+
+
+class ObstacleSpec(StrictModel):
+    """A vertical cylinder: its ``center`` at t = 0 moving at ``velocity``, or instead of a
+    centre, ``waypoints`` (each ``[x, y]`` m) at ``times`` (s, increasing; it holds the first
+    waypoint before the first time and moves on at ``velocity`` after the last)."""
+
+    center: Vec2 | None = None
+    radius: Positive
+    velocity: Vec2 = (0.0, 0.0)
+    waypoints: list[Vec2] = []
+    times: list[NonNegative] = []
+
+    @model_validator(mode="after")
+    def _waypoint_times(self) -> ObstacleSpec:
+        if (self.center is None) == (not self.waypoints):
+            raise ValueError("center: give either center or waypoints (with times)")
+        if len(self.times) != len(self.waypoints):
+            raise ValueError(
+                f"times: {len(self.times)} times for {len(self.waypoints)} waypoints; need one each"
+            )
+        if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
+            raise ValueError("times: must increase")
+        return self
+
+
+class GroundSpec(StrictModel):
+    height: Finite = 0.0
+    friction: NonNegative = 0.6
+
+
+class TakeoffSpec(StrictModel):
+    """Climb from the start into a regular polygon before the planner takes over.
+
+    The polygon is centred above the start positions' centroid at ``height`` m with sides of
+    ``side`` m; each UAV keeps its angular order around the centroid. The climb takes
+    ``duration`` s, then the team holds for ``hold`` s while the estimates settle.
+    """
+
+    height: Finite
+    side: Positive
+    duration: Positive = 6.0
+    hold: NonNegative = 2.0
+
+
+class UavLostSpec(StrictModel):
+    """UAV number ``uav`` (from 1) is lost at ``at_s``: its rotors stop, or its cable is
+    released."""
+
+    uav: Annotated[int, Strict(), Field(ge=1, le=4096)]
+    at_s: NonNegative
+    mode: Literal["rotors", "cable"] = "rotors"
+
+
+class CableSnapSpec(StrictModel):
+    """Cable number ``cable`` (from 1, UAV i's is cable i) snaps at ``at_s``."""
+
+    cable: Annotated[int, Strict(), Field(ge=1, le=4096)]
+    at_s: NonNegative
+
+
+class PayloadMassSpec(StrictModel):
+    """The payload's mass becomes ``mass`` (kg) at ``at_s`` (cargo picked up or dropped)."""
+
+    at_s: NonNegative
+    mass: Positive
+
+
+class FaultSpec(StrictModel):
+    """What breaks or changes in flight (the simulator's truth; the team is not told)."""
+
+    uav_lost: list[UavLostSpec] = []
+    cable_snap: list[CableSnapSpec] = []
+    payload_mass: list[PayloadMassSpec] = []
+
+
+class WindSpec(StrictModel):
+    """A mean wind and first-order (Dryden) gusts, by linear drag on the UAVs and the payload
+    (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; the payload's is
+    ``payload.drag_n_s_m``)."""
+
+    mean_m_s: Vec3 = (0.0, 0.0, 0.0)
+    gust_m_s: tuple[NonNegative, NonNegative, NonNegative] = (0.0, 0.0, 0.0)
+    gust_time_s: NonNegative = 2.0
+    uav_drag_n_s_m: NonNegative | None = None
+
+
+class SensorSpec(StrictModel):
+    position_noise_m: NonNegative = 0.0
+    velocity_noise_m_s: NonNegative = 0.0
+    attitude_noise_rad: NonNegative = 0.0
+    rate_noise_rad_s: NonNegative = 0.0
+    delay_steps: Annotated[int, Strict(), Field(ge=0, le=100_000)] = 0
+    dropout_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
+    outlier_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
+    outlier_m: NonNegative = 0.0
+    seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
