@@ -176,3 +176,9 @@ def test_rerun_recording_has_every_entity_and_the_logged_positions(flown, tmp_pa
     rows = scene_rows(log)
     assert np.allclose(seconds, log.time[rows])
     assert np.allclose(xyz, log.uav_pos[rows, 2], rtol=1e-6, atol=1e-5)  # stored as float32
+
+
+def test_the_default_log_rate_fits_any_team_the_generator_makes():
+    swarm = random_scenario(1, team_class="field", uav_count=4096)  # 1,747 s of 4,096 UAVs
+    samples = swarm.duration / (swarm.dt * swarm.log_steps)
+    assert swarm.log_every is None and samples * 4096 * 320 <= 4 * 2**30

@@ -202,10 +202,14 @@ class Scenario(StrictModel):
     def log_steps(self) -> int:
         """Steps between logged samples: ``log_every``, or its default for this team: every
         10 steps, or more for a team that would log over LOG_UAV_SAMPLES_PER_S (a 200-UAV
-        team at dt = 1 ms: every 25 steps, 40 Hz)."""
+        team at dt = 1 ms: every 25 steps, 40 Hz), or whose whole log would outgrow
+        MAX_LOG_BYTES (a long mission of thousands of UAVs): the default always fits."""
         if self.log_every is not None:
             return self.log_every
-        return max(10, math.ceil(len(self.uavs) / (LOG_UAV_SAMPLES_PER_S * self.dt)))
+        n, steps = len(self.uavs), self.duration / self.dt
+        rate = math.ceil(n / (LOG_UAV_SAMPLES_PER_S * self.dt))
+        size = math.ceil(steps * n * LOG_BYTES_PER_UAV / MAX_LOG_BYTES)
+        return max(10, rate, size)
 
     @property
     def goal(self) -> tuple[float, float, float]:
