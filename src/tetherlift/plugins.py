@@ -58,10 +58,12 @@ class PlannerContext:
 
 @dataclass(frozen=True)
 class ControllerContext:
-    """What a controller is built from: the UAVs' own airframes and the control step (s)."""
+    """What a controller is built from: the UAVs' own airframes, the control step (s) and
+    where they start ((n, 3) m, their own positions; ``None`` if not known)."""
 
     team: UavTeam
     dt: float
+    start: np.ndarray | None = None
 
 
 @runtime_checkable

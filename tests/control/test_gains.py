@@ -11,7 +11,8 @@ from tetherlift.control import (
     check_gains,
     condition_margins,
 )
-from tetherlift.control.gains import gain_notices
+from tetherlift.control.gains import MAX_RATE_SCALE, formation_rate_scale, gain_notices
+from tetherlift.errors import ConfigError
 from tetherlift.vehicles import UavTeam
 
 # The paper's K1 = K2 = 20 p' read literally (the default L2 is 100, see control.gains).
@@ -94,3 +95,28 @@ def test_the_flight_stack_refuses_unstable_gains_and_flies_a_40_g_team_with_a_wa
     stack = FlightStack(UavTeam.build(4, mass=0.04, inertia=(1.4e-5, 1.4e-5, 2.2e-5)))
     assert stack.margins.combined_margin < 0.0
     assert any("(19)" in n for n in stack.notices)
+
+
+def _ring(radius_m: float, n: int = 4) -> np.ndarray:
+    angle = 2.0 * np.pi * np.arange(n) / n
+    return np.column_stack([radius_m * np.cos(angle), radius_m * np.sin(angle), np.ones(n)])
+
+
+def test_a_team_smaller_than_the_papers_lab_team_flies_faster_rates():
+    assert formation_rate_scale(_ring(0.52)) == 1.0  # the paper's lab triangle
+    assert formation_rate_scale(_ring(6.9)) == 1.0  # the paper's simulation
+    assert formation_rate_scale(_ring(0.125)) == pytest.approx(2.0)  # sqrt(0.5 / 0.125)
+    assert formation_rate_scale(_ring(0.001)) == MAX_RATE_SCALE
+    small = ControlGains().for_team(_ring(0.125))
+    assert small.position_c == pytest.approx((4.0,) * 3)
+    assert small.position_r == pytest.approx((2.0, 1.6, 1.6))
+    assert small.attitude_r == pytest.approx((10.0,) * 3)
+    assert small.observer_l1_per_s == pytest.approx((40.0,) * 3)
+    assert small.observer_l2_per_s2 == pytest.approx((400.0,) * 3)  # still critically damped
+    assert small.rate_scale == 1.0 and small.for_team(_ring(0.125)) == small
+    assert ControlGains(rate_scale=1.0).for_team(_ring(0.125)).position_c == (2.0, 2.0, 2.0)
+    assert ControlGains().for_team(None) == ControlGains(rate_scale=1.0)
+    stack = FlightStack(UavTeam.build(4, mass=0.1), dt=1e-3, start_positions=_ring(0.125))
+    assert stack.params.position_c == pytest.approx([4.0, 4.0, 4.0])
+    with pytest.raises(ConfigError, match=r"controller\.rate_scale"):
+        ControlGains(rate_scale=0.0)

@@ -4,6 +4,7 @@ random feasible layouts the planner was not tuned for."""
 import numpy as np
 import pytest
 
+from tetherlift.analysis.contacts import system_clearances
 from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import builtin_names, load_scenario, validate_scenario
@@ -95,7 +96,6 @@ def test_built_in_scenarios_meet_the_papers_claims(name):
 def test_the_paper_layout_forces_the_formation_to_shrink_and_dodge_a_moving_obstacle():
     scenario = load_scenario("paper-sim-4uav")
     flight = fly(scenario)
-    from tetherlift.analysis.contacts import system_clearances
     from tetherlift.analysis.geometry import pair_distances
 
     d, _ = pair_distances(flight.log.uav_pos)
@@ -150,7 +150,7 @@ def test_random_scenarios_are_reproducible_and_cover_every_class_and_layout():
 
 
 # A fixed sample from every class (lab, field, heavy) and layout (clear, slim, cup, traffic).
-# Of seeds 0-47 the planner passes 38 (README); these are among them.
+# Of seeds 0-199 the planner passes 198 (README); these are among them.
 SAMPLE = list(range(12))  # every class x layout (seed % 3, seed // 3 % 4)
 
 
@@ -166,13 +166,63 @@ def test_the_planner_flies_random_teams_at_every_scale_with_no_contact(seed):
     assert m["tension_spread_final"] <= 0.05
 
 
+def _flown(scenario) -> dict:
+    flight = fly(scenario)
+    return compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+
+
+def _without_route_ahead(scenario):
+    data = scenario.model_dump(mode="json", exclude_none=True)
+    data["planner"] = {"kind": "tension-balance", "route_ahead": False}
+    return validate_scenario(data)
+
+
 def test_a_team_trapped_in_a_cup_notices_the_stall_and_routes_round_it():
     scenario = random_scenario(7)  # field team, cup layout
     assert "cup" in scenario.description
-    flight = fly(scenario)
-    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    m = _flown(_without_route_ahead(scenario))  # the potentials alone walk into the cup
     assert m["stalled"] and len(m["waypoints"]) >= 1
     assert m["reached_target"] and m["collisions"] == 0
+
+
+def test_the_route_ahead_takes_a_team_round_a_cup_it_would_squeeze_out_of():
+    """A lab team of 7 in front of a cup: routed round it from the start, it never stalls
+    and touches nothing; left to the potentials it walks in, stalls and touches its way out
+    (seeds 0-199 with the route ahead: 198 pass, 190 without)."""
+    scenario = random_scenario(54)
+    assert "lab team, cup" in scenario.description
+    ahead = _flown(scenario)
+    assert not ahead["stalled"] and len(ahead["waypoints"]) >= 1
+    assert ahead["reached_target"] and ahead["collisions"] == 0
+    assert ahead["payload_in_hull_fraction"] >= 0.99
+    trapped = _flown(_without_route_ahead(scenario))
+    assert trapped["stalled"] and trapped["collisions"] > 0
+
+
+def test_a_small_team_holds_its_start_without_closing_on_itself():
+    """Three 0.12 kg UAVs 0.4 m apart lifting 0.26 kg: in the hold, before the observer has
+    found the tensions, the payload pulls them together. On the paper's rates two bodies
+    touch (measured gap -0.035 m); on the rates scaled for the team's size (x1.5) they stay
+    0.07 m apart."""
+    data = random_scenario(27).model_dump(mode="json", exclude_none=True)
+    data["duration"] = data["hold"]
+    gaps = []
+    for controller in ({"kind": "smc"}, {"kind": "smc", "rate_scale": 1.0}):
+        scenario = validate_scenario({**data, "controller": controller})
+        gaps.append(system_clearances(fly(scenario).log, scenario)["uav_uav"].min())
+    scaled, paper = gaps
+    assert scaled > 0.05 and paper < 0.0
+
+
+def test_a_team_whose_cables_outweigh_it_settles_at_the_target():
+    """Three 5.2 kg UAVs carrying 21 kg (each cable 1.5 UAV weights): F1 scaled per UAV
+    weight alone kept the payload swinging at the target (0.12 m/s at the end, never
+    settled); scaled per cable tension it settles with the tensions shared."""
+    scenario = random_scenario(157)
+    assert len(scenario.uavs) == 3 and scenario.payload.mass > 3 * scenario.uav.mass
+    m = _flown(scenario)
+    assert m["reached_target"] and m["collisions"] == 0
+    assert m["tension_spread_final"] <= 0.05
 
 
 def test_targets_are_flown_in_order():

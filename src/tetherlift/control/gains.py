@@ -33,12 +33,25 @@ dimensionally). The best ``eps`` (just below ``2 min R_p``) gives the condition 
 Any gains that meet the paper's form meet this one. Both conditions are sufficient, not
 necessary, and depend on the units (SI here); the attitude law needs only ``C_a, R_a > 0``
 (Theorem 3).
+
+Teams smaller than the paper's
+------------------------------
+The paper's rates are for its own teams, the smallest of which (Section VI) flies a 0.9 m
+triangle, R = 0.52 m about its centroid. A cable-suspended load swings on the time scale
+sqrt(L / g), and a smaller team is a faster system: in its first second, before the
+observer has found the tensions, the unknown pull of the payload moves each UAV by about the
+same share of its cable's length whatever the scale, and a 0.4 m team of 0.12 kg UAVs
+carrying 0.26 kg closes on itself by 0.26 m (its bodies touch) on the paper's rates. So by
+default (``rate_scale=None``) every rate of the stack (L1, C_p, R_p, C_a, R_a; L2 by its
+square) is multiplied by ``max(1, sqrt(LAB_RADIUS_M / R))``, R the RMS horizontal distance of
+the start formation from its centroid (Froude's scaling, as in the planner's defaults), at
+most :data:`MAX_RATE_SCALE`. Teams of the paper's lab size and larger fly the paper's rates.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -48,6 +61,9 @@ from tetherlift.errors import ConfigError
 from tetherlift.validation import as_array, require_positive
 
 AXES = ("x", "y", "z")
+LAB_RADIUS_M = 0.5  # the paper's smallest team (Section VI): R = 0.52 m
+MAX_RATE_SCALE = 3.0  # the fastest a small team's rates are made (L1 60/s at dt 1 ms)
+RATE_FIELDS = ("observer_l1_per_s", "position_c", "position_r", "attitude_c", "attitude_r")
 
 
 class GainConditionError(ConfigError):
@@ -72,6 +88,9 @@ class ControlGains:
         the full rigid-body model (``I (W a + W' chi') + w x I w``), for airframes whose
         attitude follows Euler's equation; if False (default), the paper's (20) for the
         Euler-angle model (1d)-(1f)
+    rate_scale : the factor on every rate above (L2 by its square) when the stack is built
+        (:meth:`for_team`); ``None`` (default): :func:`formation_rate_scale` of the team's
+        start, 1 for a team of the paper's lab size or larger; ``1``: the rates as given
     """
 
     observer_l1_per_s: tuple[float, float, float] = (20.0, 20.0, 20.0)
@@ -83,6 +102,7 @@ class ControlGains:
     max_tilt_rad: float = 0.7
     attitude_acc_filter_s: float = 0.02
     rigid_body_torque: bool = False
+    rate_scale: float | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -104,6 +124,34 @@ class ControlGains:
         require_positive("controller.attitude_acc_filter_s", tau)
         object.__setattr__(self, "max_tilt_rad", tilt)
         object.__setattr__(self, "attitude_acc_filter_s", float(tau))
+        if self.rate_scale is not None:
+            scale = as_array("controller.rate_scale", self.rate_scale, ())
+            require_positive("controller.rate_scale", scale)
+            object.__setattr__(self, "rate_scale", float(scale))
+
+    def for_team(self, start_positions=None) -> ControlGains:
+        """The gains a team starting at ``start_positions`` ((n, 3) m, its own) flies: every
+        rate multiplied by ``rate_scale`` (or, when it is None, by
+        :func:`formation_rate_scale` of the start; 1 without one), L2 by its square, and
+        ``rate_scale`` then 1."""
+        if self.rate_scale is not None:
+            scale = self.rate_scale
+        else:
+            scale = 1.0 if start_positions is None else formation_rate_scale(start_positions)
+        scaled = {name: tuple(scale * x for x in getattr(self, name)) for name in RATE_FIELDS}
+        l2 = tuple(scale * scale * x for x in self.observer_l2_per_s2)
+        return replace(self, **scaled, observer_l2_per_s2=l2, rate_scale=1.0)
+
+
+def formation_rate_scale(start_positions) -> float:
+    """``max(1, sqrt(LAB_RADIUS_M / R))``, at most :data:`MAX_RATE_SCALE`: the factor on the
+    paper's rates for a team whose start ``start_positions`` (n, 3) m has the RMS horizontal
+    distance R (m) from its centroid (see the module's docstring)."""
+    xy = np.asarray(start_positions, dtype=float).reshape(-1, 3)[:, :2]
+    radius = float(np.sqrt(np.mean(np.sum((xy - xy.mean(axis=0)) ** 2, axis=1))))
+    if radius * MAX_RATE_SCALE**2 <= LAB_RADIUS_M:
+        return MAX_RATE_SCALE
+    return max(1.0, math.sqrt(LAB_RADIUS_M / radius))
 
 
 class ConditionMargins(NamedTuple):

@@ -216,10 +216,16 @@ class FlightStack:
     estimates and desired attitudes of the last step are in :attr:`state`.
     """
 
-    def __init__(self, team: UavTeam, gains: ControlGains | None = None, dt: float = 1e-3):
+    def __init__(
+        self,
+        team: UavTeam,
+        gains: ControlGains | None = None,
+        dt: float = 1e-3,
+        start_positions=None,
+    ):
         if not isinstance(team, UavTeam):
             raise ConfigError(f"team: expected a UavTeam, got {type(team).__name__}")
-        self.gains = ControlGains() if gains is None else gains
+        self.gains = (ControlGains() if gains is None else gains).for_team(start_positions)
         self.margins = check_gains(self.gains, team.mass, dt)
         self.notices = gain_notices(self.margins, team.mass)
         self.n = team.n
@@ -232,7 +238,7 @@ class FlightStack:
     @classmethod
     def from_context(cls, context, gains: ControlGains | None = None) -> FlightStack:
         """Built from a :class:`~tetherlift.plugins.ControllerContext`."""
-        return cls(context.team, gains, context.dt)
+        return cls(context.team, gains, context.dt, context.start)
 
     def update(self, observation: Observation, reference: ReferenceArrays):
         """Commands for this step from an observation and a reference (both for n UAVs)."""

@@ -108,7 +108,7 @@ class ClosedLoop:
         compiled: bool | None = None,
     ) -> None:
         self.sim = sim
-        control_context = ControllerContext(sim.team, sim.dt)
+        control_context = ControllerContext(sim.team, sim.dt, sim.state.uav_pos.copy())
         if controller is None:
             self.controller = FlightStack.from_context(control_context, gains)
         else:

@@ -24,10 +24,13 @@ def cable_direction(t, lift):
 
 
 @inline_kernel
-def share_scale(pp, i):
-    """kappa_i: F1's scale for UAV i (``share_gain`` per UAV weight, or the fixed scale)."""
+def share_scale(pp, i, mean):
+    """kappa_i: F1's scale for UAV i (``share_gain`` per UAV weight, or per ``mean`` N, the
+    mean estimated tension, when the cables carry more than the UAV weighs; or the fixed
+    scale)."""
     if pp.share_gain > 0.0:
-        return pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * pp.weight[i])
+        load = max(pp.weight[i], mean)
+        return pp.share_gain * (pp.k2 + pp.k1 * pp.k3) / (pp.k1 * load)
     return pp.share_scale
 
 

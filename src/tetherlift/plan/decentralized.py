@@ -215,7 +215,7 @@ def decentralized_step(dp, ds, obs, est, ref, report):
         g = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (g - mean) * (g - mean)
         ux, uy, uz = cable_direction(t, pp.slack_blend * ds.average[i])
-        raw = pp.sign * share_scale(pp, i) * (ds.average[i] - g)
+        raw = pp.sign * share_scale(pp, i, ds.average[i]) * (ds.average[i] - g)
         share = capped_share(pp, raw, g, ds.average[i])
         f1 = (share * ux, share * uy, share * uz)
         for a in range(3):

@@ -35,7 +35,10 @@ fixed gain in m/s per newton is a thousand times faster on a 25 kg airframe than
 one, and the heavy team's cables snap between slack and taut. By default F1 is therefore
 scaled per UAV by ``kappa_i = share_gain (k2 + k1 k3) / (k1 m_i g)``: an imbalance of one UAV
 weight asks ``share_gain_m_s`` (3.3 m/s, which is the printed law, kappa = 1, on the paper's
-4 kg UAVs), and the loop's rate, ``w^2 share_gain / g``, is the same at every scale.
+4 kg UAVs), and the loop's rate, ``w^2 share_gain / g``, is the same at every scale. Where
+the cables carry more than a UAV weighs (mean estimated tension Gamma_ave > m_i g), kappa_i
+divides by Gamma_ave instead: the payload's swing then drives the tensions, and on the weight
+alone the loop pumped it (a 3-UAV team, each cable 1.5 UAV weights, never settled).
 ``share_scale`` fixes kappa instead (1 is (7) as printed).
 """
 
@@ -57,6 +60,7 @@ MAX_ACCEL_G = 0.15  # default acceleration limit, in g
 TAUT_FLOOR_WEIGHT = 0.05  # a cable carrying less (in UAV weights) says nothing of the payload
 SHARE_GAIN_M_S = 3.3  # F1's speed per UAV weight of imbalance: (7) on the paper's 4 kg UAVs
 SHAPE_SPRING_FRACTION = 0.01  # the spring towards the start shape, in spacing springs
+SWITCHES = ("team_footprint", "route_ahead")  # the gains that are true or false
 FOOTPRINT_SOFTNESS = 0.05  # temperature of the footprint's soft support function, in R
 HULL_RANGE_FRACTION = 0.5  # the payload-inside spring's range, in start ring inradii
 HULL_PUSH = 10.0  # its push where the payload reaches an edge, in cruise speeds
@@ -100,6 +104,11 @@ class PlannerGains:
     team_footprint : the team's obstacle term acts on the footprint of the UAVs and the
         estimated payload (``True``), or on the centroid's clearance alone, as printed in (3)
         (``False``; the paper's J2, for comparison: see ``tetherlift fig4``).
+    route_ahead : when no cylinder moves, the planner routes on its first step around the
+        cylinders that the team, grown by its footprint, could not pass on the straight line
+        to its first goal (``True``; a route through moving cylinders would be stale as soon
+        as made, and the potentials see their velocities), or leaves them to the potentials
+        until it stalls (``False``).
     """
 
     k1: float = 1.4
@@ -129,15 +138,17 @@ class PlannerGains:
     stall_window_s: float | None = None
     plan_every: int = 1
     team_footprint: bool = True
+    route_ahead: bool = True
 
     def __post_init__(self) -> None:
-        if not isinstance(self.team_footprint, bool):
-            raise ConfigError(
-                f"planner.team_footprint: must be true or false, got {self.team_footprint!r}"
-            )
+        for name in SWITCHES:
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(
+                    f"planner.{name}: must be true or false, got {getattr(self, name)!r}"
+                )
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None or f.name == "team_footprint":
+            if value is None or f.name in SWITCHES:
                 continue
             field = f"planner.{f.name}"
             if isinstance(value, bool) or not isinstance(value, int | float):
@@ -275,6 +286,7 @@ class PlannerParams(NamedTuple):
     obstacle_horizon: float  # s
     footprint_softness: float  # m, temperature of the footprint's soft support function
     team_footprint: bool  # False: the team term sees the centroid alone (the printed (3))
+    route_ahead: bool  # in a static scene, route around the cylinders on the first step
     share_gain: float  # m/s per UAV weight of imbalance, or 0 when share_scale is fixed
     share_scale: float  # dimensionless scale of F1 when fixed
     weight: np.ndarray  # (n,) N, each UAV's weight
@@ -349,6 +361,7 @@ def make_planner_params(
         obstacle_horizon=float(g.obstacle_horizon_s),
         footprint_softness=FOOTPRINT_SOFTNESS * scale.radius_m,
         team_footprint=bool(g.team_footprint),
+        route_ahead=bool(g.route_ahead),
         share_gain=0.0 if g.share_scale is not None else float(g.share_gain_m_s),
         share_scale=1.0 if g.share_scale is None else float(g.share_scale),
         weight=np.asarray(team.mass, dtype=float) * GRAVITY_M_S2,

@@ -189,7 +189,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         t = tension_est[i]
         gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (gamma - mean) * (gamma - mean)
-        kappa = share_scale(pp, i)
+        kappa = share_scale(pp, i, mean)
         raw = pp.sign * kappa * (mean - gamma)
         share = capped_share(pp, raw, gamma, mean)
         for a in range(3):
@@ -242,6 +242,15 @@ def planner_report(ps: PlannerState) -> PlannerReport:
     return PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls, ps.replan)
 
 
+@inline_kernel
+def static_scene(obstacle_velocity):
+    """True when no cylinder moves: a route made now holds for the whole flight."""
+    for k in range(obstacle_velocity.shape[0]):
+        if obstacle_velocity[k, 0] != 0.0 or obstacle_velocity[k, 1] != 0.0:
+            return False
+    return True
+
+
 @kernel
 def plan_step(pp, ps, obs, est, ref, report):
     """One control step of the planner for the whole team (the
@@ -264,6 +273,7 @@ def plan_step(pp, ps, obs, est, ref, report):
                 ps.vel[i, a] = 0.0
         ps.started[0] = True
         ps.steps[0] = 0
+        ps.replan[0] = pp.route_ahead and static_scene(obs.obstacle_velocity)
     if ps.steps[0] % pp.plan_every == 0:
         period = pp.dt * pp.plan_every
         first = ps.steps[0] == 0
@@ -353,7 +363,8 @@ class FormationPlanner:
         return cls(context.team, context.start, gains, context.dt, context.waypoints)
 
     def replan(self, observation) -> None:
-        """Route around the cylinders the packed ``observation`` shows (after a stall)."""
+        """Route around the cylinders the packed ``observation`` shows (ahead on the first
+        step, or after a stall)."""
         reroute(self.params, self.state, observation)
 
     def waypoints_flown(self) -> list[list[float]]:

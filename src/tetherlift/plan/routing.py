@@ -1,4 +1,5 @@
-"""Routing around the cylinders the team knows, when the potentials leave it stalled.
+"""Routing around the cylinders the team knows: ahead, in a scene that holds still, and
+when the potentials leave it stalled.
 
 A team in front of a cup of cylinders (a local minimum of J2) sees the target's pull balanced
 by the obstacles' push and stops. The paper's remedy is a series of waypoints; this module
@@ -84,10 +85,9 @@ def route_with_margin(start_xy, goal_xy, centers, radii, margin) -> np.ndarray |
 
 
 def reroute(pp, ps, obs) -> None:
-    """Answer a stall: insert the route around the observed cylinders from the desired
-    centroid to the current goal into the planner state ``ps`` (as many corners as its
-    capacity holds), and clear ``ps.replan``. ``pp`` are the planner's params, ``obs`` the
-    packed observation."""
+    """Insert the route around the observed cylinders from the desired centroid to the
+    current goal into the planner state ``ps`` (as many corners as its capacity holds), and
+    clear ``ps.replan``. ``pp`` are the planner's params, ``obs`` the packed observation."""
     ps.replan[0] = False
     centroid = ps.pos.mean(axis=0)
     index, count = int(ps.route_index[0]), int(ps.route_count[0])

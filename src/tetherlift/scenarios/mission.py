@@ -31,10 +31,11 @@ CHUNK_S = 1.0
 
 
 def control_gains(scenario: Scenario) -> ControlGains | None:
-    """The gains of the scenario's controller when it is the paper's flight stack, else None."""
+    """The gains the scenario's controller flies (scaled for its team's start) when it is
+    the paper's flight stack, else None."""
     gains = getattr(scenario.controller, "gains", None)
     gains = None if gains is None else gains()
-    return gains if isinstance(gains, ControlGains) else None
+    return gains.for_team(scenario.uavs) if isinstance(gains, ControlGains) else None
 
 
 def build_simulator(scenario: Scenario) -> Simulator:

@@ -7,7 +7,9 @@ cylinder in ``offsets_m`` (its x, across the route). A run *splits* when the cyl
 is ever inside the UAVs' xy polygon (``obstacle_in_polygon_s > 0``); the share of split runs
 is taken over the offsets at each c. Both forms of the team's obstacle term are flown: the
 paper's (3), on the centroid's clearance (``planner.team_footprint: false``), and this
-package's, on the footprint of the UAVs and the estimated payload. The runs are one
+package's, on the footprint of the UAVs and the estimated payload. The potentials alone are
+measured: the planner's route ahead is off (``planner.route_ahead: false``; with it the team
+routes round the cylinder before it gets there). The runs are one
 :func:`~tetherlift.studies.sweep.run_sweep`.
 """
 
@@ -37,6 +39,7 @@ def split_study(c_values=C_VALUES, offsets_m=OFFSETS_M, jobs: int = 1) -> list[d
     ``split_share`` (0-1), ``reached_share``, ``collision_share`` (any contact of any kind)
     and the mean ``obstacle_in_polygon_s``."""
     axes = [
+        ("planner.route_ahead", [False]),
         ("planner.team_footprint", list(FORMS)),
         ("planner.c", list(c_values)),
         ("obstacles.0.center.0", list(offsets_m)),
