@@ -205,7 +205,7 @@ def test_a_small_team_holds_its_start_without_closing_on_itself():
     touch (measured gap -0.035 m); on the rates scaled for the team's size (x1.5) they stay
     0.07 m apart."""
     data = random_scenario(27).model_dump(mode="json", exclude_none=True)
-    data["duration"] = data["hold"]
+    data["duration"] = data["hold"] + 0.1  # the hold, and the planner's first step
     gaps = []
     for controller in ({"kind": "smc"}, {"kind": "smc", "rate_scale": 1.0}):
         scenario = validate_scenario({**data, "controller": controller})
