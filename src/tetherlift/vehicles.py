@@ -87,3 +87,10 @@ class UavTeam:
         torque = as_array("uav.torque_max", torque_max, (n, 3))
         require_positive("uav.torque_max", torque)
         return cls(m, inertia_arr, radius, tmax, tmin, torque)
+
+
+def formation_radius_m(positions) -> float:
+    """The RMS horizontal distance (m) of a team's positions ((n, 3) m) from their centroid:
+    the size of its formation, from what the team knows of itself."""
+    xy = np.asarray(positions, dtype=float).reshape(-1, 3)[:, :2]
+    return float(np.sqrt(np.mean(np.sum((xy - xy.mean(axis=0)) ** 2, axis=1))))

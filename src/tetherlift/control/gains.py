@@ -59,6 +59,7 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from tetherlift.errors import ConfigError
 from tetherlift.validation import as_array, require_positive
+from tetherlift.vehicles import formation_radius_m
 
 AXES = ("x", "y", "z")
 LAB_RADIUS_M = 0.5  # the paper's smallest team (Section VI): R = 0.52 m
@@ -147,11 +148,8 @@ def formation_rate_scale(start_positions) -> float:
     """``max(1, sqrt(LAB_RADIUS_M / R))``, at most :data:`MAX_RATE_SCALE`: the factor on the
     paper's rates for a team whose start ``start_positions`` (n, 3) m has the RMS horizontal
     distance R (m) from its centroid (see the module's docstring)."""
-    xy = np.asarray(start_positions, dtype=float).reshape(-1, 3)[:, :2]
-    radius = float(np.sqrt(np.mean(np.sum((xy - xy.mean(axis=0)) ** 2, axis=1))))
-    if radius * MAX_RATE_SCALE**2 <= LAB_RADIUS_M:
-        return MAX_RATE_SCALE
-    return max(1.0, math.sqrt(LAB_RADIUS_M / radius))
+    radius = max(formation_radius_m(start_positions), 1e-12)
+    return min(MAX_RATE_SCALE, max(1.0, math.sqrt(LAB_RADIUS_M / radius)))
 
 
 class ConditionMargins(NamedTuple):

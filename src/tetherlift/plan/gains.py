@@ -53,7 +53,7 @@ import numpy as np
 from tetherlift.errors import ConfigError
 from tetherlift.plan.formation import spacing_bands, start_ring
 from tetherlift.validation import as_array, require_non_negative, require_positive
-from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam, formation_radius_m
 
 FROUDE = 0.18  # cruise speed / sqrt(g R)
 MAX_ACCEL_G = 0.15  # default acceleration limit, in g
@@ -221,9 +221,8 @@ class TeamScale(NamedTuple):
 
 def team_scale(team: UavTeam, start_positions) -> TeamScale:
     """The :class:`TeamScale` of a team starting (at rest) at ``start_positions`` (n, 3) m."""
-    p = np.asarray(start_positions, dtype=float)[:, :2]
     body = float(np.max(team.body_radius))
-    spread = float(np.sqrt(np.mean(np.sum((p - p.mean(axis=0)) ** 2, axis=1))))
+    spread = formation_radius_m(start_positions)
     weight = team.mass * GRAVITY_M_S2
     return TeamScale(
         radius_m=max(spread, 4.0 * body),
