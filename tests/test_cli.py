@@ -168,9 +168,13 @@ def test_sweep_flies_every_grid_point_and_writes_a_table(tmp_path, capsys):
         (0.7, 6),
     ]
     assert all(r["completed"] and r["duration_s"] == 3.0 for r in rows)
-    # the payload weights differ as set, and so do the runs
+    # the payload weights differ as set, and so do the flights: three times the payload
+    # hangs on cables pulling well over twice as hard (planner.c cannot show within 3 s: no
+    # cylinder is in reach yet, so it is checked above as a value of the grid, not as a
+    # difference of floats)
     assert [r["payload_weight_N"] for r in rows[:2]] == [2 * 9.81, 6 * 9.81]
-    assert rows[0]["max_tension_N"] != rows[2]["max_tension_N"]
+    for light, heavy in ((rows[0], rows[1]), (rows[2], rows[3])):
+        assert heavy["max_tension_N"] > 2.0 * light["max_tension_N"]
     with (out / "sweep.csv").open() as f:
         assert len(list(csv.DictReader(f))) == 4
     assert "4 points" in capsys.readouterr().out
