@@ -3,15 +3,19 @@
 One control step of :mod:`tetherlift.loop` moves these packed arrays (named tuples of numpy
 arrays, which the compiled kernels read and write in place) from box to box::
 
-    truth --motion capture--> ObservationArrays --+--> planner --> ReferenceArrays
+    truth --sensors--> SensorReadings --state estimator--+
+      (or, ideal: straight into the observation)         |
+                                                         v
+    ObservationArrays ------------------------------+--> planner --> ReferenceArrays
                                                    |       ^              |
                                                    |       EstimateArrays |
                                                    v       |              v
-                                                  controller (estimator + flight laws)
+                                                  controller (tension observer + flight laws)
                                                           |
                                                    CommandArrays --> truth
 
-plus what each plug-in reports for the log (:class:`PlannerReport`, :class:`ControllerReport`).
+plus what each plug-in reports for the log (:class:`PlannerReport`, :class:`ControllerReport`,
+:class:`EstimatorHealth`).
 Nothing here carries the payload's mass or state or the cables: the planner and the controller
 are handed these and their own parameters and state, nothing else (the information boundary,
 see :mod:`tetherlift.observation`).
@@ -37,6 +41,29 @@ class LoopStatus(IntEnum):
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
     REPLAN = 201  # the planner asks for a route (not an error: the host routes and goes on)
+
+
+class SensorReadings(NamedTuple):
+    """What the lab kind of sensors (:class:`~tetherlift.sim.sensors.LabSensors`) deliver in
+    one control step: each UAV's own IMU samples, and the motion-capture frames that arrive
+    now. The team's state estimator reads these and nothing else of the UAVs' motion."""
+
+    time: np.ndarray  # (1,) s, now
+    gyro: np.ndarray  # (n, 3) rad/s, body rates as measured (body frame, with bias and noise)
+    accel: np.ndarray  # (n, 3) m/s^2, specific force as measured (body frame)
+    frame_new: np.ndarray  # (n,) bool, a frame of UAV i arrived this step
+    frame_time: np.ndarray  # (n,) s, when UAV i's last frame was exposed
+    frame_pos: np.ndarray  # (n, 3) m, its position (world frame)
+    frame_quat: np.ndarray  # (n, 4) its attitude, unit quaternion (w, x, y, z), body to world
+
+
+class EstimatorHealth(NamedTuple):
+    """What each UAV's state estimator reports of itself (the log and the metrics read it)."""
+
+    fix_age_s: np.ndarray  # (n,) s, since the last motion-capture frame it accepted
+    frames_accepted: np.ndarray  # (n,) int64
+    frames_rejected: np.ndarray  # (n,) int64, by the innovation gate
+    resets: np.ndarray  # (n,) int64, re-initialisations on frames after a long rejection
 
 
 class ObservationArrays(NamedTuple):
@@ -105,6 +132,8 @@ class ControllerReport(NamedTuple):
 class Signals(NamedTuple):
     """Every signal buffer of one loop (what the log records, besides the truth)."""
 
+    readings: SensorReadings
+    health: EstimatorHealth
     obs: ObservationArrays
     est: EstimateArrays
     ref: ReferenceArrays
@@ -129,6 +158,31 @@ def make_observation_arrays(n: int, m: int) -> ObservationArrays:
         obstacle_velocity=f((m, 2)),
         obstacle_radius=f(m),
         target=f(3),
+    )
+
+
+def make_sensor_readings(n: int) -> SensorReadings:
+    """Zeroed readings for n UAVs (no frame arrived)."""
+    quat = np.zeros((n, 4))
+    quat[:, 0] = 1.0
+    return SensorReadings(
+        time=np.zeros(1),
+        gyro=np.zeros((n, 3)),
+        accel=np.zeros((n, 3)),
+        frame_new=np.zeros(n, dtype=np.bool_),
+        frame_time=np.zeros(n),
+        frame_pos=np.zeros((n, 3)),
+        frame_quat=quat,
+    )
+
+
+def make_estimator_health(n: int) -> EstimatorHealth:
+    """Zeroed health for n UAVs."""
+    return EstimatorHealth(
+        fix_age_s=np.zeros(n),
+        frames_accepted=np.zeros(n, dtype=np.int64),
+        frames_rejected=np.zeros(n, dtype=np.int64),
+        resets=np.zeros(n, dtype=np.int64),
     )
 
 

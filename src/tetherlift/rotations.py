@@ -114,3 +114,57 @@ def rotation_matrices_from_euler(euler: np.ndarray) -> np.ndarray:
     for i in range(euler.shape[0]):
         rotation_from_euler(euler[i, 0], euler[i, 1], euler[i, 2], out[i])
     return out
+
+
+@kernel
+def euler_from_quat(w, x, y, z):
+    """ZYX Euler angles ``(roll, pitch, yaw)`` in rad of a unit quaternion (body to world)."""
+    s = min(1.0, max(-1.0, 2.0 * (w * y - x * z)))
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, math.asin(s), yaw
+
+
+@kernel
+def quat_multiply(aw, ax, ay, az, bw, bx, by, bz):
+    """The Hamilton product ``a b`` of two quaternions (w, x, y, z)."""
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+@kernel
+def rotate_quat(q, i, wx, wy, wz):
+    """Turn row ``i`` of the (n, 4) quaternions ``q`` by the body-frame rotation vector
+    ``(wx, wy, wz)`` (rad): ``q <- q exp(w / 2)``, renormalised."""
+    angle = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if angle > 1e-12:
+        s = math.sin(0.5 * angle) / angle
+        dw, dx, dy, dz = math.cos(0.5 * angle), wx * s, wy * s, wz * s
+    else:
+        dw, dx, dy, dz = 1.0, 0.5 * wx, 0.5 * wy, 0.5 * wz
+    w, x, y, z = quat_multiply(q[i, 0], q[i, 1], q[i, 2], q[i, 3], dw, dx, dy, dz)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    q[i, 0] = w / norm
+    q[i, 1] = x / norm
+    q[i, 2] = y / norm
+    q[i, 3] = z / norm
+
+
+@kernel
+def rotate_vector(w, x, y, z, v0, v1, v2):
+    """``R(q) v``: the body-frame vector ``v`` in the world frame, for a unit quaternion."""
+    return (
+        (1.0 - 2.0 * (y * y + z * z)) * v0
+        + 2.0 * (x * y - w * z) * v1
+        + 2.0 * (x * z + w * y) * v2,
+        2.0 * (x * y + w * z) * v0
+        + (1.0 - 2.0 * (x * x + z * z)) * v1
+        + 2.0 * (y * z - w * x) * v2,
+        2.0 * (x * z - w * y) * v0
+        + 2.0 * (y * z + w * x) * v1
+        + (1.0 - 2.0 * (x * x + y * y)) * v2,
+    )

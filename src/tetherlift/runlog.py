@@ -32,6 +32,9 @@ class LogArrays(NamedTuple):
     time: np.ndarray  # (K,) s
     uav_pos: np.ndarray  # (K, n, 3) m, true
     uav_vel: np.ndarray  # (K, n, 3) m/s, true
+    pos_est: np.ndarray  # (K, n, 3) m, the team's estimate (the observation's position)
+    fix_age: np.ndarray  # (K, n) s, since the state estimator last accepted a frame
+    frames_rejected: np.ndarray  # (K, n) int64, frames the state estimator's gate rejected
     ref_pos: np.ndarray  # (K, n, 3) m
     ref_vel: np.ndarray  # (K, n, 3) m/s
     euler: np.ndarray  # (K, n, 3) rad, true
@@ -63,6 +66,9 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         time=f(rows),
         uav_pos=f((rows, n, 3)),
         uav_vel=f((rows, n, 3)),
+        pos_est=f((rows, n, 3)),
+        fix_age=f((rows, n)),
+        frames_rejected=np.zeros((rows, n), dtype=np.int64),
         ref_pos=f((rows, n, 3)),
         ref_vel=f((rows, n, 3)),
         euler=f((rows, n, 3)),
@@ -94,12 +100,13 @@ def write_log_row(log, st, signals, planning):
     row = log.count[0]
     if row >= log.time.shape[0]:
         return
-    obs, est, ref, cmd, plan, ctrl = signals
+    _, health, obs, est, ref, cmd, plan, ctrl = signals
     log.time[row] = st.time[0]
     for i in range(st.uav_pos.shape[0]):
         for c in range(3):
             log.uav_pos[row, i, c] = st.uav_pos[i, c]
             log.uav_vel[row, i, c] = st.uav_vel[i, c]
+            log.pos_est[row, i, c] = obs.uav_pos[i, c]
             log.ref_pos[row, i, c] = ref.pos[i, c]
             log.ref_vel[row, i, c] = ref.vel[i, c]
             log.euler[row, i, c] = st.euler[i, c]
@@ -110,6 +117,8 @@ def write_log_row(log, st, signals, planning):
             log.tension_est[row, i, c] = est.tension[i, c]
             log.saturated[row, i, c] = ctrl.saturated[i, c]
         log.thrust[row, i] = cmd.thrust[i]
+        log.fix_age[row, i] = health.fix_age_s[i]
+        log.frames_rejected[row, i] = health.frames_rejected[i]
         log.taut[row, i] = st.taut[i]
         log.cable_cut[row, i] = st.cable_cut[i]
         log.impulse[row, i] = st.impulse[i]
@@ -136,6 +145,9 @@ class RunLog:
     time: np.ndarray
     uav_pos: np.ndarray
     uav_vel: np.ndarray
+    pos_est: np.ndarray
+    fix_age: np.ndarray
+    frames_rejected: np.ndarray
     ref_pos: np.ndarray
     ref_vel: np.ndarray
     euler: np.ndarray

@@ -46,6 +46,18 @@ def minimal():
         (lambda d: d["cables"].update(lengths=[5.0, 5.0]), "cables.lengths: 2 cables for 3 UAVs"),
         (lambda d: d.update(colour="red"), "colour: unknown field"),
         (lambda d: d.update(uavs=[[0, 0, 5], [1, 0, 5]]), "uavs: need at least 3 UAVs"),
+        (
+            lambda d: d.update(sensors={"kind": "lab", "delay_steps": 3}),
+            "sensors.delay_steps: unknown field",
+        ),
+        (
+            lambda d: d.update(sensors={"kind": "lab", "mocap_rate_hz": 0.0}),
+            "sensors.mocap_rate_hz: Input should be greater than or equal to 1",
+        ),
+        (
+            lambda d: d.update(faults={"cable_snap": [{"cable": 1, "at_s": 1000.0}]}),
+            "faults.cable_snap[0].at_s: 1000 s is not before the mission ends (duration 5 s)",
+        ),
     ],
 )
 def test_bad_fields_are_named_with_the_reason(change, message):
@@ -311,3 +323,36 @@ def test_a_payload_mass_change_in_the_file_happens_at_its_time_and_the_estimates
     assert np.mean(log.tension_est[after][:, :, 2].sum(axis=1)) == pytest.approx(9.0 * g, rel=0.03)
     m = compute_metrics(log, scenario, flight.wall_time_s)
     assert m["faults"] == [{"kind": "payload_mass", "at_s": 15.0, "mass": 9.0}]
+
+
+def test_cargo_dropped_is_still_carried_and_a_team_with_no_cable_left_never_arrives():
+    # the payload's mass falls to 40 %: the cables hold all of what is left, which is carried
+    base = minimal() | {"duration": 12.0, "target": [0.0, 0.0, 5.0]}
+    dropped = validate_scenario(base | {"faults": {"payload_mass": [{"at_s": 4.0, "mass": 0.8}]}})
+    flight = fly(dropped)
+    m = compute_metrics(flight.log, dropped, flight.wall_time_s)
+    assert m["payload_carried_final"] == pytest.approx(1.0, abs=0.05)
+    assert m["reached_target"] and m["arrival_time_s"] is not None
+    # every cable snaps: the team hovers over the target with nothing, and has not arrived
+    snaps = [{"cable": k, "at_s": 4.0} for k in (1, 2, 3)]
+    lost = validate_scenario(base | {"faults": {"cable_snap": snaps}})
+    flight = fly(lost)
+    m = compute_metrics(flight.log, lost, flight.wall_time_s)
+    assert m["final_distance_to_target_m"] < lost.target_tolerance
+    assert m["payload_carried_final"] < 0.01
+    assert not m["reached_target"] and m["arrival_time_s"] is None
+
+
+def test_a_lab_team_with_outlier_bursts_flies_on_its_estimates_and_reports_their_health():
+    # the lab team: 1 % of the frames start a burst 5 cm off, 10 % of frames lost
+    base = minimal() | {"duration": 10.0, "target": [0.0, 1.0, 5.0]}
+    sensors = {"kind": "lab", "outlier_rate": 0.01, "outlier_m": 0.05, "dropout_rate": 0.1}
+    scenario = validate_scenario(base | {"sensors": sensors})
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s)
+    health = m["state_estimator"]
+    assert all(r >= 5 for r in health["frames_rejected"])  # ~20 bursts of ~3 frames each
+    assert max(health["position_rms_m"]) < 0.002
+    assert max(health["fix_age_max_s"]) > 0.01  # frames were lost, and coasted through
+    assert m["reached_target"] and m["collisions"] == 0
+    assert m["estimator_rms_N"] < 0.05 * m["payload_weight_N"]

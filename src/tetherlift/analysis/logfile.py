@@ -89,6 +89,16 @@ def uav_columns(log: RunLog) -> list[Column]:
         *_keys(log.time, n, "uav"),
         *_per_entity(log.uav_pos, XYZ, "*", "m", "true position"),
         *_per_entity(log.uav_vel, XYZ, "*_vel", "m/s", "true velocity"),
+        *_per_entity(log.pos_est, XYZ, "*_est", "m", "the team's estimated position"),
+        Column(
+            "fix_age", "s", "since the state estimator last accepted a frame", _long(log.fix_age)
+        ),
+        Column(
+            "frames_rejected",
+            "1",
+            "motion-capture frames the state estimator's gate rejected so far",
+            _long(log.frames_rejected),
+        ),
         *_per_entity(log.ref_pos, XYZ, "*_ref", "m", "desired position"),
         *_per_entity(log.ref_vel, XYZ, "*_vel_ref", "m/s", "desired velocity"),
         *_per_entity(log.euler, EULER, "*", "rad", "true attitude (ZYX Euler)"),

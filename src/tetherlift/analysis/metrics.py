@@ -4,10 +4,11 @@ Every metric is computed at the logged samples (every ``Scenario.log_steps`` ste
 
 * ``reached_target``: at the end the UAVs' centroid is within ``target_tolerance`` of the
   target and moves slower than ``settle_speed``, and the cables carry the payload
-  (``payload_carried_final``: the vertical pull of the cables over the payload's weight,
-  averaged over the last 5 s, at least 0.5; a team that lost its payload has not arrived);
-  ``arrival_time_s`` is the first time from which it stays within the tolerance to the end
-  (``None`` if it never does).
+  (``payload_carried_final``: the vertical pull of the cables over the payload's weight at
+  that time, after any ``faults.payload_mass`` change, averaged over the last 5 s, at least
+  0.5; a team that lost its payload has not arrived); ``arrival_time_s`` is the first time
+  from which it stays within the tolerance to the end (``None`` unless it reached the
+  target).
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -41,6 +42,8 @@ carried).
   see :mod:`tetherlift.control.gains`; ``None`` for another controller).
 * ``payload_swing_max_deg``, ``payload_swing_rms_deg``: the payload's swing angle about the
   formation's centroid (:func:`payload_swing_deg`) over the planned flight.
+* ``state_estimator`` (lab sensors): each UAV's frames rejected by the gate, its longest
+  time without an accepted frame and the RMS error of its position estimate.
 * ``tension_spread_mean``: the spread averaged over the planned flight; ``max_thrust_N``,
   ``mean_thrust_N``: the largest and the mean commanded thrust of any UAV;
   ``thrust_impulse_Ns``: the team's commanded thrust integrated over the flight (the effort
@@ -77,6 +80,32 @@ def tension_j1(gamma: np.ndarray) -> np.ndarray:
     return np.nansum((gamma - np.nanmean(gamma, axis=-1, keepdims=True)) ** 2, axis=-1)
 
 
+def payload_mass_at(scenario: Scenario, t: np.ndarray) -> np.ndarray:
+    """(K,) kg, the payload's mass at the times ``t`` (s): the scenario's, changed by its
+    ``faults.payload_mass`` entries from their ``at_s`` on."""
+    mass = np.full(t.shape, float(scenario.payload.mass))
+    for change in sorted(scenario.faults.payload_mass, key=lambda c: c.at_s):
+        mass[t >= change.at_s] = change.mass
+    return mass
+
+
+def state_estimator_health(log: RunLog, scenario: Scenario) -> dict | None:
+    """Per UAV (from UAV 1): the motion-capture frames the state estimator's gate rejected,
+    the longest time it went without an accepted frame (s), and the RMS error of its position
+    estimate against the truth (m, the estimate of each step against the state it was made
+    from); None with ideal sensors (no estimator)."""
+    if scenario.sensors.kind != "lab":
+        return None
+    # a row's truth is one step after the state its estimate was made from: step it back
+    then = log.uav_pos - log.uav_vel * scenario.dt
+    error = np.linalg.norm(log.pos_est - then, axis=2)
+    return {
+        "frames_rejected": [int(x) for x in log.frames_rejected[-1]],
+        "fix_age_max_s": [float(x) for x in log.fix_age.max(axis=0)],
+        "position_rms_m": [float(x) for x in np.sqrt(np.mean(error**2, axis=0))],
+    }
+
+
 def _min_or_none(values: np.ndarray) -> float | None:
     return float(values.min()) if values.size else None
 
@@ -106,13 +135,14 @@ def compute_metrics(
     off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
     within = off_target <= scenario.target_tolerance
     final = t >= t[-1] - FINAL_WINDOW_S
-    weight = scenario.payload.mass * GRAVITY_M_S2
-    carried = float(np.mean(log.tension[final, :, 2].sum(axis=1)) / weight)
+    weight = payload_mass_at(scenario, t) * GRAVITY_M_S2  # (K,) N, after any mass change
+    lifted = log.tension[:, :, 2].sum(axis=1) / weight  # (K,) share of the weight held up
+    carried = float(np.mean(lifted[final]))
     reached = bool(
         within[-1] and centroid_speed[-1] <= scenario.settle_speed and carried >= CARRIED_SHARE
     )
     arrival = None
-    if within[-1]:
+    if reached:
         outside = np.flatnonzero(~within)
         arrival = float(t[outside[-1] + 1] if outside.size else t[0])
     planned = log.planning if log.planning.any() else np.ones_like(log.planning)
@@ -152,7 +182,7 @@ def compute_metrics(
         "estimator_rms_N": float(np.sqrt(np.mean(estimate_error**2)))
         if estimate_error.size
         else None,
-        "payload_weight_N": weight,
+        "payload_weight_N": scenario.payload.mass * GRAVITY_M_S2,
         "tension_spread_mean": float(tension_spread(gamma[planned]).mean()),
         "max_tension_N": float(np.nanmax(gamma)),
         "max_thrust_N": float(log.thrust.max()),
@@ -173,6 +203,7 @@ def compute_metrics(
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
         "condition_17_margin": None if margins is None else margins.observer_margin,
         "condition_19_margin": None if margins is None else margins.combined_margin,
+        "state_estimator": state_estimator_health(log, scenario),
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
     }

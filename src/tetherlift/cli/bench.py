@@ -24,6 +24,7 @@ import numpy as np
 from tetherlift.loop import ClosedLoop
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
+from tetherlift.sim.sensors import LabSensors
 
 DEFAULT_SIZES = (4, 8, 32, 128)
 
@@ -131,21 +132,28 @@ def _bench_obstacles(n: int) -> list[Cylinder]:
 
 
 def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
-    """Time whole closed-loop steps (simulator, motion capture, stack, planner) for n UAVs."""
+    """Time whole closed-loop steps (simulator, sensors, stack, planner) for n UAVs: with ideal
+    full-state sensors (``us_per_step``), and with lab sensors and the team's state estimator
+    (``us_per_step_lab``; ``estimator_cost`` is their ratio, measured in the same run)."""
     obstacles = _bench_obstacles(n)
-    # Neighbours at least 1.6 m apart, so the planner's spacing bands clear the bodies.
-    sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
-    loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0))
-    loop.run(5.0, log_every=1000)  # compile / load from cache; the team starts to cruise
-    best = _best_run_s(loop, steps, repeats)
-    state = sim.state
+    timings, speed = {}, 0.0
+    for kind, sensors in (("ideal", None), ("lab", LabSensors())):
+        # Neighbours at least 1.6 m apart, so the planner's spacing bands clear the bodies.
+        sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
+        loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0), sensors=sensors)
+        loop.run(5.0, log_every=1000)  # compile / load from cache; the team starts to cruise
+        timings[kind] = _best_run_s(loop, steps, repeats)
+        if kind == "ideal":
+            speed = float(np.linalg.norm(sim.state.uav_vel.mean(axis=0)))
     return {
         "bench": "loop",
         "n_uavs": n,
         "n_obstacles": len(obstacles),
-        "us_per_step": round(best / steps * 1e6, 3),
+        "us_per_step": round(timings["ideal"] / steps * 1e6, 3),
+        "us_per_step_lab": round(timings["lab"] / steps * 1e6, 3),
+        "estimator_cost": round(timings["lab"] / timings["ideal"], 3),
         "steps": steps,
-        "centroid_speed_m_s": float(np.linalg.norm(state.uav_vel.mean(axis=0))),
+        "centroid_speed_m_s": speed,
     }
 
 

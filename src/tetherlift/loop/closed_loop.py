@@ -23,11 +23,13 @@ from tetherlift.contracts import (
     make_estimate_arrays,
     make_observation_arrays,
     make_planner_report,
+    make_sensor_readings,
 )
 from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.loop.bound import bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
 from tetherlift.observation import Observation
@@ -41,7 +43,7 @@ from tetherlift.plan.scripted import (
 )
 from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
 from tetherlift.runlog import LogArrays, RunLog, make_log
-from tetherlift.sim.sensors import MotionCapture
+from tetherlift.sim.sensors import LabSensors, MotionCapture
 from tetherlift.sim.simulator import Simulator
 from tetherlift.validation import as_array
 
@@ -58,14 +60,20 @@ def _build_planner(planner: PlannerChoice, context: PlannerContext):
 
 
 class ClosedLoop:
-    """A simulator flown by a planner and a controller through motion capture.
+    """A simulator flown by a planner and a controller through the team's sensors and state
+    estimator.
 
     Parameters
     ----------
     sim : the truth simulator (its current state is the start).
     gains : the default controller's gains (the paper's flight stack, checked against (17)
         and (19)); ignored when ``controller`` is given.
-    sensors : motion-capture noise and delay (default: exact and immediate).
+    sensors : :class:`~tetherlift.sim.sensors.LabSensors` (motion capture at a rate and an
+        IMU, fused by the team's state estimator) or
+        :class:`~tetherlift.sim.sensors.MotionCapture` (ideal full-state measurements; the
+        default: exact and immediate).
+    estimator : the team's :class:`~tetherlift.estimation.StateEstimator` (default: the one
+        matched to ``sensors``, :meth:`StateEstimator.for_sensors`).
     reference : a scripted reference (:class:`FormationTranslation` or
         :class:`FormationTransition`), or ``None`` to hold the start positions.
     planner : :class:`PlannerGains` to fly the paper's planner with them, a callable that
@@ -97,7 +105,7 @@ class ClosedLoop:
         self,
         sim: Simulator,
         gains: ControlGains | None = None,
-        sensors: MotionCapture | None = None,
+        sensors: MotionCapture | LabSensors | None = None,
         reference: FormationTranslation | FormationTransition | None = None,
         planner: PlannerChoice = None,
         plan_start_s: float | None = None,
@@ -106,6 +114,7 @@ class ClosedLoop:
         waypoints=(),
         controller: ControllerChoice = None,
         compiled: bool | None = None,
+        estimator: StateEstimator | None = None,
     ) -> None:
         self.sim = sim
         control_context = ControllerContext(sim.team, sim.dt, sim.state.uav_pos.copy())
@@ -113,7 +122,11 @@ class ClosedLoop:
             self.controller = FlightStack.from_context(control_context, gains)
         else:
             self.controller = controller(control_context)
-        self.sensor = (MotionCapture() if sensors is None else sensors).build(sim.n)
+        sensors = MotionCapture() if sensors is None else sensors
+        self.sensor = sensors.build(sim.n, sim.dt)
+        if estimator is None:
+            estimator = StateEstimator.for_sensors(sensors)
+        self.estimator = estimator.build(sim.n, sim.dt)
         self.base = sim.state.uav_pos.copy()
         self.reference = reference
         self._profile_rows = None
@@ -138,6 +151,8 @@ class ClosedLoop:
         self.planner_gains = getattr(self.planner, "gains", None)
         n, m = sim.n, len(sim.obstacles)
         self.signals = Signals(
+            readings=make_sensor_readings(n),
+            health=self.estimator[1].health,
             obs=make_observation_arrays(n, m),
             est=plugin_buffer(self.controller, "estimates", lambda: make_estimate_arrays(n)),
             ref=hold_reference(self.base),
@@ -193,6 +208,7 @@ class ClosedLoop:
             st,
             sim.workspace,
             self.sensor,
+            self.estimator,
             self.signals,
             (self.planner.params, self.planner.state),
             (self.controller.params, self.controller.state),

@@ -42,6 +42,7 @@ from tetherlift.scenarios.kinds import (
     TensionBalanceSpec,
 )
 from tetherlift.scenarios.parts import (
+    SENSOR_KINDS,
     CableSpec,
     FaultSpec,
     GroundSpec,
@@ -55,6 +56,7 @@ from tetherlift.scenarios.parts import (
     UavSpec,
     Vec3,
     WindSpec,
+    default_sensors,
 )
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.sim.params import check_mass_ratio
@@ -63,7 +65,7 @@ BUILTIN_DIR = Path(__file__).parent / "builtin"
 
 MAX_STEPS = 10**9  # simulated steps of one mission
 MAX_LOG_BYTES = 4 * 2**30  # the log of one mission
-LOG_BYTES_PER_UAV = 8 * 40  # about 40 logged numbers per UAV and sample
+LOG_BYTES_PER_UAV = 8 * 45  # about 45 logged numbers per UAV and sample
 LOG_UAV_SAMPLES_PER_S = 8000  # the default log's budget: UAV-samples per simulated second
 
 
@@ -92,7 +94,7 @@ class Scenario(StrictModel):
     hold: NonNegative = 0.0  # s, hold the start formation this long before the planner starts
     planner: PlannerSpec = TensionBalanceSpec()
     controller: ControllerSpec = SmcSpec()
-    sensors: SensorSpec = SensorSpec()
+    sensors: SensorSpec = Field(default_factory=default_sensors)
     faults: FaultSpec = FaultSpec()
     wind: WindSpec | None = None
     attitude_model: Literal["euler", "so3"] = "euler"  # the airframes' attitude dynamics
@@ -144,6 +146,13 @@ class Scenario(StrictModel):
                 raise ValueError(
                     f"faults.cable_snap[{k}].cable: no cable {snap.cable} in {len(self.uavs)}"
                 )
+        for kind in ("uav_lost", "cable_snap", "payload_mass"):
+            for k, fault in enumerate(getattr(self.faults, kind)):
+                if fault.at_s >= self.duration:
+                    raise ValueError(
+                        f"faults.{kind}[{k}].at_s: {fault.at_s:g} s is not before the mission "
+                        f"ends (duration {self.duration:g} s); it would never happen"
+                    )
         return self
 
     def _check_sizes(self) -> None:
@@ -227,6 +236,8 @@ def _field_path(loc: tuple) -> str:
     for k, part in enumerate(loc):
         if k > 0 and loc[k - 1] in ("planner", "controller") and part in KIND_TAGS:
             continue  # the kind pydantic chose, not a field
+        if k > 0 and loc[k - 1] == "sensors" and part in SENSOR_KINDS:
+            continue  # the kind of sensors, not a field
         if k > 0 and loc[k - 1] == "uav" and part in ("all", "per-uav"):
             continue  # the form of uav: pydantic chose, not a field
         if isinstance(part, int):

@@ -24,7 +24,6 @@ from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.scenarios.preflight import preflight_notices
 from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, UavTeam, Wind
-from tetherlift.sim.sensors import MotionCapture
 from tetherlift.vehicles import GRAVITY_M_S2
 
 CHUNK_S = 1.0
@@ -114,7 +113,7 @@ def build_loop(
         controller=lambda context: build_or_config_error(
             scenario.controller, context, "controller"
         ),
-        sensors=MotionCapture(**scenario.sensors.model_dump()),
+        sensors=scenario.sensors.build(),
         reference=takeoff,
         planner=lambda context: wrap(build_or_config_error(scenario.planner, context, "planner")),
         plan_start_s=plan_start_s,

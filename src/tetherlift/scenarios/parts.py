@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Strict, Tag, model_validator
 
 # magnitudes that no mission needs to exceed and that keep every computation from overflowing
 LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a field may take
@@ -165,13 +165,79 @@ class WindSpec(StrictModel):
     uav_drag_n_s_m: NonNegative | None = None
 
 
-class SensorSpec(StrictModel):
+Seed = Annotated[int, Strict(), Field(ge=0, lt=2**32)]
+Rate = Annotated[float, Strict(), Field(ge=0.0, lt=1.0)]
+
+
+class IdealSensorSpec(StrictModel):
+    """``sensors: {kind: ideal}``: every UAV's full state at every step, with white noise, a
+    delay, lost frames and one-step outliers (:class:`~tetherlift.sim.sensors.MotionCapture`:
+    the paper's full-state feedback)."""
+
+    kind: Literal["ideal"] = "ideal"
     position_noise_m: NonNegative = 0.0
     velocity_noise_m_s: NonNegative = 0.0
     attitude_noise_rad: NonNegative = 0.0
     rate_noise_rad_s: NonNegative = 0.0
     delay_steps: Annotated[int, Strict(), Field(ge=0, le=100_000)] = 0
-    dropout_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
-    outlier_rate: Annotated[float, Strict(), Field(ge=0.0, lt=1.0)] = 0.0
+    dropout_rate: Rate = 0.0
+    outlier_rate: Rate = 0.0
     outlier_m: NonNegative = 0.0
-    seed: Annotated[int, Strict(), Field(ge=0, lt=2**32)] = 0
+    seed: Seed = 0
+
+    def build(self):
+        """The sensors this spec describes."""
+        from tetherlift.sim.sensors import MotionCapture
+
+        return MotionCapture(**self.model_dump(exclude={"kind"}))
+
+
+class LabSensorSpec(StrictModel):
+    """``sensors: {kind: lab}``: motion capture of position and attitude at its own rate
+    with latency, lost frames and outlier bursts, and an onboard IMU, fused by each UAV's
+    state estimator (:class:`~tetherlift.sim.sensors.LabSensors`, whose defaults are a
+    typical lab's)."""
+
+    kind: Literal["lab"] = "lab"
+    mocap_rate_hz: Annotated[float, Strict(), Field(ge=1.0, le=10_000.0)] = 200.0
+    mocap_latency_s: Annotated[float, Strict(), Field(ge=0.0, le=0.5)] = 0.005
+    position_noise_m: NonNegative = 0.0005
+    attitude_noise_rad: NonNegative = 0.002
+    dropout_rate: Rate = 0.0
+    outlier_rate: Rate = 0.0
+    outlier_m: NonNegative = 0.05
+    outlier_frames: Annotated[float, Strict(), Field(ge=1.0, le=1000.0)] = 3.0
+    gyro_noise_density: NonNegative = 1.7e-4
+    gyro_bias_walk: NonNegative = 1.9e-5
+    accel_noise_density: NonNegative = 2.0e-3
+    accel_bias_walk: NonNegative = 3.0e-3
+    gyro_bias_rad_s: NonNegative = 0.005
+    accel_bias_m_s2: NonNegative = 0.05
+    seed: Seed = 0
+
+    def build(self):
+        """The sensors this spec describes."""
+        from tetherlift.sim.sensors import LabSensors
+
+        return LabSensors(**self.model_dump(exclude={"kind"}))
+
+
+SENSOR_KINDS = {"ideal": IdealSensorSpec, "lab": LabSensorSpec}
+DEFAULT_SENSOR_KIND = "ideal"
+
+
+def _sensor_kind(data) -> str:
+    if isinstance(data, dict):
+        return data.get("kind", DEFAULT_SENSOR_KIND)
+    return getattr(data, "kind", DEFAULT_SENSOR_KIND)
+
+
+def default_sensors() -> IdealSensorSpec | LabSensorSpec:
+    """The sensors of a scenario that names none."""
+    return SENSOR_KINDS[DEFAULT_SENSOR_KIND]()
+
+
+SensorSpec = Annotated[
+    Annotated[IdealSensorSpec, Tag("ideal")] | Annotated[LabSensorSpec, Tag("lab")],
+    Discriminator(_sensor_kind),
+]

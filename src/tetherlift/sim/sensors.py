@@ -1,10 +1,21 @@
-"""Motion capture: the only way the flying team sees the simulated world.
+"""The team's sensors: the only way the flying team sees the simulated world.
 
-:func:`observe` turns the true state into an :class:`~tetherlift.observation.ObservationArrays`
-with what a motion-capture system and the team's own radios provide: each UAV's position,
-velocity, attitude and rates, delayed by a whole number of steps and with white Gaussian noise,
-and the obstacles' centres and velocities (exact, undelayed: the obstacles' motion is the
-planner's input, not a quantity under test). Nothing about the payload or the cables is
+Two kinds, built into the same :class:`SensorArrays` and read by one kernel, :func:`observe`:
+
+* :class:`MotionCapture` (``kind: ideal``): every UAV's position, velocity, attitude and rates
+  at every step, delayed by a whole number of steps and with white Gaussian noise, written
+  straight into the :class:`~tetherlift.contracts.ObservationArrays`. No real system measures
+  velocity or runs at 1 kHz; this is the paper's full-state feedback, kept to reproduce it.
+* :class:`LabSensors` (``kind: lab``, the default of a scenario): what a lab team has. Motion
+  capture of position and attitude at its own rate (100-300 Hz) with latency, noise, lost
+  frames and outliers that last a few frames (a marker swap), and an onboard IMU at the
+  control rate (gyro and accelerometer, white noise and a bias random walk). They are written
+  into the :class:`~tetherlift.contracts.SensorReadings`; the team's state estimator
+  (:mod:`tetherlift.estimation.state_estimator`) turns them into the observation. No sensor
+  of this kind hands out velocity.
+
+Both give the obstacles' centres and velocities (exact, undelayed: the obstacles' motion is
+the planner's input, not a quantity under test). Nothing about the payload or the cables is
 copied. The commands and the target in the observation are the team's own; the loop writes
 them.
 """
@@ -18,10 +29,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from tetherlift.contracts import make_observation_arrays
+from tetherlift.contracts import make_observation_arrays, make_sensor_readings
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
 from tetherlift.observation import Observation
+from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.obstacles import obstacle_velocities
 from tetherlift.validation import as_array, require_non_negative
 
@@ -30,9 +42,15 @@ POSITION, VELOCITY, EULER, EULER_RATE, BODY_RATE = 0, 3, 6, 9, 12
 _MEASURED = 15
 
 
+def _check_rate(name: str, value) -> None:
+    value = float(as_array(f"sensors.{name}", value, ()))
+    if not 0.0 <= value < 1.0:
+        raise ConfigError(f"sensors.{name}: must be in [0, 1), got {value}")
+
+
 @dataclass(frozen=True)
 class MotionCapture:
-    """Noise (standard deviations, per axis) and delay of the UAV state measurements.
+    """Ideal full-state measurements: noise (standard deviations, per axis) and delay.
 
     Attributes
     ----------
@@ -79,48 +97,179 @@ class MotionCapture:
         if self.delay_steps < 0:
             raise ConfigError(f"sensors.delay_steps: must be >= 0, got {self.delay_steps}")
         for name in ("dropout_rate", "outlier_rate"):
-            value = float(as_array(f"sensors.{name}", getattr(self, name), ()))
-            if not 0.0 <= value < 1.0:
-                raise ConfigError(f"sensors.{name}: must be in [0, 1), got {value}")
+            _check_rate(name, getattr(self, name))
         require_non_negative("sensors.outlier_m", as_array("sensors.outlier_m", self.outlier_m, ()))
 
-    def build(self, n: int) -> SensorArrays:
-        """Allocate the sensor's buffers for n UAVs and seed the generator."""
-        _seed(int(self.seed))
-        d = int(self.delay_steps)
-        noise = np.array(
-            [
-                self.position_noise_m,
-                self.velocity_noise_m_s,
-                self.attitude_noise_rad,
-                self.rate_noise_rad_s,
-                self.rate_noise_rad_s,
-            ],
-            dtype=float,
+    def build(self, n: int, dt: float) -> SensorArrays:
+        """Allocate the sensor's buffers for n UAVs at the control step ``dt`` (s) and seed
+        the generator."""
+        noise = (
+            self.position_noise_m,
+            self.velocity_noise_m_s,
+            self.attitude_noise_rad,
+            self.rate_noise_rad_s,
+            self.rate_noise_rad_s,
         )
-        return SensorArrays(
-            noise_std=noise,
-            faults=np.array([self.dropout_rate, self.outlier_rate, self.outlier_m], dtype=float),
-            history=np.zeros((d + 1, n, _MEASURED)),
-            history_time=np.zeros(d + 1),
-            head=np.zeros(1, dtype=np.int64),
-            count=np.zeros(1, dtype=np.int64),
+        return _build(
+            n,
+            lab=False,
+            noise=noise,
+            history_steps=int(self.delay_steps),
+            frame_every=1,
+            faults=(self.dropout_rate, self.outlier_rate, self.outlier_m, 1.0),
+            imu=(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            dt=dt,
+            seed=self.seed,
         )
+
+
+@dataclass(frozen=True)
+class LabSensors:
+    """Motion capture at its own rate and an onboard IMU at the control rate, per UAV.
+
+    The defaults are those of a typical lab: an optical motion-capture system (sub-millimetre
+    noise, 200 Hz, 5 ms from exposure to the team) and a MEMS IMU with the noise densities
+    and bias random walks of the EuRoC data set's ADIS16448.
+
+    Attributes
+    ----------
+    mocap_rate_hz : Hz, frames per second (each UAV gets one frame per period).
+    mocap_latency_s : s, from a frame's exposure to its arrival (rounded to whole steps).
+    position_noise_m : m, white noise per axis on a frame's position.
+    attitude_noise_rad : rad, white noise on each of a frame's Euler angles.
+    dropout_rate : in [0, 1), the probability that a UAV's frame is lost.
+    outlier_rate : in [0, 1), the probability that a frame starts an outlier burst: the
+        UAV's position is off by ``outlier_m`` (m) in one random direction for a number of
+        frames drawn geometrically with mean ``outlier_frames`` (a marker swap).
+    gyro_noise_density, gyro_bias_walk : rad/s/sqrt(Hz), rad/s^2/sqrt(Hz)
+    accel_noise_density, accel_bias_walk : m/s^2/sqrt(Hz), m/s^3/sqrt(Hz)
+    gyro_bias_rad_s, accel_bias_m_s2 : the standard deviation of each axis's starting bias.
+    seed : int, seeds numba's random generator when the sensors are built.
+
+    The gyro measures the body rates; the accelerometer the specific force in the body
+    frame, ``R^T (a - g)`` with ``a`` the UAV's mean acceleration over the last step.
+    """
+
+    mocap_rate_hz: float = 200.0
+    mocap_latency_s: float = 0.005
+    position_noise_m: float = 0.0005
+    attitude_noise_rad: float = 0.002
+    dropout_rate: float = 0.0
+    outlier_rate: float = 0.0
+    outlier_m: float = 0.05
+    outlier_frames: float = 3.0
+    gyro_noise_density: float = 1.7e-4
+    gyro_bias_walk: float = 1.9e-5
+    accel_noise_density: float = 2.0e-3
+    accel_bias_walk: float = 3.0e-3
+    gyro_bias_rad_s: float = 0.005
+    accel_bias_m_s2: float = 0.05
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "mocap_latency_s",
+            "position_noise_m",
+            "attitude_noise_rad",
+            "outlier_m",
+            "gyro_noise_density",
+            "gyro_bias_walk",
+            "accel_noise_density",
+            "accel_bias_walk",
+            "gyro_bias_rad_s",
+            "accel_bias_m_s2",
+        ):
+            require_non_negative(
+                f"sensors.{name}", as_array(f"sensors.{name}", getattr(self, name), ())
+            )
+        for name in ("dropout_rate", "outlier_rate"):
+            _check_rate(name, getattr(self, name))
+        if not float(self.mocap_rate_hz) > 0.0:
+            raise ConfigError(f"sensors.mocap_rate_hz: must be > 0, got {self.mocap_rate_hz}")
+        if not float(self.outlier_frames) >= 1.0:
+            raise ConfigError(f"sensors.outlier_frames: must be >= 1, got {self.outlier_frames}")
+
+    def frame_steps(self, dt: float) -> int:
+        """Control steps between two frames (at least 1)."""
+        return max(1, round(1.0 / (float(self.mocap_rate_hz) * dt)))
+
+    def latency_steps(self, dt: float) -> int:
+        """The latency in whole control steps."""
+        return round(float(self.mocap_latency_s) / dt)
+
+    def build(self, n: int, dt: float) -> SensorArrays:
+        """Allocate the sensors' buffers for n UAVs at the control step ``dt`` (s), draw the
+        starting biases and seed the generator."""
+        root = 1.0 / math.sqrt(dt)  # per-sample std of white noise of a given density
+        walk = math.sqrt(dt)  # per-step std of a random walk of a given density
+        return _build(
+            n,
+            lab=True,
+            noise=(self.position_noise_m, 0.0, self.attitude_noise_rad, 0.0, 0.0),
+            history_steps=self.latency_steps(dt),
+            frame_every=self.frame_steps(dt),
+            faults=(self.dropout_rate, self.outlier_rate, self.outlier_m, self.outlier_frames),
+            imu=(
+                self.gyro_noise_density * root,
+                self.accel_noise_density * root,
+                self.gyro_bias_walk * walk,
+                self.accel_bias_walk * walk,
+                self.gyro_bias_rad_s,
+                self.accel_bias_m_s2,
+            ),
+            dt=dt,
+            seed=self.seed,
+        )
+
+
+def _build(n, lab, noise, history_steps, frame_every, faults, imu, dt, seed) -> SensorArrays:
+    _seed(int(seed))
+    d = int(history_steps)
+    gyro_bias = np.random.default_rng(int(seed)).normal(0.0, imu[4], (n, 3))
+    accel_bias = np.random.default_rng(int(seed) + 1).normal(0.0, imu[5], (n, 3))
+    return SensorArrays(
+        lab=bool(lab),
+        dt=float(dt),
+        noise_std=np.array(noise, dtype=float),
+        faults=np.array(faults, dtype=float),
+        imu_std=np.array(imu[:4], dtype=float),
+        frame_every=int(frame_every),
+        history=np.zeros((d + 1, n, _MEASURED)),
+        history_time=np.zeros(d + 1),
+        head=np.zeros(1, dtype=np.int64),
+        count=np.zeros(1, dtype=np.int64),
+        gyro_bias=gyro_bias,
+        accel_bias=accel_bias,
+        last_vel=np.zeros((n, 3)),
+        outlier_left=np.zeros(n, dtype=np.int64),
+        outlier_offset=np.zeros((n, 3)),
+    )
 
 
 class Sensor:
-    """A motion-capture system attached to a simulator, for Python-level loops.
+    """Sensors attached to a simulator, for Python-level loops.
 
     ``observe()`` measures the simulator's current state and returns an
     :class:`~tetherlift.observation.Observation` whose command fields are the last ones given
-    to :meth:`record_commands`.
+    to :meth:`record_commands`: for :class:`MotionCapture` the measurement itself, for
+    :class:`LabSensors` the team's state estimate from the readings (``estimator``, default
+    the one matched to the sensors, :meth:`StateEstimator.for_sensors
+    <tetherlift.estimation.state_estimator.StateEstimator.for_sensors>`); the raw readings of
+    the step are in :attr:`readings`.
     """
 
-    def __init__(self, sim, config: MotionCapture | None = None, target=(0.0, 0.0, 0.0)):
+    def __init__(self, sim, config=None, target=(0.0, 0.0, 0.0), estimator=None):
+        from tetherlift.estimation.state_estimator import StateEstimator
+
+        config = MotionCapture() if config is None else config
         self.sim = sim
-        self.arrays = (MotionCapture() if config is None else config).build(sim.n)
+        self.arrays = config.build(sim.n, sim.dt)
+        self.readings = make_sensor_readings(sim.n)
         self.obs = make_observation_arrays(sim.n, len(sim.obstacles))
         self.obs.target[:] = as_array("target", target, (3,))
+        if estimator is None:
+            estimator = StateEstimator.for_sensors(config)
+        self.estimator = estimator.build(sim.n, sim.dt)
 
     def record_commands(self, thrust, torque) -> None:
         """Remember the team's own commands, reported in the next observations."""
@@ -128,21 +277,33 @@ class Sensor:
         self.obs.torque_cmd[:] = torque
 
     def observe(self) -> Observation:
-        """Measure now."""
+        """Measure (and estimate) now."""
+        from tetherlift.estimation.state_estimator import estimate_states
+
         model, st = self.sim.arrays
-        observe(model, st, self.arrays, self.obs)
+        observe(model, st, self.arrays, self.readings, self.obs)
+        estimate_states(*self.estimator, self.readings, self.obs)
         return Observation.snapshot(self.obs)
 
 
 class SensorArrays(NamedTuple):
-    """Buffers of one motion-capture system."""
+    """Buffers of one set of sensors (either kind)."""
 
+    lab: bool  # LabSensors (frames at a rate plus an IMU into the readings), else ideal
+    dt: float  # s, the control step
     noise_std: np.ndarray  # (5,) std of position, velocity, angles, Euler rates, body rates
-    faults: np.ndarray  # (3,) dropout rate, outlier rate, outlier size (m)
-    history: np.ndarray  # (d + 1, n, 15) ring buffer of true measurements
+    faults: np.ndarray  # (4,) dropout rate, outlier rate, outlier size (m), burst frames
+    imu_std: np.ndarray  # (4,) per step: gyro and accel noise, gyro and accel bias walk
+    frame_every: int  # control steps between two frames
+    history: np.ndarray  # (d + 1, n, 15) ring buffer of true measurements (d: delay, latency)
     history_time: np.ndarray  # (d + 1,) s, when each buffered measurement was taken
     head: np.ndarray  # (1,) int64, the slot the next measurement goes into
     count: np.ndarray  # (1,) int64, measurements taken so far
+    gyro_bias: np.ndarray  # (n, 3) rad/s, body frame, the IMU's true biases now
+    accel_bias: np.ndarray  # (n, 3) m/s^2, body frame
+    last_vel: np.ndarray  # (n, 3) m/s, the true velocity a step ago (for the accelerometer)
+    outlier_left: np.ndarray  # (n,) int64, frames left in each UAV's outlier burst
+    outlier_offset: np.ndarray  # (n, 3) m, the burst's offset
 
 
 @njit(cache=True)
@@ -151,8 +312,9 @@ def _seed(seed):
 
 
 @kernel
-def observe(model, st, sensor, obs):
-    """Measure the true state ``st`` and write the team's view of it into ``obs``."""
+def observe(model, st, sensor, readings, obs):
+    """Measure the true state ``st``: the ideal kind writes the team's view into ``obs``, the
+    lab kind writes the readings of this step into ``readings``; both write the obstacles."""
     n = st.uav_pos.shape[0]
     slots = sensor.history.shape[0]
     head = sensor.head[0]
@@ -164,22 +326,10 @@ def observe(model, st, sensor, obs):
             sensor.history[head, i, EULER_RATE + c] = st.euler_rate[i, c]
             sensor.history[head, i, BODY_RATE + c] = st.body_rate[i, c]
     sensor.history_time[head] = st.time[0]
-    lag = min(slots - 1, sensor.count[0])
-    slot = (head - lag) % slots
-    obs.time[0] = sensor.history_time[slot]
-    dropout, outlier_rate, outlier_m = sensor.faults[0], sensor.faults[1], sensor.faults[2]
-    for i in range(n):
-        if dropout > 0.0 and sensor.count[0] > 0 and np.random.random() < dropout:
-            continue  # this UAV's frame is lost: the team keeps its last view of it
-        for c in range(3):
-            measured = sensor.history[slot, i]
-            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
-            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(sensor.noise_std[1])
-            obs.euler[i, c] = measured[EULER + c] + _noise(sensor.noise_std[2])
-            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(sensor.noise_std[3])
-            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(sensor.noise_std[4])
-        if outlier_rate > 0.0 and np.random.random() < outlier_rate:
-            _displace(obs.uav_pos[i], outlier_m)
+    if sensor.lab:
+        _lab_readings(st, sensor, readings, model.gravity)
+    else:
+        _ideal_observation(sensor, obs)
     sensor.head[0] = (head + 1) % slots
     sensor.count[0] += 1
     for k in range(st.obstacle_center.shape[0]):
@@ -194,6 +344,101 @@ def observe(model, st, sensor, obs):
         model.obstacle_velocity,
         obs.obstacle_velocity,
     )
+
+
+@kernel
+def _ideal_observation(sensor, obs):
+    """The delayed full state, with noise, lost frames and one-step outliers, into ``obs``."""
+    n = obs.uav_pos.shape[0]
+    slots = sensor.history.shape[0]
+    lag = min(slots - 1, sensor.count[0])
+    slot = (sensor.head[0] - lag) % slots
+    obs.time[0] = sensor.history_time[slot]
+    dropout, outlier_rate, outlier_m = sensor.faults[0], sensor.faults[1], sensor.faults[2]
+    for i in range(n):
+        if dropout > 0.0 and sensor.count[0] > 0 and np.random.random() < dropout:
+            continue  # this UAV's frame is lost: the team keeps its last view of it
+        for c in range(3):
+            measured = sensor.history[slot, i]
+            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
+            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(sensor.noise_std[1])
+            obs.euler[i, c] = measured[EULER + c] + _noise(sensor.noise_std[2])
+            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(sensor.noise_std[3])
+            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(sensor.noise_std[4])
+        if outlier_rate > 0.0 and np.random.random() < outlier_rate:
+            _displace(obs.uav_pos[i], outlier_m)
+
+
+@kernel
+def _lab_readings(st, sensor, readings, gravity):
+    """This step's IMU samples, and the motion-capture frames that arrive now: those taken
+    ``latency`` steps ago on the frame clock (the first step always brings one, taken now:
+    the stream runs before the flight starts)."""
+    n = st.uav_pos.shape[0]
+    step = sensor.count[0]
+    dt = sensor.dt
+    readings.time[0] = st.time[0]
+    gyro_std, accel_std = sensor.imu_std[0], sensor.imu_std[1]
+    gyro_walk, accel_walk = sensor.imu_std[2], sensor.imu_std[3]
+    for i in range(n):
+        if step == 0:
+            for c in range(3):
+                sensor.last_vel[i, c] = st.uav_vel[i, c]
+        # specific force in the world frame: mean acceleration over the last step minus g
+        f0 = (st.uav_vel[i, 0] - sensor.last_vel[i, 0]) / dt
+        f1 = (st.uav_vel[i, 1] - sensor.last_vel[i, 1]) / dt
+        f2 = (st.uav_vel[i, 2] - sensor.last_vel[i, 2]) / dt + gravity
+        for c in range(3):
+            sensor.last_vel[i, c] = st.uav_vel[i, c]
+            sensor.gyro_bias[i, c] += _noise(gyro_walk)
+            sensor.accel_bias[i, c] += _noise(accel_walk)
+        R = st.rotation[i]
+        for c in range(3):  # body frame: R^T f
+            body = R[0, c] * f0 + R[1, c] * f1 + R[2, c] * f2
+            readings.accel[i, c] = body + sensor.accel_bias[i, c] + _noise(accel_std)
+            readings.gyro[i, c] = st.body_rate[i, c] + sensor.gyro_bias[i, c] + _noise(gyro_std)
+        readings.frame_new[i] = False
+    slots = sensor.history.shape[0]
+    latency = slots - 1
+    taken = step - latency  # the step the arriving frame was exposed at
+    if step == 0:
+        taken, slot = 0, sensor.head[0]
+    elif taken < 0 or taken % sensor.frame_every != 0:
+        return
+    else:
+        slot = (sensor.head[0] - latency) % slots
+    dropout = sensor.faults[0]
+    outlier_rate, outlier_m, burst = sensor.faults[1], sensor.faults[2], sensor.faults[3]
+    for i in range(n):
+        if step > 0 and dropout > 0.0 and np.random.random() < dropout:
+            continue
+        measured = sensor.history[slot, i]
+        for c in range(3):
+            readings.frame_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
+        roll = measured[EULER] + _noise(sensor.noise_std[2])
+        pitch = measured[EULER + 1] + _noise(sensor.noise_std[2])
+        yaw = measured[EULER + 2] + _noise(sensor.noise_std[2])
+        w, x, y, z = quat_from_euler(roll, pitch, yaw)
+        readings.frame_quat[i, 0] = w
+        readings.frame_quat[i, 1] = x
+        readings.frame_quat[i, 2] = y
+        readings.frame_quat[i, 3] = z
+        starts = step > 0 and sensor.outlier_left[i] == 0 and outlier_rate > 0.0
+        if starts and np.random.random() < outlier_rate:
+            # a burst of 1, 2, ... frames, geometric with the given mean
+            length = 1
+            while np.random.random() > 1.0 / burst:
+                length += 1
+            sensor.outlier_left[i] = length
+            for c in range(3):
+                sensor.outlier_offset[i, c] = 0.0
+            _displace(sensor.outlier_offset[i], outlier_m)
+        if sensor.outlier_left[i] > 0:
+            sensor.outlier_left[i] -= 1
+            for c in range(3):
+                readings.frame_pos[i, c] += sensor.outlier_offset[i, c]
+        readings.frame_time[i] = sensor.history_time[slot]
+        readings.frame_new[i] = True
 
 
 @kernel
