@@ -140,12 +140,14 @@ def quat_multiply(aw, ax, ay, az, bw, bx, by, bz):
 def rotate_quat(q, i, wx, wy, wz):
     """Turn row ``i`` of the (n, 4) quaternions ``q`` by the body-frame rotation vector
     ``(wx, wy, wz)`` (rad): ``q <- q exp(w / 2)``, renormalised."""
-    angle = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if angle > 1e-12:
+    square = wx * wx + wy * wy + wz * wz
+    if square < 1e-4:  # |w| < 0.01 rad (a control step's turn): Taylor, error below 1e-14
+        s = 0.5 - square / 48.0
+        dw, dx, dy, dz = 1.0 - square / 8.0, wx * s, wy * s, wz * s
+    else:
+        angle = math.sqrt(square)
         s = math.sin(0.5 * angle) / angle
         dw, dx, dy, dz = math.cos(0.5 * angle), wx * s, wy * s, wz * s
-    else:
-        dw, dx, dy, dz = 1.0, 0.5 * wx, 0.5 * wy, 0.5 * wz
     w, x, y, z = quat_multiply(q[i, 0], q[i, 1], q[i, 2], q[i, 3], dw, dx, dy, dz)
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     q[i, 0] = w / norm

@@ -9,9 +9,10 @@ import pytest
 
 import tetherlift
 from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
-from tetherlift.contracts import ObservationArrays
+from tetherlift.contracts import EstimatorHealth, ObservationArrays, SensorReadings
 from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
+from tetherlift.estimation.state_estimator import EstimatorParams, EstimatorState, StateEstimator
 from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains, PlannerParams
 from tetherlift.plan.planner import PlannerState
@@ -20,7 +21,15 @@ from tetherlift.sim.sensors import Sensor
 
 PACKAGE = Path(tetherlift.__file__).parent
 FORBIDDEN_WORDS = ("payload", "cable", "length", "tension", "taut")
-TEAM_SIDE = ["control", "plan", "observation.py", "vehicles.py", "rotations.py", "validation.py"]
+TEAM_SIDE = [
+    "control",
+    "estimation",
+    "plan",
+    "observation.py",
+    "vehicles.py",
+    "rotations.py",
+    "validation.py",
+]
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -54,6 +63,11 @@ def test_team_side_code_never_imports_the_simulator(part):
     [
         Observation,
         ObservationArrays,
+        SensorReadings,
+        EstimatorHealth,
+        StateEstimator,
+        EstimatorParams,
+        EstimatorState,
         ControlParams,
         ControlState,
         PlannerGains,

@@ -56,7 +56,7 @@ from scipy.stats import chi2
 
 from tetherlift.contracts import EstimatorHealth, make_estimator_health
 from tetherlift.errors import ConfigError
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.rotations import (
     euler_from_quat,
     euler_rates_from_body_rates,
@@ -67,6 +67,15 @@ from tetherlift.rotations import (
 from tetherlift.validation import as_array, require_non_negative
 
 GRAVITY_M_S2 = 9.81
+# the IMU's figures the filter takes from the sensors' specification as they are
+CALIBRATION = (
+    "gyro_noise_density",
+    "gyro_bias_walk",
+    "accel_noise_density",
+    "accel_bias_walk",
+    "gyro_bias_rad_s",
+    "accel_bias_m_s2",
+)
 FRAME_DOF = 6  # a frame measures position (3) and attitude (3)
 # The per-axis filter leaves out the cross-covariance of attitude and translation: a tilt
 # error reads as a horizontal acceleration error. _tilt_psd covers it with extra horizontal
@@ -134,22 +143,16 @@ class StateEstimator:
     @classmethod
     def for_sensors(cls, sensors) -> StateEstimator:
         """The estimator matched to ``sensors``: disabled for the ideal kind, else calibrated
-        with the lab sensors' own figures (floored at a tenth of a millimetre and of a
-        milliradian, since a filter must not trust a frame without bound)."""
-        from tetherlift.sim.sensors import LabSensors
-
-        if not isinstance(sensors, LabSensors):
+        with the lab sensors' own figures, read by name (floored at a tenth of a millimetre
+        and of a milliradian, since a filter must not trust a frame without bound). The
+        team knows the specifications of its own sensors, as a lab does."""
+        if getattr(sensors, "kind", "ideal") != "lab":
             return cls(enabled=False)
         return cls(
             mocap_latency_s=sensors.mocap_latency_s,
             position_noise_m=max(sensors.position_noise_m, 1e-4),
             attitude_noise_rad=max(sensors.attitude_noise_rad, 1e-4),
-            gyro_noise_density=sensors.gyro_noise_density,
-            gyro_bias_walk=sensors.gyro_bias_walk,
-            accel_noise_density=sensors.accel_noise_density,
-            accel_bias_walk=sensors.accel_bias_walk,
-            gyro_bias_rad_s=sensors.gyro_bias_rad_s,
-            accel_bias_m_s2=sensors.accel_bias_m_s2,
+            **{name: getattr(sensors, name) for name in CALIBRATION},
         )
 
     def build(self, n: int, dt: float) -> tuple[EstimatorParams, EstimatorState]:
@@ -281,7 +284,7 @@ def _predict_attitude(P, t, gyro_psd, bias_psd):
     P[1, 1] = p11 + bias_psd * t
 
 
-@kernel
+@inline_kernel
 def _propagate(pos, vel, quat, i, gyro_bias, accel_bias, sample, dt):
     """Drive UAV ``i``'s nominal state (rows of ``pos``, ``vel``, ``quat``) over ``dt`` s by
     one IMU ``sample`` (6,) with the biases of the filter."""
@@ -344,7 +347,7 @@ def _reset_covariance(params, es, i, biases):
     es.cov_age_s[i] = 0.0
 
 
-@kernel
+@inline_kernel
 def _copy_output(es, i):
     for c in range(3):
         es.out_pos[i, c] = es.pos[i, c]

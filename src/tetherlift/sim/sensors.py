@@ -31,7 +31,7 @@ from numba import njit
 
 from tetherlift.contracts import make_observation_arrays, make_sensor_readings
 from tetherlift.errors import ConfigError
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
 from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.obstacles import obstacle_velocities
@@ -71,6 +71,7 @@ class MotionCapture:
         the same inputs are identical.
     """
 
+    kind = "ideal"
     position_noise_m: float = 0.0
     velocity_noise_m_s: float = 0.0
     attitude_noise_rad: float = 0.0
@@ -144,12 +145,14 @@ class LabSensors:
     gyro_noise_density, gyro_bias_walk : rad/s/sqrt(Hz), rad/s^2/sqrt(Hz)
     accel_noise_density, accel_bias_walk : m/s^2/sqrt(Hz), m/s^3/sqrt(Hz)
     gyro_bias_rad_s, accel_bias_m_s2 : the standard deviation of each axis's starting bias.
-    seed : int, seeds numba's random generator when the sensors are built.
+    seed : int, seeds the sensors' own generator (each set of sensors draws from its own
+        stream: runs with the same seed and inputs are identical).
 
     The gyro measures the body rates; the accelerometer the specific force in the body
     frame, ``R^T (a - g)`` with ``a`` the UAV's mean acceleration over the last step.
     """
 
+    kind = "lab"
     mocap_rate_hz: float = 200.0
     mocap_latency_s: float = 0.005
     position_noise_m: float = 0.0005
@@ -201,7 +204,10 @@ class LabSensors:
         """Allocate the sensors' buffers for n UAVs at the control step ``dt`` (s), draw the
         starting biases and seed the generator."""
         root = 1.0 / math.sqrt(dt)  # per-sample std of white noise of a given density
-        walk = math.sqrt(dt)  # per-step std of a random walk of a given density
+        # the biases take one step of their random walk per frame period (drawn per control
+        # step, the walks cost as much as the rest of the sensors; a frame period is far
+        # shorter than any time over which a bias matters)
+        walk = math.sqrt(self.frame_steps(dt) * dt)
         return _build(
             n,
             lab=True,
@@ -243,7 +249,17 @@ def _build(n, lab, noise, history_steps, frame_every, faults, imu, dt, seed) -> 
         last_vel=np.zeros((n, 3)),
         outlier_left=np.zeros(n, dtype=np.int64),
         outlier_offset=np.zeros((n, 3)),
+        rng=np.array([_splitmix64(int(seed))], dtype=np.uint64),
+        spare_normal=np.zeros(2),
     )
+
+
+def _splitmix64(seed: int) -> int:
+    """A well-mixed, non-zero 64-bit state from any seed (SplitMix64's finaliser)."""
+    z = (seed + 0x9E3779B97F4A7C15) % 2**64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) % 2**64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
+    return (z ^ (z >> 31)) or 1
 
 
 class Sensor:
@@ -293,7 +309,8 @@ class SensorArrays(NamedTuple):
     dt: float  # s, the control step
     noise_std: np.ndarray  # (5,) std of position, velocity, angles, Euler rates, body rates
     faults: np.ndarray  # (4,) dropout rate, outlier rate, outlier size (m), burst frames
-    imu_std: np.ndarray  # (4,) per step: gyro and accel noise, gyro and accel bias walk
+    imu_std: np.ndarray  # (4,) per sample: gyro and accel noise; per frame period: their
+    # biases' walks
     frame_every: int  # control steps between two frames
     history: np.ndarray  # (d + 1, n, 15) ring buffer of true measurements (d: delay, latency)
     history_time: np.ndarray  # (d + 1,) s, when each buffered measurement was taken
@@ -304,6 +321,8 @@ class SensorArrays(NamedTuple):
     last_vel: np.ndarray  # (n, 3) m/s, the true velocity a step ago (for the accelerometer)
     outlier_left: np.ndarray  # (n,) int64, frames left in each UAV's outlier burst
     outlier_offset: np.ndarray  # (n, 3) m, the burst's offset
+    rng: np.ndarray  # (1,) uint64, the lab kind's own generator (xorshift64*)
+    spare_normal: np.ndarray  # (2,) whether a second Box-Muller normal is kept, and its value
 
 
 @njit(cache=True)
@@ -388,15 +407,19 @@ def _lab_readings(st, sensor, readings, gravity):
         f0 = (st.uav_vel[i, 0] - sensor.last_vel[i, 0]) / dt
         f1 = (st.uav_vel[i, 1] - sensor.last_vel[i, 1]) / dt
         f2 = (st.uav_vel[i, 2] - sensor.last_vel[i, 2]) / dt + gravity
+        walk = step % sensor.frame_every == 0  # the biases wander once a frame period
         for c in range(3):
             sensor.last_vel[i, c] = st.uav_vel[i, c]
-            sensor.gyro_bias[i, c] += _noise(gyro_walk)
-            sensor.accel_bias[i, c] += _noise(accel_walk)
+            if walk:
+                sensor.gyro_bias[i, c] += _normal(sensor, gyro_walk)
+                sensor.accel_bias[i, c] += _normal(sensor, accel_walk)
         R = st.rotation[i]
         for c in range(3):  # body frame: R^T f
             body = R[0, c] * f0 + R[1, c] * f1 + R[2, c] * f2
-            readings.accel[i, c] = body + sensor.accel_bias[i, c] + _noise(accel_std)
-            readings.gyro[i, c] = st.body_rate[i, c] + sensor.gyro_bias[i, c] + _noise(gyro_std)
+            readings.accel[i, c] = body + sensor.accel_bias[i, c] + _normal(sensor, accel_std)
+            readings.gyro[i, c] = (
+                st.body_rate[i, c] + sensor.gyro_bias[i, c] + _normal(sensor, gyro_std)
+            )
         readings.frame_new[i] = False
     slots = sensor.history.shape[0]
     latency = slots - 1
@@ -410,29 +433,29 @@ def _lab_readings(st, sensor, readings, gravity):
     dropout = sensor.faults[0]
     outlier_rate, outlier_m, burst = sensor.faults[1], sensor.faults[2], sensor.faults[3]
     for i in range(n):
-        if step > 0 and dropout > 0.0 and np.random.random() < dropout:
+        if step > 0 and dropout > 0.0 and _uniform(sensor) < dropout:
             continue
         measured = sensor.history[slot, i]
         for c in range(3):
-            readings.frame_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
-        roll = measured[EULER] + _noise(sensor.noise_std[2])
-        pitch = measured[EULER + 1] + _noise(sensor.noise_std[2])
-        yaw = measured[EULER + 2] + _noise(sensor.noise_std[2])
+            readings.frame_pos[i, c] = measured[POSITION + c] + _normal(sensor, sensor.noise_std[0])
+        roll = measured[EULER] + _normal(sensor, sensor.noise_std[2])
+        pitch = measured[EULER + 1] + _normal(sensor, sensor.noise_std[2])
+        yaw = measured[EULER + 2] + _normal(sensor, sensor.noise_std[2])
         w, x, y, z = quat_from_euler(roll, pitch, yaw)
         readings.frame_quat[i, 0] = w
         readings.frame_quat[i, 1] = x
         readings.frame_quat[i, 2] = y
         readings.frame_quat[i, 3] = z
         starts = step > 0 and sensor.outlier_left[i] == 0 and outlier_rate > 0.0
-        if starts and np.random.random() < outlier_rate:
+        if starts and _uniform(sensor) < outlier_rate:
             # a burst of 1, 2, ... frames, geometric with the given mean
             length = 1
-            while np.random.random() > 1.0 / burst:
+            while _uniform(sensor) > 1.0 / burst:
                 length += 1
             sensor.outlier_left[i] = length
             for c in range(3):
                 sensor.outlier_offset[i, c] = 0.0
-            _displace(sensor.outlier_offset[i], outlier_m)
+            _displace_by(sensor, sensor.outlier_offset[i], outlier_m)
         if sensor.outlier_left[i] > 0:
             sensor.outlier_left[i] -= 1
             for c in range(3):
@@ -441,7 +464,7 @@ def _lab_readings(st, sensor, readings, gravity):
         readings.frame_new[i] = True
 
 
-@kernel
+@inline_kernel
 def _displace(point, distance):
     """Move ``point`` (3,) by ``distance`` in a uniformly random direction."""
     x, y, z = np.random.normal(), np.random.normal(), np.random.normal()
@@ -451,8 +474,46 @@ def _displace(point, distance):
     point[2] += distance * z / norm
 
 
-@kernel
+@inline_kernel
 def _noise(std):
     if std > 0.0:
         return np.random.normal(0.0, std)
     return 0.0
+
+
+@inline_kernel
+def _uniform(sensor):
+    """A uniform number in [0, 1) from the sensors' own xorshift64* generator (numba's global
+    generator costs about 20 ns a call; the lab kind draws two dozen numbers a step)."""
+    x = sensor.rng[0]
+    x ^= x >> np.uint64(12)
+    x ^= x << np.uint64(25)
+    x ^= x >> np.uint64(27)
+    sensor.rng[0] = x
+    return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@inline_kernel
+def _normal(sensor, std):
+    """A normal number of standard deviation ``std`` (0: none drawn), by Box-Muller from
+    :func:`_uniform`, the second of each pair kept for the next call."""
+    if std <= 0.0:
+        return 0.0
+    if sensor.spare_normal[0] != 0.0:
+        sensor.spare_normal[0] = 0.0
+        return std * sensor.spare_normal[1]
+    radius = math.sqrt(-2.0 * math.log(1.0 - _uniform(sensor)))
+    angle = 2.0 * math.pi * _uniform(sensor)
+    sensor.spare_normal[0] = 1.0
+    sensor.spare_normal[1] = radius * math.sin(angle)
+    return std * radius * math.cos(angle)
+
+
+@inline_kernel
+def _displace_by(sensor, point, distance):
+    """Move ``point`` (3,) by ``distance`` in a uniformly random direction (own generator)."""
+    x, y, z = _normal(sensor, 1.0), _normal(sensor, 1.0), _normal(sensor, 1.0)
+    norm = max(math.sqrt(x * x + y * y + z * z), 1e-12)
+    point[0] += distance * x / norm
+    point[1] += distance * y / norm
+    point[2] += distance * z / norm
