@@ -41,6 +41,7 @@ class LoopStatus(IntEnum):
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
     REPLAN = 201  # the planner asks for a route (not an error: the host routes and goes on)
+    UAV_LOST = 202  # the team called a UAV lost (not an error: the host re-forms the team)
 
 
 class SensorReadings(NamedTuple):
@@ -64,6 +65,24 @@ class EstimatorHealth(NamedTuple):
     frames_accepted: np.ndarray  # (n,) int64
     frames_rejected: np.ndarray  # (n,) int64, by the innovation gate
     resets: np.ndarray  # (n,) int64, re-initialisations on frames after a long rejection
+
+
+class LossReport(NamedTuple):
+    """Which UAVs the team has dropped, when and why (the log and the metrics read it;
+    :mod:`tetherlift.estimation.loss_monitor` writes it)."""
+
+    lost: np.ndarray  # (n,) bool
+    detected_at_s: np.ndarray  # (n,) s, when (NaN: never)
+    cause: np.ndarray  # (n,) int64, LossCause
+
+
+def make_loss_report(n: int) -> LossReport:
+    """No UAV lost."""
+    return LossReport(
+        lost=np.zeros(n, dtype=np.bool_),
+        detected_at_s=np.full(n, np.nan),
+        cause=np.zeros(n, dtype=np.int64),
+    )
 
 
 class ObservationArrays(NamedTuple):
@@ -134,6 +153,7 @@ class Signals(NamedTuple):
 
     readings: SensorReadings
     health: EstimatorHealth
+    losses: LossReport
     obs: ObservationArrays
     est: EstimateArrays
     ref: ReferenceArrays

@@ -35,6 +35,8 @@ class LogArrays(NamedTuple):
     pos_est: np.ndarray  # (K, n, 3) m, the team's estimate (the observation's position)
     fix_age: np.ndarray  # (K, n) s, since the state estimator last accepted a frame
     frames_rejected: np.ndarray  # (K, n) int64, frames the state estimator's gate rejected
+    loss_cause: np.ndarray  # (K, n) int64, why the team called the UAV lost (LossCause; 0:
+    # it has not, and flies it)
     ref_pos: np.ndarray  # (K, n, 3) m
     ref_vel: np.ndarray  # (K, n, 3) m/s
     euler: np.ndarray  # (K, n, 3) rad, true
@@ -69,6 +71,7 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         pos_est=f((rows, n, 3)),
         fix_age=f((rows, n)),
         frames_rejected=np.zeros((rows, n), dtype=np.int64),
+        loss_cause=np.zeros((rows, n), dtype=np.int64),
         ref_pos=f((rows, n, 3)),
         ref_vel=f((rows, n, 3)),
         euler=f((rows, n, 3)),
@@ -100,7 +103,7 @@ def write_log_row(log, st, signals, planning):
     row = log.count[0]
     if row >= log.time.shape[0]:
         return
-    _, health, obs, est, ref, cmd, plan, ctrl = signals
+    _, health, losses, obs, est, ref, cmd, plan, ctrl = signals
     log.time[row] = st.time[0]
     for i in range(st.uav_pos.shape[0]):
         for c in range(3):
@@ -119,6 +122,7 @@ def write_log_row(log, st, signals, planning):
         log.thrust[row, i] = cmd.thrust[i]
         log.fix_age[row, i] = health.fix_age_s[i]
         log.frames_rejected[row, i] = health.frames_rejected[i]
+        log.loss_cause[row, i] = losses.cause[i]
         log.taut[row, i] = st.taut[i]
         log.cable_cut[row, i] = st.cable_cut[i]
         log.impulse[row, i] = st.impulse[i]
@@ -148,6 +152,7 @@ class RunLog:
     pos_est: np.ndarray
     fix_age: np.ndarray
     frames_rejected: np.ndarray
+    loss_cause: np.ndarray
     ref_pos: np.ndarray
     ref_vel: np.ndarray
     euler: np.ndarray
@@ -169,6 +174,11 @@ class RunLog:
     payload_est: np.ndarray
     route_index: np.ndarray
     stalls: np.ndarray
+
+    @property
+    def lost(self) -> np.ndarray:
+        """(K, n) bool: the team has called the UAV lost."""
+        return self.loss_cause != 0
 
     @classmethod
     def from_arrays(cls, log: LogArrays) -> RunLog:

@@ -6,7 +6,7 @@ nothing here describes the payload or the cables.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -47,6 +47,10 @@ class UavTeam:
     def n(self) -> int:
         """Number of UAVs."""
         return int(self.mass.shape[0])
+
+    def subset(self, index) -> UavTeam:
+        """The UAVs ``index`` (indices or a boolean mask), in that order."""
+        return UavTeam(**{f.name: getattr(self, f.name)[index].copy() for f in fields(self)})
 
     @classmethod
     def build(

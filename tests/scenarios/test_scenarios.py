@@ -292,19 +292,43 @@ def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_foot
         assert path.stat().st_size > 100
 
 
-@pytest.mark.parametrize(("seed", "fault"), [(4, "uav_lost"), (5, "dropout")])
+@pytest.mark.parametrize(
+    ("seed", "fault"), [(4, "cable_release"), (5, "dropout"), (7, "outliers")]
+)
 def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault):
     scenario = random_scenario(seed, fault=fault)
     flight = fly(scenario)
     m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     assert m["reached_target"] and m["collisions"] == 0
     assert m["tension_spread_final"] < 0.05  # over the cables left
-    if fault == "uav_lost":
-        (lost,) = m["faults"]
-        assert lost["kind"] == "uav_lost" and lost["mode"] == "cable"
-        assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, lost["uav"] - 1]  # numbered from 1
+    assert scenario.sensors.kind == "lab" and scenario.sensors.seed == seed
+    if fault == "cable_release":
+        (released,) = m["faults"]
+        assert released["kind"] == "uav_lost" and released["mode"] == "cable"
+        assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, released["uav"] - 1]
+        # the team noticed, within the monitor's window and the observer's lag, and flew on
+        (lost,) = m["uavs_lost"]
+        assert lost["uav"] == released["uav"] and lost["cause"] == "cable"
+        assert 5.0 <= lost["detected_at_s"] - released["at_s"] <= 5.5
     else:
-        assert scenario.sensors.dropout_rate == 0.05 and m["faults"] == []
+        assert m["faults"] == [] and m["uavs_lost"] == []
+        health = m["state_estimator"]
+        if fault == "dropout":
+            assert scenario.sensors.dropout_rate == 0.1 and max(health["fix_age_max_s"]) > 0.02
+        else:
+            assert scenario.sensors.outlier_rate == 0.01 and min(health["frames_rejected"]) > 0
+
+
+def test_without_the_loss_monitor_a_released_uav_is_still_flown_as_one_of_the_team():
+    # seed 11 reaches its target once the team flies on without the released UAV (the
+    # campaign below); without the monitor it stops short, reserving the freed UAV's place
+    scenario = random_scenario(11, fault="cable_release")
+    loop = build_loop(scenario)
+    loop.monitor = (loop.monitor[0]._replace(enabled=False), loop.monitor[1])
+    flight = fly(scenario, loop)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    assert m["uavs_lost"] == [] and not flight.log.lost.any()
+    assert not (m["reached_target"] and m["collisions"] == 0)
 
 
 def test_a_payload_mass_change_in_the_file_happens_at_its_time_and_the_estimates_follow():

@@ -91,13 +91,23 @@ def uav_columns(log: RunLog) -> list[Column]:
         *_per_entity(log.uav_vel, XYZ, "*_vel", "m/s", "true velocity"),
         *_per_entity(log.pos_est, XYZ, "*_est", "m", "the team's estimated position"),
         Column(
-            "fix_age", "s", "since the state estimator last accepted a frame", _long(log.fix_age)
+            "fix_age",
+            "s",
+            "since the state estimator last accepted a frame (to the millisecond)",
+            _long(np.round(log.fix_age, 3)),  # whole control steps: a few values, well packed
         ),
         Column(
             "frames_rejected",
             "1",
             "motion-capture frames the state estimator's gate rejected so far",
             _long(log.frames_rejected),
+        ),
+        Column(
+            "loss_cause",
+            "1",
+            "why the team called the UAV lost: 0 it has not, 1 its cable stopped carrying, "
+            "2 it stopped following its commands",
+            _long(log.loss_cause),
         ),
         *_per_entity(log.ref_pos, XYZ, "*_ref", "m", "desired position"),
         *_per_entity(log.ref_vel, XYZ, "*_vel_ref", "m/s", "desired velocity"),

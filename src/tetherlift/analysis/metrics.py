@@ -9,6 +9,8 @@ Every metric is computed at the logged samples (every ``Scenario.log_steps`` ste
   0.5; a team that lost its payload has not arrived); ``arrival_time_s`` is the first time
   from which it stays within the tolerance to the end (``None`` unless it reached the
   target).
+* ``outcome``: ``reached`` (the target reached with no contact of any kind, the payload
+  carried) or ``failed``. (A safe landing after a loss, ``landed_safely``, is not flown yet.)
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -42,6 +44,9 @@ carried).
   see :mod:`tetherlift.control.gains`; ``None`` for another controller).
 * ``payload_swing_max_deg``, ``payload_swing_rms_deg``: the payload's swing angle about the
   formation's centroid (:func:`payload_swing_deg`) over the planned flight.
+* ``uavs_lost``: each UAV the team called lost (its number, when, why) and flew on without
+  (:mod:`tetherlift.estimation.loss_monitor`); the centroid, the swing and the payload's
+  polygon are those of the UAVs still in the team.
 * ``state_estimator`` (lab sensors): each UAV's frames rejected by the gate, its longest
   time without an accepted frame and the RMS error of its position estimate.
 * ``tension_spread_mean``: the spread averaged over the planned flight; ``max_thrust_N``,
@@ -59,6 +64,7 @@ import numpy as np
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
 from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import condition_margins
+from tetherlift.estimation.loss_monitor import LossCause
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.mission import control_gains
@@ -89,6 +95,19 @@ def payload_mass_at(scenario: Scenario, t: np.ndarray) -> np.ndarray:
     return mass
 
 
+def uavs_lost(log: RunLog) -> list[dict]:
+    """The UAVs the team called lost: their number (from 1), when (s) and why
+    (``cable``: its cable stopped carrying; ``not_following``: it stopped following its
+    commands)."""
+    names = {int(c): c.name.lower() for c in LossCause if c}
+    out = []
+    for i in np.flatnonzero(log.lost[-1]) if len(log.time) else []:
+        row = int(np.argmax(log.lost[:, i]))
+        cause = names[int(log.loss_cause[row, i])]
+        out.append({"uav": int(i) + 1, "detected_at_s": float(log.time[row]), "cause": cause})
+    return out
+
+
 def state_estimator_health(log: RunLog, scenario: Scenario) -> dict | None:
     """Per UAV (from UAV 1): the motion-capture frames the state estimator's gate rejected,
     the longest time it went without an accepted frame (s), and the RMS error of its position
@@ -113,14 +132,28 @@ def _min_or_none(values: np.ndarray) -> float | None:
 def payload_swing_deg(log: RunLog) -> np.ndarray:
     """(K,) deg, the angle between the downward vertical and the line from the UAVs'
     centroid to the payload: 0 with the payload straight below the formation."""
-    drop = log.uav_pos.mean(axis=1) - log.payload_pos
+    drop = crew_mean(log, log.uav_pos) - log.payload_pos
     horizontal = np.linalg.norm(drop[:, :2], axis=1)
     return np.degrees(np.arctan2(horizontal, drop[:, 2]))
 
 
+def crew_mean(log: RunLog, values: np.ndarray) -> np.ndarray:
+    """(K, ...) the mean over the UAVs still in the team (not called lost) of ``values``
+    (K, n, ...)."""
+    crew = ~log.lost
+    weights = crew / np.maximum(crew.sum(axis=1, keepdims=True), 1)
+    return np.einsum("kn,kn...->k...", weights, values)
+
+
 def payload_in_hull(log: RunLog) -> np.ndarray:
-    """(K,) bool: the payload's xy inside the UAVs' convex polygon."""
-    return inside_hulls(log.uav_pos[:, :, :2], log.payload_pos[:, :2])
+    """(K,) bool: the payload's xy inside the convex polygon of the UAVs still in the team
+    (a lost UAV's point is replaced by one of theirs, which leaves their polygon as it is)."""
+    xy = log.uav_pos[:, :, :2].copy()
+    crew = ~log.lost
+    first = np.argmax(crew, axis=1)
+    stand_in = xy[np.arange(len(xy)), first]  # (K, 2)
+    xy[~crew] = np.repeat(stand_in[:, None, :], xy.shape[1], axis=1)[~crew]
+    return inside_hulls(xy, log.payload_pos[:, :2])
 
 
 def compute_metrics(
@@ -130,8 +163,8 @@ def compute_metrics(
     (m) are those the planner flew to, when known (``Flight.waypoints``)."""
     t = log.time
     gamma = np.where(log.cable_cut, np.nan, np.linalg.norm(log.tension, axis=2))  # (K, n) N
-    centroid = log.uav_pos.mean(axis=1)
-    centroid_speed = np.linalg.norm(log.uav_vel.mean(axis=1), axis=1)
+    centroid = crew_mean(log, log.uav_pos)  # of the UAVs still in the team
+    centroid_speed = np.linalg.norm(crew_mean(log, log.uav_vel), axis=1)
     off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
     within = off_target <= scenario.target_tolerance
     final = t >= t[-1] - FINAL_WINDOW_S
@@ -164,6 +197,7 @@ def compute_metrics(
         "n_uavs": len(scenario.uavs),
         "planned_from_s": float(t[first]),
         "reached_target": reached,
+        "outcome": "reached" if reached and sum(episodes.values()) == 0 else "failed",
         "payload_carried_final": carried,
         "arrival_time_s": arrival,
         "final_distance_to_target_m": float(off_target[-1]),
@@ -203,6 +237,7 @@ def compute_metrics(
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
         "condition_17_margin": None if margins is None else margins.observer_margin,
         "condition_19_margin": None if margins is None else margins.combined_margin,
+        "uavs_lost": uavs_lost(log),
         "state_estimator": state_estimator_health(log, scenario),
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,

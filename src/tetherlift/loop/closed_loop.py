@@ -17,6 +17,7 @@ from numba.core.errors import NumbaError
 
 from tetherlift.contracts import (
     LoopStatus,
+    ReferenceArrays,
     Signals,
     make_command_arrays,
     make_controller_report,
@@ -29,6 +30,7 @@ from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError, SimulationDiverged
+from tetherlift.estimation.loss_monitor import LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.loop.bound import bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
@@ -59,6 +61,24 @@ def _build_planner(planner: PlannerChoice, context: PlannerContext):
     return planner(context)
 
 
+def _carry_on(old, new, active: np.ndarray) -> None:
+    """Start the planner state ``new`` (built for the rows ``active`` of the UAVs ``old``
+    flew) from ``old``: each field per UAV takes those rows, each field of the same shape is
+    copied, and a field that maps neither way (scratch sized by the team, a graph) stays as
+    built."""
+    if not (hasattr(old, "_fields") and hasattr(new, "_fields")):
+        return
+    k = len(active)
+    for name in new._fields:
+        source, target = getattr(old, name, None), getattr(new, name)
+        if not (isinstance(source, np.ndarray) and isinstance(target, np.ndarray)):
+            continue
+        if source.ndim and source.shape[0] > k and target.shape == (k, *source.shape[1:]):
+            target[...] = source[active]
+        elif target.shape == source.shape:
+            target[...] = source
+
+
 class ClosedLoop:
     """A simulator flown by a planner and a controller through the team's sensors and state
     estimator.
@@ -74,6 +94,10 @@ class ClosedLoop:
         default: exact and immediate).
     estimator : the team's :class:`~tetherlift.estimation.StateEstimator` (default: the one
         matched to ``sensors``, :meth:`StateEstimator.for_sensors`).
+    loss_monitor : when the team calls a UAV lost
+        (:class:`~tetherlift.estimation.loss_monitor.LossMonitor`, default on while the
+        planner flies): the others then fly on as a team of their own, a planner built for
+        them carrying on from the one before, and the lost UAV climbs clear and holds.
     reference : a scripted reference (:class:`FormationTranslation` or
         :class:`FormationTransition`), or ``None`` to hold the start positions.
     planner : :class:`PlannerGains` to fly the paper's planner with them, a callable that
@@ -115,6 +139,7 @@ class ClosedLoop:
         controller: ControllerChoice = None,
         compiled: bool | None = None,
         estimator: StateEstimator | None = None,
+        loss_monitor: LossMonitor | None = None,
     ) -> None:
         self.sim = sim
         control_context = ControllerContext(sim.team, sim.dt, sim.state.uav_pos.copy())
@@ -127,6 +152,9 @@ class ClosedLoop:
         if estimator is None:
             estimator = StateEstimator.for_sensors(sensors)
         self.estimator = estimator.build(sim.n, sim.dt)
+        monitor = LossMonitor() if loss_monitor is None else loss_monitor
+        self.loss_monitor = monitor
+        self.monitor = monitor.build(sim.team, sim.state.uav_pos, sim.dt)
         self.base = sim.state.uav_pos.copy()
         self.reference = reference
         self._profile_rows = None
@@ -140,6 +168,7 @@ class ClosedLoop:
         plan_context = PlannerContext(
             sim.team, handover, sim.dt, as_array("waypoints", route, route.shape)
         )
+        self._planner_choice, self._plan_context = planner, plan_context
         self.planner = _build_planner(planner, plan_context)
         if planner is None:
             self.plan_start_step = np.iinfo(np.int64).max
@@ -153,6 +182,7 @@ class ClosedLoop:
         self.signals = Signals(
             readings=make_sensor_readings(n),
             health=self.estimator[1].health,
+            losses=self.monitor[1].report,
             obs=make_observation_arrays(n, m),
             est=plugin_buffer(self.controller, "estimates", lambda: make_estimate_arrays(n)),
             ref=hold_reference(self.base),
@@ -161,6 +191,13 @@ class ClosedLoop:
             controller=plugin_buffer(self.controller, "report", lambda: make_controller_report(n)),
         )
         self.signals.obs.target[:] = as_array("target", target, (3,))
+        # the UAVs the planner flies (all of them until one is lost) and their buffers
+        self._crew = (
+            np.arange(n, dtype=np.int64),
+            make_observation_arrays(n, m),
+            make_estimate_arrays(n),
+            hold_reference(self.base),
+        )
         self.notices = [*sim.notices, *self.controller.notices, *self.planner.notices]
         if compiled is None:
             compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
@@ -193,10 +230,44 @@ class ClosedLoop:
         while True:
             remaining = end_step - int(self.sim.arrays[1].step[0])
             status = self._batch(remaining, log, log_every)
+            if status == LoopStatus.UAV_LOST:
+                self._reform()
+                continue
             if status != LoopStatus.REPLAN:
                 return status
             self.planner.replan(self.signals.obs)
             self.signals.planner.replan[0] = False
+
+    def _reform(self) -> None:
+        """After the team called a UAV lost: send the lost ones clear (climb, then hold), and
+        fly the others with a planner built for them that carries on from the last one (its
+        desired states, route and filters, where the two planners' states have the same
+        fields). A team left with fewer than three UAVs flies on as it was."""
+        report = self.monitor[1].report
+        active = np.flatnonzero(~report.lost).astype(np.int64)
+        if len(active) < 3 or len(active) == len(self._crew[0]):
+            return
+        self.loss_monitor.settle(self.monitor[1], self.sim.dt)
+        obs, ref = self.signals.obs, self.signals.ref
+        # clear of the team: above its highest UAV, now and when it reaches the target
+        heights = obs.uav_pos[active, 2]
+        top = max(heights.max(), obs.target[2] + heights.max() - heights.mean())
+        for i in np.flatnonzero(report.lost):
+            ref.pos[i] = (*obs.uav_pos[i, :2], top + self.loss_monitor.clear_climb_m)
+            ref.vel[i] = ref.acc[i] = ref.jerk[i] = 0.0
+        team = self.sim.team.subset(active)
+        context = PlannerContext(
+            team, ref.pos[active].copy(), self.sim.dt, self._plan_context.waypoints
+        )
+        old, new = self.planner, _build_planner(self._planner_choice, context)
+        _carry_on(old.state, new.state, np.searchsorted(self._crew[0], active))
+        self.planner = new
+        self.signals = self.signals._replace(
+            planner=plugin_buffer(new, "report", make_planner_report)
+        )
+        crew_ref = ReferenceArrays(*(np.array(getattr(ref, f)[active]) for f in ref._fields))
+        k, m = len(active), len(self.sim.obstacles)
+        self._crew = (active, make_observation_arrays(k, m), make_estimate_arrays(k), crew_ref)
 
     def _arguments(self, end_step: int, log: LogArrays) -> tuple:
         """``run_steps``'s arguments for a batch ending at ``end_step`` (but the last two)."""
@@ -209,6 +280,8 @@ class ClosedLoop:
             sim.workspace,
             self.sensor,
             self.estimator,
+            self.monitor,
+            self._crew,
             self.signals,
             (self.planner.params, self.planner.state),
             (self.controller.params, self.controller.state),

@@ -36,7 +36,8 @@ CLASSES = {  # uav mass (kg), cable length (m), thrust to weight
     "heavy": ((15.0, 30.0), (15.0, 25.0), 2.5),
 }
 LAYOUTS = ("clear", "slim", "cup", "traffic")
-FAULTS = ("none", "uav_lost", "wind", "dropout")
+FAULTS = ("none", "dropout", "outliers", "wind", "cable_release", "rotor_loss", "pickup")
+LOSS_MIN_UAVS = {"cable_release": 4, "rotor_loss": 5}  # three (four) left to carry on
 PAYLOAD_START_M = 1.0  # the payload's start height above the ground
 LENGTH_SPREAD = 0.3  # each cable within 30 % of the team's nominal length (the paper: 1.7:1)
 
@@ -92,24 +93,32 @@ def _cylinders(rng, layout: str, ring: float, distance: float, cruise: float) ->
     return out
 
 
-def _fault(fault: str, seed: int, n: int, start_s: float, cruise_s: float) -> dict:
-    """The scenario fields of a fault class (drawn apart from the layout's stream)."""
+def _fault(
+    fault: str, seed: int, n: int, start_s: float, cruise_s: float, payload_kg: float
+) -> dict:
+    """The scenario fields of a fault class (drawn apart from the layout's stream). Every
+    fault class flies lab sensors seeded by the mission's seed (the noise differs from
+    mission to mission); no fault keeps the scenario's default sensors."""
     rng = np.random.default_rng([seed, 1])
-    if fault == "uav_lost":  # one UAV's cable released 40 % of the way
-        return {
-            "faults": {
-                "uav_lost": [
-                    {"uav": seed % n + 1, "at_s": start_s + 0.4 * cruise_s, "mode": "cable"}
-                ]
-            }
-        }
+    sensors = {"kind": "lab", "seed": seed}
+    midway = start_s + float(rng.uniform(0.3, 0.6)) * cruise_s
+    if fault == "dropout":  # 10 % of the motion-capture frames lost
+        return {"sensors": sensors | {"dropout_rate": 0.1}}
+    if fault == "outliers":  # 1 % of the frames start a burst 5 cm off (a marker swap)
+        return {"sensors": sensors | {"outlier_rate": 0.01, "outlier_m": 0.05}}
     if fault == "wind":  # 5 m/s from a random heading, gusts of 1 m/s (0.5 vertically)
         heading = rng.uniform(0.0, 2.0 * np.pi)
         mean = [5.0 * math.cos(heading), 5.0 * math.sin(heading), 0.0]
-        return {"wind": {"mean_m_s": mean, "gust_m_s": [1.0, 1.0, 0.5], "gust_time_s": 2.0}}
-    if fault == "dropout":  # 5 % of the motion-capture frames lost
-        return {"sensors": {"dropout_rate": 0.05, "seed": seed}}
-    return {}
+        wind = {"mean_m_s": mean, "gust_m_s": [1.0, 1.0, 0.5], "gust_time_s": 2.0}
+        return {"sensors": sensors, "wind": wind}
+    if fault in LOSS_MIN_UAVS:  # one UAV's cable released, or its rotors stopped, midway
+        mode = "cable" if fault == "cable_release" else "rotors"
+        lost = {"uav": int(rng.integers(1, n + 1)), "at_s": midway, "mode": mode}
+        return {"sensors": sensors, "faults": {"uav_lost": [lost]}}
+    if fault == "pickup":  # the payload's mass doubles midway (cargo picked up)
+        pickup = {"at_s": midway, "mass": 2.0 * payload_kg}
+        return {"sensors": sensors, "faults": {"payload_mass": [pickup]}}
+    return {}  # no fault: the scenario's default sensors
 
 
 def random_scenario(
@@ -120,8 +129,11 @@ def random_scenario(
     uav_count: int | None = None,
 ) -> Scenario:
     """A random feasible scenario; the same arguments give the same scenario. ``fault`` adds
-    one of FAULTS: ``uav_lost`` (a UAV of at least four releases its cable 40 % of the way),
-    ``wind`` (5 m/s mean and gusts) or ``dropout`` (5 % of the motion-capture frames lost).
+    one of FAULTS: ``dropout`` (10 % of the motion-capture frames lost), ``outliers`` (1 % of
+    the frames start a burst 5 cm off), ``wind`` (5 m/s mean and gusts), ``cable_release``
+    (a UAV of at least four releases its cable 30-60 % of the way), ``rotor_loss`` (a UAV of
+    at least five loses its rotors there) or ``pickup`` (the payload's mass doubles there).
+    A fault class flies lab sensors seeded by ``seed``.
     ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms."""
     team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
     layout = LAYOUTS[(seed // 3) % 4] if layout is None else layout
@@ -138,8 +150,7 @@ def random_scenario(
         if not 3 <= uav_count <= 4096:
             raise ConfigError(f"uav_count: must be in [3, 4096], got {uav_count}")
         n = int(uav_count)
-    if fault == "uav_lost":
-        n = max(n, 4)  # three left to carry the payload
+    n = max(n, LOSS_MIN_UAVS.get(fault, 3))
     mass = float(math.exp(rng.uniform(math.log(mass_lo), math.log(mass_hi))))
     uav = _airframe(mass, thrust_to_weight)
     # neighbours at least four body radii apart: the ring needs that radius, the cables more
@@ -188,7 +199,7 @@ def random_scenario(
             "target_tolerance": 0.1 * ring,
             "settle_speed": 0.05 * cruise,
             "hold": 3.0,
-            **_fault(fault, seed, n, 3.0, distance / cruise),
+            **_fault(fault, seed, n, 3.0, distance / cruise, payload),
         },
         source=f"random-{seed}",
     )

@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
-from tetherlift.scenarios.generate import CLASSES, LAYOUTS, random_scenario
+from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.studies.engine import run_missions
 from tetherlift.studies.sweep import assign_field
@@ -53,7 +53,7 @@ class CampaignSpec(BaseModel):
     missions: Annotated[int, Field(ge=0, le=MAX_MISSIONS)] = 0
     classes: list[Literal["lab", "field", "heavy"]] = list(CLASSES)
     layouts: list[Literal["clear", "slim", "cup", "traffic"]] = list(LAYOUTS)
-    faults: list[Literal["none", "uav_lost", "wind", "dropout"]] = ["none"]
+    faults: list[Literal[FAULTS]] = ["none"]
     draws: dict[str, tuple[float, float]] = {}
     grid: dict[str, list] = {}
 

@@ -1,0 +1,272 @@
+"""Noticing a lost vehicle from what the team has: its estimated tensions and its tracking.
+
+Two ways a UAV is lost to the transport, each noticed by :func:`watch_losses` (one compiled
+call per control step while the planner is in charge) from the team's own signals:
+
+* ``CABLE``: its cable stops carrying while the others carry (released, or snapped): its
+  estimated tension drops from half the team's median or more to below ``slack_share`` of
+  it within ``drop_s`` and stays there for ``cable_window_s``, while that median is above
+  ``carry_floor`` of the lightest UAV's weight (a slack cable in a transient lasts far less;
+  a cable of a statically indeterminate team that the sharing has let go slack fades out
+  instead of dropping; a hover with no load is not a loss);
+* ``NOT_FOLLOWING``: it no longer follows its commands (rotors lost, a motor failing): it
+  asks for all the thrust it has and still its estimated position stays off its reference by
+  more than ``follow_error_m`` and more than ``follow_ratio`` times the team's median error,
+  for ``follow_window_s`` (a UAV squeezing past a cylinder may lag its reference; it does
+  not do so at full thrust).
+
+Nothing is called lost in the first ``settle_s`` of the planner's flight nor in the
+``settle_s`` after the team re-formed (the counters run meanwhile: a cable released then is
+called when the quiet ends, if it is slack still). A cable that has not carried since the
+start is no drop: a formation of more than three UAVs starts with slack cables, statically
+indeterminate until the tension sharing has spread the load. A released
+cable is noticed ``cable_window_s`` (5 s) after its tension estimate falls; a UAV that
+stopped following, ``follow_window_s`` (0.5 s) after it is that far off.
+
+It looks every CHECK_S, against the team's medians (the median, not the mean: a UAV whose
+rotors stopped reads a huge "tension", which would make every other cable look slack).
+
+A UAV noticed lost stays lost. The host (:class:`~tetherlift.loop.ClosedLoop`) then flies
+the others on as a team of their own (a planner built for them), and sends the lost UAV
+clear: it climbs to ``clear_climb_m`` above the team's highest UAV (now, and as it will fly
+at the target) and holds there. It reads no truth: the
+boundary holds (``tests/control/test_boundary.py``).
+
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from tetherlift.contracts import LossReport, make_loss_report
+from tetherlift.errors import ConfigError
+from tetherlift.jit import kernel
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
+
+CHECK_S = 0.01  # s between two looks of the monitor (a median of the team each look)
+NEVER = -(2**62)  # the look a cable that never carried last carried at
+CARRY_SHARE = 0.5  # of the team's median tension: a cable this loaded carries
+SATURATED_SHARE = 0.99  # of the thrust limit: a command above asks for all there is
+
+
+class LossCause(IntEnum):
+    """Why a UAV was dropped from the team (kernels store the integer)."""
+
+    NONE = 0
+    CABLE = 1  # its cable stopped carrying while the others carried
+    NOT_FOLLOWING = 2  # it stopped following its commands
+
+
+@dataclass(frozen=True)
+class LossMonitor:
+    """When the team calls one of its UAVs lost (team side; see the module docstring).
+
+    ``follow_error_m`` ``None``: a third of the smallest start spacing of two UAVs, at most
+    1 m (a team of any scale: a UAV that far off its reference is in its neighbour's place).
+    """
+
+    enabled: bool = True
+    cable_window_s: float = 5.0
+    drop_s: float = 1.0
+    slack_share: float = 0.1
+    carry_floor: float = 0.02
+    follow_error_m: float | None = None
+    follow_window_s: float = 0.5
+    follow_ratio: float = 5.0
+    clear_climb_m: float = 2.0
+    settle_s: float = 5.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "drop_s",
+            "cable_window_s",
+            "follow_window_s",
+            "clear_climb_m",
+            "follow_ratio",
+            "settle_s",
+        ):
+            if not float(getattr(self, name)) > 0.0:
+                raise ConfigError(f"loss_monitor.{name}: must be > 0, got {getattr(self, name)}")
+        for name in ("slack_share", "carry_floor"):
+            if not 0.0 < float(getattr(self, name)) < 1.0:
+                raise ConfigError(
+                    f"loss_monitor.{name}: must be in (0, 1), got {getattr(self, name)}"
+                )
+        if self.follow_error_m is not None and not float(self.follow_error_m) > 0.0:
+            raise ConfigError(
+                f"loss_monitor.follow_error_m: must be > 0, got {self.follow_error_m}"
+            )
+
+    def follow_error_for(self, start: np.ndarray) -> float:
+        """m, the tracking error that counts as not following, for a team starting at
+        ``start`` (n, 3) m."""
+        if self.follow_error_m is not None:
+            return float(self.follow_error_m)
+        points = np.asarray(start, dtype=float)
+        gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+        gaps[np.diag_indices(len(points))] = np.inf
+        return float(min(1.0, gaps.min() / 3.0))
+
+    def settle(self, ms: MonitorState, dt: float) -> None:
+        """Call no loss for ``settle_s`` (after the team re-formed: the others' transient is
+        no loss); a drop during it is called when it ends, if its cable is still slack."""
+        ms.off_checks[:] = 0
+        ms.quiet_until[0] = ms.steps[0] + round(self.settle_s / dt)
+
+    def build(self, team: UavTeam, start: np.ndarray, dt: float):
+        """Parameters and a fresh state for the team."""
+        check = max(1, round(CHECK_S / dt))
+        params = MonitorParams(
+            enabled=bool(self.enabled),
+            check_steps=check,
+            cable_checks=max(1, round(self.cable_window_s / (check * dt))),
+            drop_checks=max(1, round(self.drop_s / (check * dt))),
+            follow_checks=max(1, round(self.follow_window_s / (check * dt))),
+            slack_share=float(self.slack_share),
+            carry_floor_n=float(self.carry_floor * team.mass.min() * GRAVITY_M_S2),
+            follow_error_m=self.follow_error_for(start),
+            follow_ratio=float(self.follow_ratio),
+            thrust_limit=SATURATED_SHARE * team.thrust_max,
+        )
+        n = team.n
+        state = MonitorState(
+            steps=np.zeros(1, dtype=np.int64),
+            quiet_until=np.array([round(self.settle_s / dt)], dtype=np.int64),
+            slack_checks=np.zeros(n, dtype=np.int64),
+            last_carried=np.full(n, NEVER, dtype=np.int64),
+            off_checks=np.zeros(n, dtype=np.int64),
+            gamma=np.zeros(n),
+            error=np.zeros(n),
+            scratch=np.zeros(n),
+            report=make_loss_report(n),
+        )
+        return params, state
+
+
+class MonitorParams(NamedTuple):
+    """The monitor's fixed numbers."""
+
+    enabled: bool
+    check_steps: int  # control steps between two looks
+    cable_checks: int  # looks a cable must stay slack among carrying ones
+    drop_checks: int  # looks from carrying to slack for a drop (not a fade)
+    follow_checks: int  # looks a UAV must stay off its reference
+    slack_share: float  # of the team's median tension
+    carry_floor_n: float  # N, the team's median tension must exceed this
+    follow_error_m: float  # m, an error below this is never a loss
+    follow_ratio: float  # nor one below this many times the team's median error
+    thrust_limit: np.ndarray  # (n,) N, a command at or above this asks for all the thrust
+
+
+class MonitorState(NamedTuple):
+    """The monitor's counters, scratch and report."""
+
+    steps: np.ndarray  # (1,) int64, control steps watched
+    quiet_until: np.ndarray  # (1,) int64, no loss is called before this step (settling)
+    slack_checks: np.ndarray  # (n,) int64, looks slack since a drop (-1: slack by a fade)
+    last_carried: np.ndarray  # (n,) int64, the last look it carried CARRY_SHARE of the median
+    off_checks: np.ndarray  # (n,) int64
+    gamma: np.ndarray  # (n,) N, the estimated tensions at the last look
+    error: np.ndarray  # (n,) m, the tracking errors
+    scratch: np.ndarray  # (n,)
+    report: LossReport
+
+
+@kernel
+def _median(values, count):
+    """The median of ``values[:count]`` (reordered in place), by quickselect: O(count)."""
+    k = count // 2
+    lo, hi = 0, count - 1
+    while lo < hi:
+        pivot = values[(lo + hi) // 2]
+        i, j = lo, hi
+        while i <= j:
+            while values[i] < pivot:
+                i += 1
+            while values[j] > pivot:
+                j -= 1
+            if i <= j:
+                values[i], values[j] = values[j], values[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            break
+    return values[k]
+
+
+@kernel
+def watch_losses(mp, ms, obs, est, ref) -> bool:
+    """One step of the loss monitor (it looks every ``check_steps``); True when a UAV was
+    called lost at this step. A UAV is measured against the median of the team still
+    flying (its tension, its tracking error), so one UAV gone wrong does not make the others
+    look wrong, and a transient the whole team shares is no loss."""
+    if not mp.enabled:
+        return False
+    ms.steps[0] += 1
+    if ms.steps[0] % mp.check_steps != 0:
+        return False
+    quiet = ms.steps[0] < ms.quiet_until[0]  # the counters run; no loss is called
+    n = obs.uav_pos.shape[0]
+    report = ms.report
+    count = 0
+    for i in range(n):
+        if not report.lost[i]:
+            t = est.tension[i]
+            ms.gamma[i] = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+            ex = ref.pos[i, 0] - obs.uav_pos[i, 0]
+            ey = ref.pos[i, 1] - obs.uav_pos[i, 1]
+            ez = ref.pos[i, 2] - obs.uav_pos[i, 2]
+            ms.error[i] = math.sqrt(ex * ex + ey * ey + ez * ez)
+            ms.scratch[count] = ms.gamma[i]
+            count += 1
+    if count < 3:
+        return False
+    carried = _median(ms.scratch, count)
+    count = 0
+    for i in range(n):
+        if not report.lost[i]:
+            ms.scratch[count] = ms.error[i]
+            count += 1
+    typical_error = _median(ms.scratch, count)
+    off_limit = max(mp.follow_error_m, mp.follow_ratio * typical_error)
+    newly = False
+    for i in range(n):
+        if report.lost[i]:
+            continue
+        look = ms.steps[0] // mp.check_steps
+        if ms.gamma[i] >= CARRY_SHARE * carried:
+            ms.last_carried[i] = look
+        if carried > mp.carry_floor_n and ms.gamma[i] < mp.slack_share * carried:
+            if ms.slack_checks[i] == 0:  # a slack spell starts: after a drop, or a fade?
+                dropped = look - ms.last_carried[i] <= mp.drop_checks
+                ms.slack_checks[i] = 1 if dropped else -1
+            elif ms.slack_checks[i] > 0:
+                ms.slack_checks[i] += 1
+        else:
+            ms.slack_checks[i] = 0
+        if ms.error[i] > off_limit and obs.thrust_cmd[i] >= mp.thrust_limit[i]:
+            ms.off_checks[i] += 1
+        else:
+            ms.off_checks[i] = 0
+        cause = 0
+        if quiet:
+            continue
+        if ms.off_checks[i] >= mp.follow_checks:
+            cause = 2
+        elif ms.slack_checks[i] >= mp.cable_checks:
+            cause = 1
+        if cause:
+            report.lost[i] = True
+            report.cause[i] = cause
+            report.detected_at_s[i] = obs.time[0]
+            newly = True
+    return newly
