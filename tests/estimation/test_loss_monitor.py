@@ -35,7 +35,8 @@ def _watch(monitor, team, start, obs, est, ref, seconds, change=None):
         obs.time[0] = t
         if change is not None:
             change(t)
-        if watch_losses(mp, ms, obs, est, ref) and called is None:
+        looks = k % mp.check_steps == 0  # as the loop calls it
+        if looks and watch_losses(mp, ms, obs, est, ref) and called is None:
             called = t
     return mp, ms, called
 

@@ -292,9 +292,7 @@ def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_foot
         assert path.stat().st_size > 100
 
 
-@pytest.mark.parametrize(
-    ("seed", "fault"), [(4, "cable_release"), (5, "dropout"), (7, "outliers")]
-)
+@pytest.mark.parametrize(("seed", "fault"), [(4, "cable_release"), (5, "dropout"), (7, "outliers")])
 def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault):
     scenario = random_scenario(seed, fault=fault)
     flight = fly(scenario)

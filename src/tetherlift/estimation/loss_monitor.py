@@ -166,7 +166,7 @@ class MonitorParams(NamedTuple):
 class MonitorState(NamedTuple):
     """The monitor's counters, scratch and report."""
 
-    steps: np.ndarray  # (1,) int64, control steps watched
+    steps: np.ndarray  # (1,) int64, control steps watched (check_steps a look)
     quiet_until: np.ndarray  # (1,) int64, no loss is called before this step (settling)
     slack_checks: np.ndarray  # (n,) int64, looks slack since a drop (-1: slack by a fade)
     last_carried: np.ndarray  # (n,) int64, the last look it carried CARRY_SHARE of the median
@@ -205,15 +205,13 @@ def _median(values, count):
 
 @kernel
 def watch_losses(mp, ms, obs, est, ref) -> bool:
-    """One step of the loss monitor (it looks every ``check_steps``); True when a UAV was
-    called lost at this step. A UAV is measured against the median of the team still
+    """One look of the loss monitor, to be called every ``check_steps`` control steps; True
+    when a UAV was called lost at this look. A UAV is measured against the median of the team still
     flying (its tension, its tracking error), so one UAV gone wrong does not make the others
     look wrong, and a transient the whole team shares is no loss."""
     if not mp.enabled:
         return False
-    ms.steps[0] += 1
-    if ms.steps[0] % mp.check_steps != 0:
-        return False
+    ms.steps[0] += mp.check_steps  # called once a look (the loop skips the steps between)
     quiet = ms.steps[0] < ms.quiet_until[0]  # the counters run; no loss is called
     n = obs.uav_pos.shape[0]
     report = ms.report

@@ -54,6 +54,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.stats import chi2
 
+from tetherlift import datasheets
 from tetherlift.contracts import EstimatorHealth, make_estimator_health
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
@@ -107,15 +108,15 @@ class StateEstimator:
     """
 
     enabled: bool = True
-    mocap_latency_s: float = 0.005
-    position_noise_m: float = 0.0005
-    attitude_noise_rad: float = 0.002
-    gyro_noise_density: float = 1.7e-4
-    gyro_bias_walk: float = 1.9e-5
-    accel_noise_density: float = 2.0e-3
-    accel_bias_walk: float = 3.0e-3
-    gyro_bias_rad_s: float = 0.005
-    accel_bias_m_s2: float = 0.05
+    mocap_latency_s: float = datasheets.MOCAP_LATENCY_S
+    position_noise_m: float = datasheets.MOCAP_POSITION_NOISE_M
+    attitude_noise_rad: float = datasheets.MOCAP_ATTITUDE_NOISE_RAD
+    gyro_noise_density: float = datasheets.GYRO_NOISE_DENSITY
+    gyro_bias_walk: float = datasheets.GYRO_BIAS_WALK
+    accel_noise_density: float = datasheets.ACCEL_NOISE_DENSITY
+    accel_bias_walk: float = datasheets.ACCEL_BIAS_WALK
+    gyro_bias_rad_s: float = datasheets.GYRO_BIAS_RAD_S
+    accel_bias_m_s2: float = datasheets.ACCEL_BIAS_M_S2
     gate_probability: float = 0.9999
     reset_after_s: float = 0.5
     tilt_coupling: bool = True

@@ -82,7 +82,8 @@ def run_steps(
     for _ in range(n_steps):
         step = st.step[0]
         observe(model, st, sensor, readings, obs)
-        estimate_states(ep, es, readings, obs)
+        if ep.enabled:  # a call copies its tuples: none for the ideal sensors
+            estimate_states(ep, es, readings, obs)
         planning = step >= plan_start_step
         if planning and active.shape[0] == n:
             plan_step(pp, ps, obs, est, ref, plan_report)
@@ -94,7 +95,10 @@ def run_steps(
             reference_from_profile(base, delta, profile, step, ref)
         if not control_step(cp, cs, obs, ref, est, cmd, control_report):
             return CONTROL_NONFINITE
-        lost_now = planning and watch_losses(mp, ms, obs, est, ref)
+        lost_now = (
+            planning and mp.enabled and step % mp.check_steps == 0
+            and watch_losses(mp, ms, obs, est, ref)
+        )
         for i in range(n):
             obs.thrust_cmd[i] = cmd.thrust[i]
             for c in range(3):

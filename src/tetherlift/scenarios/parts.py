@@ -11,6 +11,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Strict, Tag, model_validator
 
+from tetherlift import datasheets
+
 # magnitudes that no mission needs to exceed and that keep every computation from overflowing
 LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a field may take
 Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
@@ -199,20 +201,20 @@ class LabSensorSpec(StrictModel):
     typical lab's)."""
 
     kind: Literal["lab"] = "lab"
-    mocap_rate_hz: Annotated[float, Strict(), Field(ge=1.0, le=10_000.0)] = 200.0
-    mocap_latency_s: Annotated[float, Strict(), Field(ge=0.0, le=0.5)] = 0.005
-    position_noise_m: NonNegative = 0.0005
-    attitude_noise_rad: NonNegative = 0.002
+    mocap_rate_hz: Annotated[float, Strict(), Field(ge=1.0, le=10_000.0)] = datasheets.MOCAP_RATE_HZ
+    mocap_latency_s: Annotated[float, Strict(), Field(ge=0.0, le=0.5)] = datasheets.MOCAP_LATENCY_S
+    position_noise_m: NonNegative = datasheets.MOCAP_POSITION_NOISE_M
+    attitude_noise_rad: NonNegative = datasheets.MOCAP_ATTITUDE_NOISE_RAD
     dropout_rate: Rate = 0.0
     outlier_rate: Rate = 0.0
     outlier_m: NonNegative = 0.05
     outlier_frames: Annotated[float, Strict(), Field(ge=1.0, le=1000.0)] = 3.0
-    gyro_noise_density: NonNegative = 1.7e-4
-    gyro_bias_walk: NonNegative = 1.9e-5
-    accel_noise_density: NonNegative = 2.0e-3
-    accel_bias_walk: NonNegative = 3.0e-3
-    gyro_bias_rad_s: NonNegative = 0.005
-    accel_bias_m_s2: NonNegative = 0.05
+    gyro_noise_density: NonNegative = datasheets.GYRO_NOISE_DENSITY
+    gyro_bias_walk: NonNegative = datasheets.GYRO_BIAS_WALK
+    accel_noise_density: NonNegative = datasheets.ACCEL_NOISE_DENSITY
+    accel_bias_walk: NonNegative = datasheets.ACCEL_BIAS_WALK
+    gyro_bias_rad_s: NonNegative = datasheets.GYRO_BIAS_RAD_S
+    accel_bias_m_s2: NonNegative = datasheets.ACCEL_BIAS_M_S2
     seed: Seed = 0
 
     def build(self):

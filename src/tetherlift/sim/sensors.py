@@ -29,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from tetherlift import datasheets
 from tetherlift.contracts import make_observation_arrays, make_sensor_readings
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
@@ -153,20 +154,20 @@ class LabSensors:
     """
 
     kind = "lab"
-    mocap_rate_hz: float = 200.0
-    mocap_latency_s: float = 0.005
-    position_noise_m: float = 0.0005
-    attitude_noise_rad: float = 0.002
+    mocap_rate_hz: float = datasheets.MOCAP_RATE_HZ
+    mocap_latency_s: float = datasheets.MOCAP_LATENCY_S
+    position_noise_m: float = datasheets.MOCAP_POSITION_NOISE_M
+    attitude_noise_rad: float = datasheets.MOCAP_ATTITUDE_NOISE_RAD
     dropout_rate: float = 0.0
     outlier_rate: float = 0.0
     outlier_m: float = 0.05
     outlier_frames: float = 3.0
-    gyro_noise_density: float = 1.7e-4
-    gyro_bias_walk: float = 1.9e-5
-    accel_noise_density: float = 2.0e-3
-    accel_bias_walk: float = 3.0e-3
-    gyro_bias_rad_s: float = 0.005
-    accel_bias_m_s2: float = 0.05
+    gyro_noise_density: float = datasheets.GYRO_NOISE_DENSITY
+    gyro_bias_walk: float = datasheets.GYRO_BIAS_WALK
+    accel_noise_density: float = datasheets.ACCEL_NOISE_DENSITY
+    accel_bias_walk: float = datasheets.ACCEL_BIAS_WALK
+    gyro_bias_rad_s: float = datasheets.GYRO_BIAS_RAD_S
+    accel_bias_m_s2: float = datasheets.ACCEL_BIAS_M_S2
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -365,7 +366,7 @@ def observe(model, st, sensor, readings, obs):
     )
 
 
-@kernel
+@inline_kernel
 def _ideal_observation(sensor, obs):
     """The delayed full state, with noise, lost frames and one-step outliers, into ``obs``."""
     n = obs.uav_pos.shape[0]

@@ -37,6 +37,25 @@ def _rate(rows: list[dict]) -> tuple[int, int, float, float]:
     return k, n, float(ci.low), float(ci.high)
 
 
+def _fault_by_class(rows: list[dict]) -> list[str]:
+    """The success of each fault class in each team class, as a table (none unless the
+    campaign has more than one of both)."""
+    faults = sorted({r["set.fault"] for r in rows if r.get("set.fault") is not None})
+    classes = sorted({r["set.class"] for r in rows if r.get("set.class") is not None})
+    if len(faults) < 2 or len(classes) < 2:
+        return []
+    lines = ["", "## Success by fault and team class", ""]
+    lines += ["| fault | " + " | ".join(classes) + " |", "|---|" + "---|" * len(classes)]
+    for fault in faults:
+        cells = []
+        for team in classes:
+            cell = [r for r in rows if r.get("set.fault") == fault and r.get("set.class") == team]
+            k = sum(_success(r) for r in cell)
+            cells.append(f"{k}/{len(cell)} ({k / len(cell):.0%})" if cell else "-")
+        lines.append(f"| {fault} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def campaign_report(out: Path) -> str:
     """The report of the campaign in ``out`` as Markdown."""
     path = out / "campaign.parquet"
@@ -55,6 +74,7 @@ def campaign_report(out: Path) -> str:
             k, n, lo, hi = _rate([r for r in rows if r.get(group) == value])
             name = group.removeprefix("set.")
             lines.append(f"| {name} | {value} | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    lines += _fault_by_class(rows)
     lines += ["", "## Key metrics (over the missions that have them)", ""]
     lines += ["| metric | min | 5 % | median | 95 % | max |", "|---|---|---|---|---|---|"]
     for key in KEY_METRICS:
