@@ -56,7 +56,7 @@ def test_a_released_cable_is_called_lost_one_window_after_it_stops_carrying():
     assert ms.report.detected_at_s[3] == pytest.approx(called)
 
 
-def test_a_slack_cable_that_tightens_within_the_window_and_a_team_unloaded_are_no_loss():
+def test_a_slack_spell_shorter_than_the_window_a_cable_never_loaded_and_no_load_are_no_loss():
     team, start, obs, est, ref = _team_hovering()
 
     def slack_then_taut(t):
@@ -66,6 +66,11 @@ def test_a_slack_cable_that_tightens_within_the_window_and_a_team_unloaded_are_n
         _watch(LossMonitor(settle_s=1.0), team, start, obs, est, ref, 8.0, slack_then_taut)[2]
         is None
     )
+    # a cable slack from the start (a formation of five is statically indeterminate) fades
+    # rather than drops: it is no loss however long it stays slack
+    team, start, obs, est, ref = _team_hovering()
+    est.tension[4] = 0.0
+    assert _watch(LossMonitor(settle_s=1.0), team, start, obs, est, ref, 10.0)[2] is None
     est.tension[:] = 0.0  # nothing to carry (the payload on the ground): nobody is lost
     assert _watch(LossMonitor(settle_s=1.0), team, start, obs, est, ref, 8.0)[2] is None
 
