@@ -9,14 +9,18 @@ from tetherlift.sim import Cables, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import LabSensors, MotionCapture, Sensor
 
 
-def test_a_delay_of_d_steps_shows_the_true_state_of_d_steps_ago():
-    sim = Simulator(
+def _moving_team() -> Simulator:
+    return Simulator(
         UavTeam.build(3),
         Payload(1.5),
         Cables.build(np.full(3, 3.0)),
         uav_positions=ring(3, 1.5, 6.0),
         uav_velocities=np.tile([0.5, -0.2, 0.3], (3, 1)),  # moving: every step differs
     )
+
+
+def test_a_delay_of_d_steps_shows_the_true_state_of_d_steps_ago():
+    sim = _moving_team()
     delay = 7
     sensor = Sensor(sim, MotionCapture(delay_steps=delay))
     thrust = sim.team.weight + 1.5 * 9.81 / 3
@@ -36,13 +40,7 @@ def test_a_delay_of_d_steps_shows_the_true_state_of_d_steps_ago():
 
 
 def test_lab_frames_come_at_their_rate_show_the_state_of_their_latency_ago_and_the_imu_its_noise():
-    sim = Simulator(
-        UavTeam.build(3),
-        Payload(1.5),
-        Cables.build(np.full(3, 3.0)),
-        uav_positions=ring(3, 1.5, 6.0),
-        uav_velocities=np.tile([0.5, -0.2, 0.3], (3, 1)),
-    )
+    sim = _moving_team()
     quiet = {
         name: 0.0
         for name in (

@@ -42,6 +42,7 @@ from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from tetherlift.contracts import LossReport, make_loss_report
 from tetherlift.errors import ConfigError
@@ -108,9 +109,8 @@ class LossMonitor:
         if self.follow_error_m is not None:
             return float(self.follow_error_m)
         points = np.asarray(start, dtype=float)
-        gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-        gaps[np.diag_indices(len(points))] = np.inf
-        return float(min(1.0, gaps.min() / 3.0))
+        nearest = cKDTree(points).query(points, k=2)[0][:, 1]  # each UAV's nearest other
+        return float(min(1.0, nearest.min() / 3.0))
 
     def settle(self, ms: MonitorState, dt: float) -> None:
         """Call no loss for ``settle_s`` (after the team re-formed: the others' transient is

@@ -485,22 +485,12 @@ def estimate_states(params, es, readings, obs):
                 dt,
             )
             es.cov_age_s[i] += dt
+        first = step  # the output takes the newest sample, or, when a frame changed the
+        # delayed state, starts again from it through the samples since its horizon
         if readings.frame_new[i] and step >= 1 and _fuse(params, es, readings, i):
-            # the output starts again from the corrected delayed state, through the samples
-            # since its horizon
             _copy_output(es, i)
-            for sample in range(max(1, delayed + 1), step + 1):
-                _propagate(
-                    es.out_pos,
-                    es.out_vel,
-                    es.out_quat,
-                    i,
-                    es.gyro_bias,
-                    es.accel_bias,
-                    es.imu[sample % slots, i],
-                    dt,
-                )
-        elif step >= 1:
+            first = delayed + 1
+        for sample in range(max(first, 1), step + 1):
             _propagate(
                 es.out_pos,
                 es.out_vel,
@@ -508,7 +498,7 @@ def estimate_states(params, es, readings, obs):
                 i,
                 es.gyro_bias,
                 es.accel_bias,
-                es.imu[head, i],
+                es.imu[sample % slots, i],
                 dt,
             )
         es.health.fix_age_s[i] = readings.time[0] - es.last_fix_s[i]

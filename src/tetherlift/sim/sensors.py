@@ -6,7 +6,7 @@ Two kinds, built into the same :class:`SensorArrays` and read by one kernel, :fu
   at every step, delayed by a whole number of steps and with white Gaussian noise, written
   straight into the :class:`~tetherlift.contracts.ObservationArrays`. No real system measures
   velocity or runs at 1 kHz; this is the paper's full-state feedback, kept to reproduce it.
-* :class:`LabSensors` (``kind: lab``, the default of a scenario): what a lab team has. Motion
+* :class:`LabSensors` (``kind: lab``): what a lab team has. Motion
   capture of position and attitude at its own rate (100-300 Hz) with latency, noise, lost
   frames and outliers that last a few frames (a marker swap), and an onboard IMU at the
   control rate (gyro and accelerometer, white noise and a bias random walk). They are written
@@ -36,6 +36,7 @@ from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
 from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.obstacles import obstacle_velocities
+from tetherlift.sim.random_stream import normal, shift_along, stream_state, uniform
 from tetherlift.validation import as_array, require_non_negative
 
 # Where each measured quantity sits in a history slot (3 numbers each).
@@ -250,17 +251,9 @@ def _build(n, lab, noise, history_steps, frame_every, faults, imu, dt, seed) -> 
         last_vel=np.zeros((n, 3)),
         outlier_left=np.zeros(n, dtype=np.int64),
         outlier_offset=np.zeros((n, 3)),
-        rng=np.array([_splitmix64(int(seed))], dtype=np.uint64),
+        rng=np.array([stream_state(int(seed))], dtype=np.uint64),
         spare_normal=np.zeros(2),
     )
-
-
-def _splitmix64(seed: int) -> int:
-    """A well-mixed, non-zero 64-bit state from any seed (SplitMix64's finaliser)."""
-    z = (seed + 0x9E3779B97F4A7C15) % 2**64
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) % 2**64
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
-    return (z ^ (z >> 31)) or 1
 
 
 class Sensor:
@@ -322,7 +315,7 @@ class SensorArrays(NamedTuple):
     last_vel: np.ndarray  # (n, 3) m/s, the true velocity a step ago (for the accelerometer)
     outlier_left: np.ndarray  # (n,) int64, frames left in each UAV's outlier burst
     outlier_offset: np.ndarray  # (n, 3) m, the burst's offset
-    rng: np.ndarray  # (1,) uint64, the lab kind's own generator (xorshift64*)
+    rng: np.ndarray  # (1,) uint64, the lab kind's own stream (tetherlift.sim.random_stream)
     spare_normal: np.ndarray  # (2,) whether a second Box-Muller normal is kept, and its value
 
 
@@ -412,14 +405,14 @@ def _lab_readings(st, sensor, readings, gravity):
         for c in range(3):
             sensor.last_vel[i, c] = st.uav_vel[i, c]
             if walk:
-                sensor.gyro_bias[i, c] += _normal(sensor, gyro_walk)
-                sensor.accel_bias[i, c] += _normal(sensor, accel_walk)
+                sensor.gyro_bias[i, c] += normal(sensor, gyro_walk)
+                sensor.accel_bias[i, c] += normal(sensor, accel_walk)
         R = st.rotation[i]
         for c in range(3):  # body frame: R^T f
             body = R[0, c] * f0 + R[1, c] * f1 + R[2, c] * f2
-            readings.accel[i, c] = body + sensor.accel_bias[i, c] + _normal(sensor, accel_std)
+            readings.accel[i, c] = body + sensor.accel_bias[i, c] + normal(sensor, accel_std)
             readings.gyro[i, c] = (
-                st.body_rate[i, c] + sensor.gyro_bias[i, c] + _normal(sensor, gyro_std)
+                st.body_rate[i, c] + sensor.gyro_bias[i, c] + normal(sensor, gyro_std)
             )
         readings.frame_new[i] = False
     slots = sensor.history.shape[0]
@@ -434,29 +427,30 @@ def _lab_readings(st, sensor, readings, gravity):
     dropout = sensor.faults[0]
     outlier_rate, outlier_m, burst = sensor.faults[1], sensor.faults[2], sensor.faults[3]
     for i in range(n):
-        if step > 0 and dropout > 0.0 and _uniform(sensor) < dropout:
+        if step > 0 and dropout > 0.0 and uniform(sensor) < dropout:
             continue
         measured = sensor.history[slot, i]
         for c in range(3):
-            readings.frame_pos[i, c] = measured[POSITION + c] + _normal(sensor, sensor.noise_std[0])
-        roll = measured[EULER] + _normal(sensor, sensor.noise_std[2])
-        pitch = measured[EULER + 1] + _normal(sensor, sensor.noise_std[2])
-        yaw = measured[EULER + 2] + _normal(sensor, sensor.noise_std[2])
+            readings.frame_pos[i, c] = measured[POSITION + c] + normal(sensor, sensor.noise_std[0])
+        roll = measured[EULER] + normal(sensor, sensor.noise_std[2])
+        pitch = measured[EULER + 1] + normal(sensor, sensor.noise_std[2])
+        yaw = measured[EULER + 2] + normal(sensor, sensor.noise_std[2])
         w, x, y, z = quat_from_euler(roll, pitch, yaw)
         readings.frame_quat[i, 0] = w
         readings.frame_quat[i, 1] = x
         readings.frame_quat[i, 2] = y
         readings.frame_quat[i, 3] = z
         starts = step > 0 and sensor.outlier_left[i] == 0 and outlier_rate > 0.0
-        if starts and _uniform(sensor) < outlier_rate:
+        if starts and uniform(sensor) < outlier_rate:
             # a burst of 1, 2, ... frames, geometric with the given mean
             length = 1
-            while _uniform(sensor) > 1.0 / burst:
+            while uniform(sensor) > 1.0 / burst:
                 length += 1
             sensor.outlier_left[i] = length
             for c in range(3):
                 sensor.outlier_offset[i, c] = 0.0
-            _displace_by(sensor, sensor.outlier_offset[i], outlier_m)
+            x, y, z = normal(sensor, 1.0), normal(sensor, 1.0), normal(sensor, 1.0)
+            shift_along(sensor.outlier_offset[i], outlier_m, x, y, z)
         if sensor.outlier_left[i] > 0:
             sensor.outlier_left[i] -= 1
             for c in range(3):
@@ -467,12 +461,9 @@ def _lab_readings(st, sensor, readings, gravity):
 
 @inline_kernel
 def _displace(point, distance):
-    """Move ``point`` (3,) by ``distance`` in a uniformly random direction."""
-    x, y, z = np.random.normal(), np.random.normal(), np.random.normal()
-    norm = max(math.sqrt(x * x + y * y + z * z), 1e-12)
-    point[0] += distance * x / norm
-    point[1] += distance * y / norm
-    point[2] += distance * z / norm
+    """Move ``point`` (3,) by ``distance`` in a uniformly random direction (numba's global
+    generator: the ideal kind's stream)."""
+    shift_along(point, distance, np.random.normal(), np.random.normal(), np.random.normal())
 
 
 @inline_kernel
@@ -480,41 +471,3 @@ def _noise(std):
     if std > 0.0:
         return np.random.normal(0.0, std)
     return 0.0
-
-
-@inline_kernel
-def _uniform(sensor):
-    """A uniform number in [0, 1) from the sensors' own xorshift64* generator (numba's global
-    generator costs about 20 ns a call; the lab kind draws two dozen numbers a step)."""
-    x = sensor.rng[0]
-    x ^= x >> np.uint64(12)
-    x ^= x << np.uint64(25)
-    x ^= x >> np.uint64(27)
-    sensor.rng[0] = x
-    return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@inline_kernel
-def _normal(sensor, std):
-    """A normal number of standard deviation ``std`` (0: none drawn), by Box-Muller from
-    :func:`_uniform`, the second of each pair kept for the next call."""
-    if std <= 0.0:
-        return 0.0
-    if sensor.spare_normal[0] != 0.0:
-        sensor.spare_normal[0] = 0.0
-        return std * sensor.spare_normal[1]
-    radius = math.sqrt(-2.0 * math.log(1.0 - _uniform(sensor)))
-    angle = 2.0 * math.pi * _uniform(sensor)
-    sensor.spare_normal[0] = 1.0
-    sensor.spare_normal[1] = radius * math.sin(angle)
-    return std * radius * math.cos(angle)
-
-
-@inline_kernel
-def _displace_by(sensor, point, distance):
-    """Move ``point`` (3,) by ``distance`` in a uniformly random direction (own generator)."""
-    x, y, z = _normal(sensor, 1.0), _normal(sensor, 1.0), _normal(sensor, 1.0)
-    norm = max(math.sqrt(x * x + y * y + z * z), 1e-12)
-    point[0] += distance * x / norm
-    point[1] += distance * y / norm
-    point[2] += distance * z / norm

@@ -1,0 +1,60 @@
+"""A seeded random stream of one's own, for kernels that draw many numbers a step.
+
+numba's global generator costs about 20 ns a call (its state is thread-global); the lab
+sensors draw two dozen numbers a control step. A stream here is two small arrays of its
+owner (a named tuple with ``rng``, (1,) uint64, the xorshift64* state, and
+``spare_normal``, (2,), whether a second Box-Muller normal is kept and its value): about
+2 ns a uniform and 20 ns a normal, and each owner draws from its own stream, so runs with
+the same seed are identical whatever else draws.
+"""
+
+import math
+
+import numpy as np
+
+from tetherlift.jit import inline_kernel
+
+
+def stream_state(seed: int) -> int:
+    """A well-mixed, non-zero 64-bit state from any seed (SplitMix64's finaliser)."""
+    z = (seed + 0x9E3779B97F4A7C15) % 2**64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) % 2**64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) % 2**64
+    return (z ^ (z >> 31)) or 1
+
+
+@inline_kernel
+def uniform(owner):
+    """A uniform number in [0, 1) from ``owner.rng`` (xorshift64*)."""
+    x = owner.rng[0]
+    x ^= x >> np.uint64(12)
+    x ^= x << np.uint64(25)
+    x ^= x >> np.uint64(27)
+    owner.rng[0] = x
+    return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@inline_kernel
+def normal(owner, std):
+    """A normal number of standard deviation ``std`` (0: none drawn), by Box-Muller from
+    :func:`uniform`, the second of each pair kept for the next call."""
+    if std <= 0.0:
+        return 0.0
+    if owner.spare_normal[0] != 0.0:
+        owner.spare_normal[0] = 0.0
+        return std * owner.spare_normal[1]
+    radius = math.sqrt(-2.0 * math.log(1.0 - uniform(owner)))
+    angle = 2.0 * math.pi * uniform(owner)
+    owner.spare_normal[0] = 1.0
+    owner.spare_normal[1] = radius * math.sin(angle)
+    return std * radius * math.cos(angle)
+
+
+@inline_kernel
+def shift_along(point, distance, x, y, z):
+    """Move ``point`` (3,) by ``distance`` along ``(x, y, z)`` (any length; three normal
+    draws give a uniformly random direction)."""
+    norm = max(math.sqrt(x * x + y * y + z * z), 1e-12)
+    point[0] += distance * x / norm
+    point[1] += distance * y / norm
+    point[2] += distance * z / norm
