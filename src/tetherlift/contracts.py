@@ -155,7 +155,8 @@ class Signals(NamedTuple):
     health: EstimatorHealth
     losses: LossReport
     obs: ObservationArrays
-    est: EstimateArrays
+    est: EstimateArrays  # the controller's: each UAV's cable plus the air's push on it
+    cable: EstimateArrays  # the cables' alone (tetherlift.estimation.air_separation)
     ref: ReferenceArrays
     cmd: CommandArrays
     planner: PlannerReport

@@ -126,6 +126,23 @@ def euler_from_quat(w, x, y, z):
 
 
 @kernel
+def euler_and_rates_from_quat(w, x, y, z, wx, wy, wz):
+    """:func:`euler_from_quat` and :func:`euler_rates_from_body_rates` of the body rates
+    ``(wx, wy, wz)`` (rad/s) in one: ``(roll, pitch, yaw, droll, dpitch, dyaw)``. The roll's
+    and the pitch's sines and cosines come from the quaternion, not from its angles (a state
+    estimator writes both every step for every UAV)."""
+    s = min(1.0, max(-1.0, 2.0 * (w * y - x * z)))
+    roll_sin, roll_cos = 2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)
+    roll = math.atan2(roll_sin, roll_cos)
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    norm = math.sqrt(roll_sin * roll_sin + roll_cos * roll_cos)
+    sr, cr = (roll_sin / norm, roll_cos / norm) if norm > 0.0 else (0.0, 1.0)
+    cp = math.sqrt(1.0 - s * s)  # pitch within +-pi/2: its cosine is >= 0
+    a = wy * sr + wz * cr
+    return roll, math.asin(s), yaw, wx + a * s / cp, wy * cr - wz * sr, a / cp
+
+
+@kernel
 def quat_multiply(aw, ax, ay, az, bw, bx, by, bz):
     """The Hamilton product ``a b`` of two quaternions (w, x, y, z)."""
     return (

@@ -43,7 +43,8 @@ class LogArrays(NamedTuple):
     euler_d: np.ndarray  # (K, n, 3) rad
     euler_rate_d: np.ndarray  # (K, n, 3) rad/s, desired attitude rates
     tension: np.ndarray  # (K, n, 3) N, true (step mean)
-    tension_est: np.ndarray  # (K, n, 3) N, the controller's T^ used in that step
+    tension_est: np.ndarray  # (K, n, 3) N, the team's estimate of the cables' T (the air's
+    # push separated from the controller's T^) in that step
     thrust: np.ndarray  # (K, n) N, commanded
     torque: np.ndarray  # (K, n, 3) N m, commanded, body frame
     payload_pos: np.ndarray  # (K, 3) m, true
@@ -103,7 +104,7 @@ def write_log_row(log, st, signals, planning):
     row = log.count[0]
     if row >= log.time.shape[0]:
         return
-    _, health, losses, obs, est, ref, cmd, plan, ctrl = signals
+    _, health, losses, obs, _, cable, ref, cmd, plan, ctrl = signals
     log.time[row] = st.time[0]
     for i in range(st.uav_pos.shape[0]):
         for c in range(3):
@@ -117,7 +118,7 @@ def write_log_row(log, st, signals, planning):
             log.euler_rate_d[row, i, c] = ctrl.euler_rate_d[i, c]
             log.torque[row, i, c] = cmd.torque[i, c]
             log.tension[row, i, c] = st.tension[i, c]
-            log.tension_est[row, i, c] = est.tension[i, c]
+            log.tension_est[row, i, c] = cable.tension[i, c]
             log.saturated[row, i, c] = ctrl.saturated[i, c]
         log.thrust[row, i] = cmd.thrust[i]
         log.fix_age[row, i] = health.fix_age_s[i]

@@ -12,6 +12,7 @@ from tests.conftest import PAPER_CABLES, PAPER_UAVS, paper_simulator
 from tetherlift.contracts import EstimatorHealth, ObservationArrays, SensorReadings
 from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
+from tetherlift.estimation.air_separation import AirParams, AirSeparation, AirState
 from tetherlift.estimation.state_estimator import EstimatorParams, EstimatorState, StateEstimator
 from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains, PlannerParams
@@ -68,6 +69,9 @@ def test_team_side_code_never_imports_the_simulator(part):
         StateEstimator,
         EstimatorParams,
         EstimatorState,
+        AirSeparation,
+        AirParams,
+        AirState,
         ControlParams,
         ControlState,
         PlannerGains,

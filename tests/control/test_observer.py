@@ -12,6 +12,7 @@ from scipy.linalg import expm
 
 from tests.conftest import paper_simulator
 from tetherlift.control import ControlGains
+from tetherlift.estimation.air_separation import AirSeparation
 from tetherlift.loop import ClosedLoop
 
 
@@ -39,7 +40,8 @@ def predicted_estimate(tension: np.ndarray, dt: float, l1: float, l2: float, exa
 @pytest.mark.parametrize("cable_model", ["inextensible", "elastic"])
 def test_estimation_error_matches_the_linear_prediction(cable_model):
     sim = paper_simulator(cable_model)
-    log = ClosedLoop(sim).run(4.0, log_every=1)
+    # the observer's own estimate, logged as it is (no air to separate from the cables)
+    log = ClosedLoop(sim, air_separation=AirSeparation(enabled=False)).run(4.0, log_every=1)
     # The force each cable applied over each step: the mean tension plus any slack-to-taut
     # impulse, along the cable.
     along = log.uav_pos - log.payload_pos[:, None, :]

@@ -41,7 +41,7 @@ def test_with_no_correction_the_env_flies_exactly_the_planners_flight():
     target = np.array(scenario.goal)
     seen = loop.observation  # what the team measured at the start of the last step
     np.testing.assert_allclose(obs[:12].reshape(4, 3), seen.uav_pos - target, atol=1e-12)
-    np.testing.assert_array_equal(obs[24:36].reshape(4, 3), loop.signals.est.tension)
+    np.testing.assert_array_equal(obs[24:36].reshape(4, 3), loop.signals.cable.tension)
     assert info["progress"] > 0.3 and reward < info["progress"]  # flying on, spread costs
 
 

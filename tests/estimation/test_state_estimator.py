@@ -185,3 +185,25 @@ def test_a_latency_the_filter_knows_costs_it_no_accuracy(latency_s):
     log = loop.run(3.0, log_every=1)
     error = np.linalg.norm(log.pos_est[1:] - log.uav_pos[:-1], axis=2)
     assert np.sqrt(np.mean(error[500:] ** 2)) < 0.002
+
+
+def test_the_attitude_written_out_is_that_of_the_quaternion_and_the_gyro():
+    """The estimator's one-call Euler angles and rates agree with the angles' own
+    definitions (scipy's ZYX angles, and the rates that rebuild the body rates)."""
+    from scipy.spatial.transform import Rotation
+
+    from tetherlift.rotations import euler_and_rates_from_quat
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        angles = rng.uniform((-3.0, -1.4, -3.0), (3.0, 1.4, 3.0))
+        x, y, z, w = Rotation.from_euler("ZYX", angles[::-1]).as_quat()
+        rates = rng.normal(size=3)
+        roll, pitch, yaw, *euler_rates = euler_and_rates_from_quat(w, x, y, z, *rates)
+        assert np.allclose((roll, pitch, yaw), angles, atol=1e-9)
+        # body rates from ZYX angle rates: w = (r' - s_p y', c_r p' + s_r c_p y',
+        # -s_r p' + c_r c_p y')
+        dr, dp, dy = euler_rates
+        cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+        body = (dr - sp * dy, cr * dp + sr * cp * dy, -sr * dp + cr * cp * dy)
+        assert np.allclose(body, rates, atol=1e-9)

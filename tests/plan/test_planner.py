@@ -98,9 +98,12 @@ def test_f1_is_the_sharing_law_with_its_cap_and_slack_creep():
 
 
 def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
-    """Sensor -> FormationPlanner -> FlightStack -> Simulator.step, one Python call each per
-    step (how a user swaps in their own controller), gives the compiled loop's trajectory."""
+    """Sensor -> FormationPlanner -> FlightStack -> air separation -> Simulator.step, one
+    Python call each per step (how a user swaps in their own controller), gives the compiled
+    loop's trajectory."""
+    from tetherlift.contracts import make_estimate_arrays
     from tetherlift.control import FlightStack
+    from tetherlift.estimation.air_separation import AirSeparation, separate_air
     from tetherlift.sim.sensors import Sensor
 
     target = (12.0, 70.0, 7.0)
@@ -112,10 +115,13 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
     sensor = Sensor(sim, target=target)
     stack = FlightStack(sim.team)
     planner = FormationPlanner(sim.team, sim.state.uav_pos)
+    air_params, air_state = AirSeparation().build(sim.team, sim.dt)
+    cable = make_estimate_arrays(sim.n)  # the cables' share of the stack's estimates
     for _ in range(steps):
         observation = sensor.observe()
-        ref = planner.update(observation, stack.state.tension_est, stack.state.tension_rate_est)
+        ref = planner.update(observation, cable.tension, cable.tension_rate)
         thrust, torque = stack.update(observation, ref)
+        separate_air(air_params, air_state, ref, stack.estimates, cable)
         sensor.record_commands(thrust, torque)
         state = sim.step(thrust, torque)
     np.testing.assert_allclose(state.uav_pos, log.uav_pos[-1], rtol=0, atol=1e-9)

@@ -378,3 +378,25 @@ def test_a_lab_team_with_outlier_bursts_flies_on_its_estimates_and_reports_their
     assert max(health["fix_age_max_s"]) > 0.01  # frames were lost, and coasted through
     assert m["reached_target"] and m["collisions"] == 0
     assert m["estimator_rms_N"] < 0.05 * m["payload_weight_N"]
+
+
+def test_a_team_that_loses_a_uavs_rotors_sets_the_payload_down_on_its_floor():
+    scenario = random_scenario(3, team_class="lab", fault="rotor_loss", uav_count=5)
+    floor = scenario.ground.height
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    ((fault,), (lost,)) = m["faults"], m["uavs_lost"]
+    assert fault["mode"] == "rotors" and lost["uav"] == fault["uav"]
+    assert lost["cause"] == "not_following" and 0.0 < lost["detected_at_s"] - fault["at_s"] <= 2.0
+    assert m["outcome"] == "landed_safely" and not m["reached_target"]
+    log = flight.log
+    crew = np.delete(np.arange(len(scenario.uavs)), lost["uav"] - 1)
+    assert log.payload_pos[-1, 2] - floor <= 0.05  # resting on the floor
+    assert np.all(log.uav_pos[-1, crew, 2] - floor > 2.0 * scenario.uav.body_radius)
+    assert not log.taut[-1, crew].all()  # set down: the cables no longer all carry it
+    # a team that knows no floor flies on with the load (and this one does not make it)
+    loop = build_loop(scenario)
+    loop.floor_height_m = None
+    flown_on = fly(scenario, loop)
+    m = compute_metrics(flown_on.log, scenario, flown_on.wall_time_s, flown_on.waypoints)
+    assert m["outcome"] != "landed_safely" and m["final_distance_to_target_m"] < 2.1

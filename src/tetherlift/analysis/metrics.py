@@ -10,7 +10,9 @@ Every metric is computed at the logged samples (every ``Scenario.log_steps`` ste
   from which it stays within the tolerance to the end (``None`` unless it reached the
   target).
 * ``outcome``: ``reached`` (the target reached with no contact of any kind, the payload
-  carried) or ``failed``. (A safe landing after a loss, ``landed_safely``, is not flown yet.)
+  carried), ``landed_safely`` (not reached, but after the team called a UAV
+  ``not_following`` the payload rests on the floor at the end and nothing still in the team
+  touched anything: :func:`set_down_safely`) or ``failed``.
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -34,7 +36,9 @@ The planned flight is the part the formation planner flies: all of it, or what f
 scripted take-off (a payload still on the floor has no tensions to share, and is not yet
 carried).
 * ``tracking_rms_m``: RMS of |p_i - p_i^d| over all UAVs and samples.
-* ``estimator_rms_N``: RMS of |T^_i - T_i| over all UAVs after the first 2 s.
+* ``estimator_rms_N``: RMS of |T^_i - T_i| over all UAVs after the first 2 s (T^_i the
+  team's estimate of cable i's tension, the air's push separated); ``estimator_rms_share``:
+  the same over the payload's weight at the start.
 * ``slack_events``: taut-to-slack transitions of any cable.
 * ``stalled``, ``stalls``: whether (and how often) the planner noticed the team stalling
   short of its goal (it then routes around the cylinders); ``waypoints``: every waypoint it
@@ -72,6 +76,7 @@ from tetherlift.vehicles import GRAVITY_M_S2
 
 FINAL_WINDOW_S = 5.0
 CARRIED_SHARE = 0.5  # of the payload's weight the cables must hold up for a mission to count
+REST_HEIGHT_M = 0.05  # m above the floor: a payload this low rests on it
 ESTIMATOR_SKIP_S = 2.0
 
 
@@ -123,6 +128,38 @@ def state_estimator_health(log: RunLog, scenario: Scenario) -> dict | None:
         "fix_age_max_s": [float(x) for x in log.fix_age.max(axis=0)],
         "position_rms_m": [float(x) for x in np.sqrt(np.mean(error**2, axis=0))],
     }
+
+
+def crew_contacts(clearances: dict[str, np.ndarray], lost: np.ndarray) -> int:
+    """Contact episodes of every kind that involve none of the UAVs ``lost`` (indices): the
+    UAVs still in the team, their cables and the payload."""
+    kept = dict(clearances)
+    for kind in ("uav_obstacle", "cable_obstacle"):
+        kept[kind] = clearances[kind].copy()
+        kept[kind][:, lost] = np.inf
+    pairs = clearances["uav_uav_pairs"]
+    kept["uav_uav"] = clearances["uav_uav"].copy()
+    kept["uav_uav"][:, np.isin(pairs, lost).any(axis=1)] = np.inf
+    return sum(contact_episodes(kept).values())
+
+
+def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict]) -> bool:
+    """Whether the team set the payload down safely after a UAV stopped following: it called
+    one ``not_following``, the payload rests on the floor at the end (within REST_HEIGHT_M
+    of it, slower than ``settle_speed``), and nothing still in the team touched anything."""
+    if scenario.ground is None or not any(u["cause"] == "not_following" for u in lost):
+        return False
+    resting = (
+        log.payload_pos[-1, 2] - scenario.ground.height <= REST_HEIGHT_M
+        and float(np.linalg.norm(log.payload_vel[-1])) <= scenario.settle_speed
+    )
+    return resting and crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
+
+
+def _outcome(reached: bool, contacts: int, set_down: bool) -> str:
+    if reached and contacts == 0:
+        return "reached"
+    return "landed_safely" if set_down else "failed"
 
 
 def _min_or_none(values: np.ndarray) -> float | None:
@@ -185,8 +222,11 @@ def compute_metrics(
     pairs = clearances["uav_uav_pairs"]
     separation = clearances["uav_uav"] + body[pairs[:, 0]] + body[pairs[:, 1]]
     episodes = contact_episodes(clearances)
+    lost = uavs_lost(log)
     sample_s = scenario.dt * scenario.log_steps
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
+    estimator_rms = float(np.sqrt(np.mean(estimate_error**2))) if estimate_error.size else None
+    start_weight = scenario.payload.mass * GRAVITY_M_S2  # N
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
     swing = payload_swing_deg(log)[planned]
@@ -197,7 +237,9 @@ def compute_metrics(
         "n_uavs": len(scenario.uavs),
         "planned_from_s": float(t[first]),
         "reached_target": reached,
-        "outcome": "reached" if reached and sum(episodes.values()) == 0 else "failed",
+        "outcome": _outcome(
+            reached, sum(episodes.values()), set_down_safely(log, scenario, clearances, lost)
+        ),
         "payload_carried_final": carried,
         "arrival_time_s": arrival,
         "final_distance_to_target_m": float(off_target[-1]),
@@ -213,10 +255,9 @@ def compute_metrics(
         "J1_initial": float(tension_j1(gamma[first])),
         "J1_final": float(tension_j1(gamma[final]).mean()),
         "tracking_rms_m": float(np.sqrt(np.mean(tracking**2))),
-        "estimator_rms_N": float(np.sqrt(np.mean(estimate_error**2)))
-        if estimate_error.size
-        else None,
-        "payload_weight_N": scenario.payload.mass * GRAVITY_M_S2,
+        "estimator_rms_N": estimator_rms,
+        "estimator_rms_share": None if estimator_rms is None else estimator_rms / start_weight,
+        "payload_weight_N": start_weight,
         "tension_spread_mean": float(tension_spread(gamma[planned]).mean()),
         "max_tension_N": float(np.nanmax(gamma)),
         "max_thrust_N": float(log.thrust.max()),
@@ -237,7 +278,7 @@ def compute_metrics(
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
         "condition_17_margin": None if margins is None else margins.observer_margin,
         "condition_19_margin": None if margins is None else margins.combined_margin,
-        "uavs_lost": uavs_lost(log),
+        "uavs_lost": lost,
         "state_estimator": state_estimator_health(log, scenario),
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,

@@ -21,6 +21,8 @@ import time
 
 import numpy as np
 
+from tetherlift.estimation.state_estimator import estimate_states
+from tetherlift.jit import kernel
 from tetherlift.loop import ClosedLoop
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
@@ -131,13 +133,41 @@ def _bench_obstacles(n: int) -> list[Cylinder]:
     ]
 
 
+@kernel
+def _run_estimator(params, es, readings, obs, frame_every, steps):
+    """``steps`` steps of the state estimator alone on the last readings, a frame arriving
+    every ``frame_every`` steps (as the motion capture's rate gives them)."""
+    for k in range(steps):
+        for i in range(readings.frame_new.shape[0]):
+            readings.frame_new[i] = k % frame_every == 0
+            readings.frame_time[i] = readings.time[0]
+        estimate_states(params, es, readings, obs)
+        readings.time[0] += params.dt
+
+
+def _estimator_best_s(loop: ClosedLoop, frame_every: int, steps: int, repeats: int) -> float:
+    params, state = loop.estimator
+    readings, obs = loop.signals.readings, loop.signals.obs
+    _run_estimator(params, state, readings, obs, frame_every, 1)  # compile / load from cache
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _run_estimator(params, state, readings, obs, frame_every, steps)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
     """Time whole closed-loop steps (simulator, sensors, stack, planner) for n UAVs: with ideal
     full-state sensors (``us_per_step``), and with lab sensors and the team's state estimator
-    (``us_per_step_lab``; ``estimator_cost`` is their ratio, measured in the same run)."""
+    (``us_per_step_lab``; ``lab_cost`` is their ratio, measured in the same run: the lab
+    sensors' simulation and the estimator). ``estimator_us_per_step`` times the estimator
+    alone on the lab loop's state (a frame at the motion capture's rate), and
+    ``estimator_cost`` is what it adds to the ideal loop (its time over the ideal loop's)."""
     obstacles = _bench_obstacles(n)
     timings, speed = {}, 0.0
-    for kind, sensors in (("ideal", None), ("lab", LabSensors())):
+    lab = LabSensors()
+    for kind, sensors in (("ideal", None), ("lab", lab)):
         # Neighbours at least 1.6 m apart, so the planner's spacing bands clear the bodies.
         sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
         loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0), sensors=sensors)
@@ -145,13 +175,18 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
         timings[kind] = _best_run_s(loop, steps, repeats)
         if kind == "ideal":
             speed = float(np.linalg.norm(sim.state.uav_vel.mean(axis=0)))
+        else:
+            frame_every = lab.frame_steps(sim.dt)
+            timings["estimator"] = _estimator_best_s(loop, frame_every, steps, repeats)
     return {
         "bench": "loop",
         "n_uavs": n,
         "n_obstacles": len(obstacles),
         "us_per_step": round(timings["ideal"] / steps * 1e6, 3),
         "us_per_step_lab": round(timings["lab"] / steps * 1e6, 3),
-        "estimator_cost": round(timings["lab"] / timings["ideal"], 3),
+        "lab_cost": round(timings["lab"] / timings["ideal"], 3),
+        "estimator_us_per_step": round(timings["estimator"] / steps * 1e6, 3),
+        "estimator_cost": round(1.0 + timings["estimator"] / timings["ideal"], 3),
         "steps": steps,
         "centroid_speed_m_s": speed,
     }

@@ -114,7 +114,7 @@ class TransportEnv(gymnasium.Env):
         self._vector = np.zeros(self.observation_space.shape)
         self._terms = np.zeros(4)
         radius = np.asarray(self.loop.sim.team.body_radius, dtype=float)
-        self._read = bind((signals.obs, signals.est, st, radius, self._vector, self._terms))
+        self._read = bind((signals.obs, signals.cable, st, radius, self._vector, self._terms))
         readout(self._read)
         self._previous = self._terms[DISTANCE]
         return self._vector.copy(), {"time_s": float(st.time[0])}

@@ -29,7 +29,11 @@ rotors stopped reads a huge "tension", which would make every other cable look s
 A UAV noticed lost stays lost. The host (:class:`~tetherlift.loop.ClosedLoop`) then flies
 the others on as a team of their own (a planner built for them), and sends the lost UAV
 clear: it climbs to ``clear_climb_m`` above the team's highest UAV (now, and as it will fly
-at the target) and holds there. It reads no truth: the
+at the target) and holds there. A UAV that stopped following its commands is doubt about
+the whole team (a UAV whose rotors stopped hangs from the payload on its cable, and the
+others now carry it too): with ``set_down`` and a floor the team knows, the others do not
+fly on to the target but set the payload down below them (see
+:meth:`~tetherlift.loop.ClosedLoop.set_down_target`). It reads no truth: the
 boundary holds (``tests/control/test_boundary.py``).
 
 """
@@ -81,6 +85,7 @@ class LossMonitor:
     follow_ratio: float = 5.0
     clear_climb_m: float = 2.0
     settle_s: float = 5.0
+    set_down: bool = True
 
     def __post_init__(self) -> None:
         for name in (

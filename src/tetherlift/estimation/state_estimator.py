@@ -59,8 +59,7 @@ from tetherlift.contracts import EstimatorHealth, make_estimator_health
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.rotations import (
-    euler_from_quat,
-    euler_rates_from_body_rates,
+    euler_and_rates_from_quat,
     quat_multiply,
     rotate_quat,
     rotate_vector,
@@ -270,7 +269,7 @@ def _predict_translation(P, scratch, t, accel_psd, bias_psd):
     P[2, 2] += qb * t
 
 
-@kernel
+@inline_kernel
 def _predict_attitude(P, t, gyro_psd, bias_psd):
     """Advance one axis's (dtheta, db_g) covariance ``P`` (2, 2) by ``t`` s:
     ``F = [[1, -t], [0, 1]]``, gyro noise of density ``gyro_psd``, a bias walk of
@@ -357,7 +356,7 @@ def _copy_output(es, i):
         es.out_quat[i, c] = es.quat[i, c]
 
 
-@kernel
+@inline_kernel
 def _attitude_innovation(quat, i, mw, mx, my, mz):
     """The body-frame rotation vector (rad) from UAV ``i``'s attitude to a measured one."""
     w, x, y, z = quat_multiply(quat[i, 0], -quat[i, 1], -quat[i, 2], -quat[i, 3], mw, mx, my, mz)
@@ -365,7 +364,7 @@ def _attitude_innovation(quat, i, mw, mx, my, mz):
     return 2.0 * sign * x, 2.0 * sign * y, 2.0 * sign * z
 
 
-@kernel
+@inline_kernel
 def _tilt_psd(params, es, i, age):
     """(m/s^2)^2/Hz: the share of UAV ``i``'s horizontal acceleration error that its attitude
     error gives, as white noise. The accelerometer's specific force (about g) is turned into
@@ -380,7 +379,7 @@ def _tilt_psd(params, es, i, age):
     return 2.0 * GRAVITY_M_S2 * GRAVITY_M_S2 * tilt_var * tau
 
 
-@kernel
+@inline_kernel
 def _fuse(params, es, readings, i):
     """Fuse UAV ``i``'s arriving frame into the delayed state, or reject it; returns whether
     the state changed."""
@@ -452,7 +451,7 @@ def _fuse(params, es, readings, i):
     return True
 
 
-@kernel
+@inline_kernel
 def estimate_states(params, es, readings, obs):
     """One step of every UAV's filter: take the step's IMU samples and arriving frames from
     ``readings``, write each UAV's state now into ``obs`` (position, velocity, Euler angles
@@ -503,11 +502,12 @@ def estimate_states(params, es, readings, obs):
             )
         es.health.fix_age_s[i] = readings.time[0] - es.last_fix_s[i]
         q = es.out_quat[i]
-        roll, pitch, yaw = euler_from_quat(q[0], q[1], q[2], q[3])
         wx = readings.gyro[i, 0] - es.gyro_bias[i, 0]
         wy = readings.gyro[i, 1] - es.gyro_bias[i, 1]
         wz = readings.gyro[i, 2] - es.gyro_bias[i, 2]
-        droll, dpitch, dyaw = euler_rates_from_body_rates(roll, pitch, wx, wy, wz)
+        roll, pitch, yaw, droll, dpitch, dyaw = euler_and_rates_from_quat(
+            q[0], q[1], q[2], q[3], wx, wy, wz
+        )
         for c in range(3):
             obs.uav_pos[i, c] = es.out_pos[i, c]
             obs.uav_vel[i, c] = es.out_vel[i, c]

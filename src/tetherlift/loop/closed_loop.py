@@ -30,7 +30,8 @@ from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError, SimulationDiverged
-from tetherlift.estimation.loss_monitor import LossMonitor
+from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
+from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.loop.bound import bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
@@ -98,6 +99,13 @@ class ClosedLoop:
         (:class:`~tetherlift.estimation.loss_monitor.LossMonitor`, default on while the
         planner flies): the others then fly on as a team of their own, a planner built for
         them carrying on from the one before, and the lost UAV climbs clear and holds.
+    floor_height_m : m, the height of the floor, known to the team as the cylinders are (a
+        lab's or a field's ground), or ``None``. With one, a team whose loss monitor calls a
+        UAV not following its commands sets the payload down (:meth:`set_down_target`)
+        instead of flying on to the target.
+    air_separation : how the team tells the air's push from the cables' pull in its tension
+        estimates (:class:`~tetherlift.estimation.air_separation.AirSeparation`, default on):
+        the planner and the log read the cables' share, the controller its full estimate.
     reference : a scripted reference (:class:`FormationTranslation` or
         :class:`FormationTransition`), or ``None`` to hold the start positions.
     planner : :class:`PlannerGains` to fly the paper's planner with them, a callable that
@@ -140,6 +148,8 @@ class ClosedLoop:
         compiled: bool | None = None,
         estimator: StateEstimator | None = None,
         loss_monitor: LossMonitor | None = None,
+        air_separation: AirSeparation | None = None,
+        floor_height_m: float | None = None,
     ) -> None:
         self.sim = sim
         control_context = ControllerContext(sim.team, sim.dt, sim.state.uav_pos.copy())
@@ -155,6 +165,10 @@ class ClosedLoop:
         monitor = LossMonitor() if loss_monitor is None else loss_monitor
         self.loss_monitor = monitor
         self.monitor = monitor.build(sim.team, sim.state.uav_pos, sim.dt)
+        air = AirSeparation() if air_separation is None else air_separation
+        self.air = air.build(sim.team, sim.dt)
+        self.floor_height_m = None if floor_height_m is None else float(floor_height_m)
+        self.setting_down = False  # the team is setting the payload down (a UAV not following)
         self.base = sim.state.uav_pos.copy()
         self.reference = reference
         self._profile_rows = None
@@ -179,12 +193,14 @@ class ClosedLoop:
             self.plan_start_step = round(start_s / sim.dt)
         self.planner_gains = getattr(self.planner, "gains", None)
         n, m = sim.n, len(sim.obstacles)
+        est = plugin_buffer(self.controller, "estimates", lambda: make_estimate_arrays(n))
         self.signals = Signals(
             readings=make_sensor_readings(n),
             health=self.estimator[1].health,
             losses=self.monitor[1].report,
             obs=make_observation_arrays(n, m),
-            est=plugin_buffer(self.controller, "estimates", lambda: make_estimate_arrays(n)),
+            est=est,
+            cable=cable_buffers(est, self.air[0]),
             ref=hold_reference(self.base),
             cmd=plugin_buffer(self.controller, "commands", lambda: make_command_arrays(n)),
             planner=plugin_buffer(self.planner, "report", make_planner_report),
@@ -247,7 +263,16 @@ class ClosedLoop:
         active = np.flatnonzero(~report.lost).astype(np.int64)
         if len(active) < 3 or len(active) == len(self._crew[0]):
             return
+        newly = np.setdiff1d(self._crew[0], active)
+        if (
+            self.floor_height_m is not None
+            and self.loss_monitor.set_down
+            and np.any(report.cause[newly] == LossCause.NOT_FOLLOWING)
+        ):
+            self.signals.obs.target[:] = self.set_down_target(active)
+            self.setting_down = True
         self.loss_monitor.settle(self.monitor[1], self.sim.dt)
+        self.air[1].member[:] = ~report.lost
         obs, ref = self.signals.obs, self.signals.ref
         # clear of the team: above its highest UAV, now and when it reaches the target
         heights = obs.uav_pos[active, 2]
@@ -256,11 +281,14 @@ class ClosedLoop:
             ref.pos[i] = (*obs.uav_pos[i, :2], top + self.loss_monitor.clear_climb_m)
             ref.vel[i] = ref.acc[i] = ref.jerk[i] = 0.0
         team = self.sim.team.subset(active)
-        context = PlannerContext(
-            team, ref.pos[active].copy(), self.sim.dt, self._plan_context.waypoints
-        )
+        route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
+        context = PlannerContext(team, ref.pos[active].copy(), self.sim.dt, route)
         old, new = self.planner, _build_planner(self._planner_choice, context)
         _carry_on(old.state, new.state, np.searchsorted(self._crew[0], active))
+        if self.setting_down:  # straight down: no waypoint left to fly
+            for name in ("route_count", "route_index"):
+                if isinstance(getattr(new.state, name, None), np.ndarray):
+                    getattr(new.state, name)[...] = 0
         self.planner = new
         self.signals = self.signals._replace(
             planner=plugin_buffer(new, "report", make_planner_report)
@@ -268,6 +296,20 @@ class ClosedLoop:
         crew_ref = ReferenceArrays(*(np.array(getattr(ref, f)[active]) for f in ref._fields))
         k, m = len(active), len(self.sim.obstacles)
         self._crew = (active, make_observation_arrays(k, m), make_estimate_arrays(k), crew_ref)
+
+    def set_down_target(self, active: np.ndarray) -> np.ndarray:
+        """(3,) m: where the UAVs ``active`` fly to set the payload down: above where they
+        are now (their centroid's xy), low enough for the payload to rest on the floor with
+        slack cables (the floor plus 0.6 of the depth below them at which the planner
+        estimates the payload hangs, its ``payload_est``), and four body radii above the floor
+        at least. The team reads no cable length: only its own estimate."""
+        obs = self.signals.obs
+        centroid = obs.uav_pos[active].mean(axis=0)
+        depth = float(centroid[2] - self.signals.planner.payload_est[2])
+        depth = depth if np.isfinite(depth) and depth > 0.0 else 0.0
+        clearance = 4.0 * float(self.sim.team.body_radius[active].max())
+        height = self.floor_height_m + max(0.6 * depth, clearance)
+        return np.array([centroid[0], centroid[1], height])
 
     def _arguments(self, end_step: int, log: LogArrays) -> tuple:
         """``run_steps``'s arguments for a batch ending at ``end_step`` (but the last two)."""
@@ -280,6 +322,7 @@ class ClosedLoop:
             sim.workspace,
             self.sensor,
             self.estimator,
+            self.air,
             self.monitor,
             self._crew,
             self.signals,

@@ -44,6 +44,7 @@ from tetherlift.scenarios.kinds import (
 from tetherlift.scenarios.parts import (
     SENSOR_KINDS,
     CableSpec,
+    EstimationSpec,
     FaultSpec,
     GroundSpec,
     NonNegative,
@@ -95,6 +96,7 @@ class Scenario(StrictModel):
     planner: PlannerSpec = TensionBalanceSpec()
     controller: ControllerSpec = SmcSpec()
     sensors: SensorSpec = Field(default_factory=default_sensors)
+    estimation: EstimationSpec = EstimationSpec()
     faults: FaultSpec = FaultSpec()
     wind: WindSpec | None = None
     attitude_model: Literal["euler", "so3"] = "euler"  # the airframes' attitude dynamics

@@ -114,7 +114,10 @@ def _fault(
     if fault in LOSS_MIN_UAVS:  # one UAV's cable released, or its rotors stopped, midway
         mode = "cable" if fault == "cable_release" else "rotors"
         lost = {"uav": int(rng.integers(1, n + 1)), "at_s": midway, "mode": mode}
-        return {"sensors": sensors, "faults": {"uav_lost": [lost]}}
+        fields = {"sensors": sensors, "faults": {"uav_lost": [lost]}}
+        if fault == "rotor_loss":  # over a floor the team can set the payload down on
+            fields["ground"] = {"height": 0.0}
+        return fields
     if fault == "pickup":  # the payload's mass doubles midway (cargo picked up)
         pickup = {"at_s": midway, "mass": 2.0 * payload_kg}
         return {"sensors": sensors, "faults": {"payload_mass": [pickup]}}

@@ -114,6 +114,8 @@ def build_loop(
             scenario.controller, context, "controller"
         ),
         sensors=scenario.sensors.build(),
+        air_separation=scenario.estimation.build(),
+        floor_height_m=None if scenario.ground is None else scenario.ground.height,
         reference=takeoff,
         planner=lambda context: wrap(build_or_config_error(scenario.planner, context, "planner")),
         plan_start_s=plan_start_s,

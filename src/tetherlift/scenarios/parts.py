@@ -156,6 +156,21 @@ class FaultSpec(StrictModel):
     payload_mass: list[PayloadMassSpec] = []
 
 
+class EstimationSpec(StrictModel):
+    """How the team reads its own signals: ``air_separation`` tells the air's push from the
+    cables' pull in the tension estimates the planner balances (averaged over
+    ``air_filter_s``; :mod:`tetherlift.estimation.air_separation`)."""
+
+    air_separation: Annotated[bool, Strict()] = True
+    air_filter_s: Positive = 10.0
+
+    def build(self):
+        """The team's :class:`~tetherlift.estimation.air_separation.AirSeparation`."""
+        from tetherlift.estimation.air_separation import AirSeparation
+
+        return AirSeparation(enabled=self.air_separation, filter_s=self.air_filter_s)
+
+
 class WindSpec(StrictModel):
     """A mean wind and first-order (Dryden) gusts, by linear drag on the UAVs and the payload
     (``uav_drag_n_s_m`` default: 0.1 N s/m per kg of airframe; the payload's is

@@ -1,8 +1,9 @@
 """A campaign's results report: success rates with their uncertainty, the distributions of
 the key metrics, and the worst missions with the command that replays each.
 
-Success is the target reached with no contact of any kind. Each rate comes with its Wilson
-95 % interval (``scipy.stats.binomtest``), per team class, layout and fault when the
+Success is the mission's ``outcome``: the target reached with no contact of any kind, or the
+payload set down safely after a UAV stopped following (``landed_safely``). Each rate comes
+with its Wilson 95 % interval (``scipy.stats.binomtest``), per team class, layout and fault when the
 campaign's table has them (``set.class``, ``set.layout``, ``set.fault``), and overall.
 """
 
@@ -19,6 +20,7 @@ from tetherlift.errors import ConfigError
 GROUPS = ("set.class", "set.layout", "set.fault")
 KEY_METRICS = (
     "tension_spread_final",
+    "estimator_rms_share",
     "payload_in_hull_fraction",
     "min_cable_clearance_m",
     "payload_swing_rms_deg",
@@ -28,7 +30,11 @@ WORST = 5
 
 
 def _success(row: dict) -> bool:
-    return bool(row.get("completed") and row.get("reached_target") and row.get("collisions") == 0)
+    """The mission's ``outcome`` is ``reached`` or ``landed_safely`` (a table written
+    before outcomes: the target reached with no contact)."""
+    if row.get("outcome") is None:
+        return bool(row.get("completed") and row.get("reached_target") and not row["collisions"])
+    return bool(row.get("completed")) and row["outcome"] in ("reached", "landed_safely")
 
 
 def _rate(rows: list[dict]) -> tuple[int, int, float, float]:
