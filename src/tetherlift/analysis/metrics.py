@@ -36,8 +36,9 @@ The planned flight is the part the formation planner flies: all of it, or what f
 scripted take-off (a payload still on the floor has no tensions to share, and is not yet
 carried).
 * ``tracking_rms_m``: RMS of |p_i - p_i^d| over all UAVs and samples.
-* ``estimator_rms_N``: RMS of |T^_i - T_i| over all UAVs after the first 2 s (T^_i the
-  team's estimate of cable i's tension, the air's push separated); ``estimator_rms_share``:
+* ``estimator_rms_N``: RMS of |T^_i - T_i| over the UAVs still in the team after the first
+  2 s (T^_i the team's estimate of cable i's tension, the air's push separated);
+  ``estimator_rms_share``:
   the same over the payload's weight at the start.
 * ``slack_events``: taut-to-slack transitions of any cable.
 * ``stalled``, ``stalls``: whether (and how often) the planner noticed the team stalling
@@ -156,6 +157,20 @@ def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict
     return resting and crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
 
 
+SUCCESSES = ("reached", "landed_safely")
+
+
+def mission_succeeded(metrics: dict) -> bool:
+    """Whether a mission's metrics (or a campaign table's row of them) count as a success:
+    it completed and its ``outcome`` is one of SUCCESSES (a table written before outcomes:
+    the target reached with no contact)."""
+    if not metrics.get("completed"):
+        return False
+    if metrics.get("outcome") is None:
+        return bool(metrics.get("reached_target") and metrics.get("collisions") == 0)
+    return metrics["outcome"] in SUCCESSES
+
+
 def _outcome(reached: bool, contacts: int, set_down: bool) -> str:
     if reached and contacts == 0:
         return "reached"
@@ -224,7 +239,8 @@ def compute_metrics(
     episodes = contact_episodes(clearances)
     lost = uavs_lost(log)
     sample_s = scenario.dt * scenario.log_steps
-    estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[t > ESTIMATOR_SKIP_S]
+    late = t > ESTIMATOR_SKIP_S  # of the UAVs still in the team (a lost one's is moot)
+    estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[late][~log.lost[late]]
     estimator_rms = float(np.sqrt(np.mean(estimate_error**2))) if estimate_error.size else None
     start_weight = scenario.payload.mass * GRAVITY_M_S2  # N
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)

@@ -39,7 +39,7 @@ import numpy as np
 
 from tetherlift.contracts import EstimateArrays
 from tetherlift.errors import ConfigError
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 
@@ -92,7 +92,7 @@ class AirSeparation:
         return params, state
 
 
-@kernel
+@inline_kernel
 def separate_air(ap, state, ref, est, cable):
     """Write the cables' tensions ``cable`` (an :class:`EstimateArrays`) from the controller's
     estimates ``est`` (cable plus air) and the reference ``ref`` of the step. UAVs no longer

@@ -31,6 +31,7 @@ import pyarrow.parquet as pq
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
@@ -193,9 +194,7 @@ def run_campaign(
         nonlocal failures
         label, settings, scenario = todo[index]
         _save(out, label, settings, scenario, metrics)
-        ok = metrics.get("completed") and metrics.get("reached_target")
-        ok = ok and metrics.get("collisions") == 0
-        failures += not ok
+        failures += not mission_succeeded(metrics)
         if bar is not None:
             bar.set_description("flying")
             bar.set_postfix(failures=failures)

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, validate_scenario
 from tetherlift.scenarios.kinds import CONTROLLER_KINDS, PLANNER_KINDS
@@ -66,10 +67,7 @@ def compare(
     rows = []
     for (scenario, planner, controller), metrics in zip(choices, flown, strict=True):
         row = {"scenario": scenario.name, "planner": planner, "controller": controller}
-        completed = metrics.get("completed", False)
-        metrics["success"] = bool(
-            completed and metrics["reached_target"] and metrics["collisions"] == 0
-        )
+        metrics["success"] = mission_succeeded(metrics)
         row.update({key: metrics.get(key) for key, _ in COLUMNS})
         rows.append(row)
     return rows

@@ -15,6 +15,7 @@ import numpy as np
 import pyarrow.parquet as pq
 from scipy.stats import binomtest
 
+from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 
 GROUPS = ("set.class", "set.layout", "set.fault")
@@ -29,16 +30,8 @@ KEY_METRICS = (
 WORST = 5
 
 
-def _success(row: dict) -> bool:
-    """The mission's ``outcome`` is ``reached`` or ``landed_safely`` (a table written
-    before outcomes: the target reached with no contact)."""
-    if row.get("outcome") is None:
-        return bool(row.get("completed") and row.get("reached_target") and not row["collisions"])
-    return bool(row.get("completed")) and row["outcome"] in ("reached", "landed_safely")
-
-
 def _rate(rows: list[dict]) -> tuple[int, int, float, float]:
-    k, n = sum(_success(r) for r in rows), len(rows)
+    k, n = sum(mission_succeeded(r) for r in rows), len(rows)
     ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
     return k, n, float(ci.low), float(ci.high)
 
@@ -56,7 +49,7 @@ def _fault_by_class(rows: list[dict]) -> list[str]:
         cells = []
         for team in classes:
             cell = [r for r in rows if r.get("set.fault") == fault and r.get("set.class") == team]
-            k = sum(_success(r) for r in cell)
+            k = sum(mission_succeeded(r) for r in cell)
             cells.append(f"{k}/{len(cell)} ({k / len(cell):.0%})" if cell else "-")
         lines.append(f"| {fault} | " + " | ".join(cells) + " |")
     return lines
@@ -88,7 +81,7 @@ def campaign_report(out: Path) -> str:
         if values.size:
             q = np.percentile(values, [0, 5, 50, 95, 100])
             lines.append(f"| {key} | " + " | ".join(f"{x:.3g}" for x in q) + " |")
-    failed = [r for r in rows if not _success(r)]
+    failed = [r for r in rows if not mission_succeeded(r)]
     failed.sort(key=lambda r: (r.get("collisions") or 0, r.get("tension_spread_final") or 0))
     lines += ["", f"## Worst missions ({len(failed)} failed)", ""]
     for r in failed[::-1][:WORST]:
