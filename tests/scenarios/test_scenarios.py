@@ -253,8 +253,9 @@ def test_targets_are_flown_in_order():
 
 
 def test_the_paper_mission_holds_up_under_motion_capture_noise_and_delay():
-    """1 mm, 5 mm/s, 1 mrad, 5 mrad/s white noise and a 5 ms delay (measured: spread 0.037,
-    estimator RMS 0.64 N; 0.16 and 1.36 N without the planner's tension filter)."""
+    """1 mm, 5 mm/s, 1 mrad, 5 mrad/s white noise and a 5 ms delay (measured: spread 0.044,
+    estimator RMS 0.63 N; 0.16 and 1.36 N without the planner's tension filter, before the
+    air separation)."""
     data = load_scenario("paper-sim-4uav").model_dump()
     data["sensors"] = {
         "position_noise_m": 0.001,
