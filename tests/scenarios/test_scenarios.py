@@ -58,6 +58,14 @@ def minimal():
             lambda d: d.update(faults={"cable_snap": [{"cable": 1, "at_s": 1000.0}]}),
             "faults.cable_snap[0].at_s: 1000 s is not before the mission ends (duration 5 s)",
         ),
+        # a name names the output folder: never a path out of results/
+        (lambda d: d.update(name="../../escape"), "name: a name, not a path"),
+        (lambda d: d.update(name="/abs/path"), "got '/abs/path'"),
+        (lambda d: d.update(log_every=10**9), "log_every: 1000000000 steps between logged"),
+        (
+            lambda d: d.update(planner={"spacing_min_m": -1.0}),
+            "planner.spacing_min_m: must be > 0 m, got -1.0",
+        ),
     ],
 )
 def test_bad_fields_are_named_with_the_reason(change, message):

@@ -195,6 +195,9 @@ class PlannerGains:
         if int(self.plan_every) != self.plan_every or self.plan_every < 1:
             raise ConfigError(f"planner.plan_every: must be an integer >= 1, got {self.plan_every}")
         lo, hi = self.spacing_min_m, self.spacing_max_m
+        for name, value in (("spacing_min_m", lo), ("spacing_max_m", hi)):
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"planner.{name}: must be > 0 m, got {value!r}")
         if lo is not None and hi is not None and not 0.0 < lo < hi:
             raise ConfigError(
                 f"planner.spacing_min_m: must be > 0 and below spacing_max_m ({hi}), got {lo}"

@@ -47,6 +47,7 @@ from tetherlift.scenarios.parts import (
     EstimationSpec,
     FaultSpec,
     GroundSpec,
+    Name,
     NonNegative,
     ObstacleSpec,
     PayloadSpec,
@@ -73,7 +74,7 @@ LOG_UAV_SAMPLES_PER_S = 8000  # the default log's budget: UAV-samples per simula
 class Scenario(StrictModel):
     """One mission: team, payload, cables, obstacles, target, and how to fly it."""
 
-    name: str
+    name: Name
     description: str = ""
     duration: Positive
     dt: Annotated[float, Strict(), Field(ge=1e-5, le=0.05, allow_inf_nan=False)] = 1e-3
@@ -164,6 +165,11 @@ class Scenario(StrictModel):
             raise ValueError(
                 f"duration: {self.duration:g} s at dt = {self.dt:g} s is {steps:.3g} steps; at "
                 f"most {MAX_STEPS:.0e}"
+            )
+        if self.log_steps > steps:
+            raise ValueError(
+                f"log_every: {self.log_steps} steps between logged samples is longer than the "
+                f"mission ({steps:.0f} steps of {self.dt:g} s); at most {steps:.0f}"
             )
         log_bytes = steps / self.log_steps * len(self.uavs) * LOG_BYTES_PER_UAV
         if log_bytes > MAX_LOG_BYTES:

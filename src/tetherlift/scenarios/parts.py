@@ -7,9 +7,19 @@ Every number is strict (a boolean or a string is not one), finite and within LIM
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Strict, Tag, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    Tag,
+    model_validator,
+)
 
 from tetherlift import datasheets
 
@@ -18,6 +28,20 @@ LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a fie
 Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
 NonNegative = Annotated[float, Strict(), Field(ge=0.0, le=LIMIT, allow_inf_nan=False)]
 Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}")
+
+
+def _plain_name(value: str) -> str:
+    if not NAME_PATTERN.fullmatch(value):
+        raise ValueError(
+            f"a name, not a path: up to 128 letters, digits, '.', '_' or '-', starting with a "
+            f"letter or digit (it names the output folder), got {value!r}"
+        )
+    return value
+
+
+# a scenario's or a campaign's name: it names a folder under results/, so never a path
+Name = Annotated[str, Strict(), AfterValidator(_plain_name)]
 Vec2 = tuple[Finite, Finite]
 Vec3 = tuple[Finite, Finite, Finite]
 

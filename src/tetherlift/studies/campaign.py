@@ -35,6 +35,7 @@ from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
+from tetherlift.scenarios.parts import Name
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.studies.engine import run_missions
 from tetherlift.studies.sweep import assign_field
@@ -48,7 +49,7 @@ class CampaignSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    name: str
+    name: Name
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
     base: str | None = None
     missions: Annotated[int, Field(ge=0, le=MAX_MISSIONS)] = 0
@@ -88,7 +89,8 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     except ValidationError as err:
         first = err.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
-        raise ConfigError(f"{path.name}: {where}: {first['msg']}") from None
+        message = first["msg"].removeprefix("Value error, ")
+        raise ConfigError(f"{path.name}: {where}: {message}") from None
 
 
 def campaign_missions(spec: CampaignSpec) -> list[tuple[str, dict, Scenario]]:
