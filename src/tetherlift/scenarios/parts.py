@@ -28,14 +28,14 @@ LIMIT = 1e6  # the largest coordinate (m), duration (s) or other magnitude a fie
 Positive = Annotated[float, Strict(), Field(gt=0.0, le=LIMIT, allow_inf_nan=False)]
 NonNegative = Annotated[float, Strict(), Field(ge=0.0, le=LIMIT, allow_inf_nan=False)]
 Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=False)]
-NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}")
+NAME_PATTERN = re.compile(r"[^./\\~\-\s][^/\\\x00-\x1f\x7f]{0,199}")
 
 
 def _plain_name(value: str) -> str:
     if not NAME_PATTERN.fullmatch(value):
         raise ValueError(
-            f"a name, not a path: up to 128 letters, digits, '.', '_' or '-', starting with a "
-            f"letter or digit (it names the output folder), got {value!r}"
+            "a name, not a path: 1 to 200 characters, no '/', '\\' or control character, not "
+            f"starting with '.', '-', '~' or a space (it names the output folder), got {value!r}"
         )
     return value
 
