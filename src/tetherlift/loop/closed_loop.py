@@ -62,15 +62,17 @@ def _build_planner(planner: PlannerChoice, context: PlannerContext):
     return planner(context)
 
 
-def _carry_on(old, new, active: np.ndarray) -> None:
+def _carry_on(old, new, active: np.ndarray, fresh: tuple[str, ...] = ()) -> None:
     """Start the planner state ``new`` (built for the rows ``active`` of the UAVs ``old``
     flew) from ``old``: each field per UAV takes those rows, each field of the same shape is
-    copied, and a field that maps neither way (scratch sized by the team, a graph) stays as
-    built."""
+    copied, and a field that maps neither way (scratch sized by the team, a graph) or is
+    named in ``fresh`` stays as built."""
     if not (hasattr(old, "_fields") and hasattr(new, "_fields")):
         return
     k = len(active)
     for name in new._fields:
+        if name in fresh:
+            continue
         source, target = getattr(old, name, None), getattr(new, name)
         if not (isinstance(source, np.ndarray) and isinstance(target, np.ndarray)):
             continue
@@ -284,11 +286,9 @@ class ClosedLoop:
         route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
         context = PlannerContext(team, ref.pos[active].copy(), self.sim.dt, route)
         old, new = self.planner, _build_planner(self._planner_choice, context)
-        _carry_on(old.state, new.state, np.searchsorted(self._crew[0], active))
-        if self.setting_down:  # straight down: no waypoint left to fly
-            for name in ("route_count", "route_index"):
-                if isinstance(getattr(new.state, name, None), np.ndarray):
-                    getattr(new.state, name)[...] = 0
+        # setting down flies straight down: the route as built (none), not the old one
+        fresh = ("route_count", "route_index") if self.setting_down else ()
+        _carry_on(old.state, new.state, np.searchsorted(self._crew[0], active), fresh)
         self.planner = new
         self.signals = self.signals._replace(
             planner=plugin_buffer(new, "report", make_planner_report)
