@@ -3,11 +3,11 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN := $(VENV)/bin
 
-.PHONY: run demo test bench lint clean-cache
+.PHONY: run demo test docs results bench lint clean-cache
 
 $(BIN)/tetherlift: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet -e '.[test,learn,viz]'
+	$(BIN)/python -m pip install --quiet -e '.[test,learn,viz,docs]'
 	touch $@
 
 run: $(BIN)/tetherlift
@@ -16,9 +16,20 @@ run: $(BIN)/tetherlift
 demo: $(BIN)/tetherlift
 	$(BIN)/tetherlift demo
 
-test: $(BIN)/tetherlift
+test: $(BIN)/tetherlift docs
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
+
+# The documentation site in site/: strict (a broken link or reference fails), and any warning
+# at all (mkdocstrings' docstring parser logs its own) fails it too.
+docs: $(BIN)/tetherlift
+	@log=$$(NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet 2>&1); status=$$?; \
+	  if [ -n "$$log" ]; then echo "$$log"; exit 1; fi; exit $$status
+
+# The docs' results pages (docs/results/), each from the commands it names: long (the fault
+# campaign takes about half an hour on two cores); `tools/results.py NAME` writes one page.
+results: $(BIN)/tetherlift
+	$(BIN)/python tools/results.py
 
 bench: $(BIN)/tetherlift
 	$(BIN)/tetherlift bench sim

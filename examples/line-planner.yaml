@@ -1,5 +1,5 @@
-# A planner of your own (line_planner.py beside this file), named by module:Class. Run from
-# this folder: tetherlift run line-planner.yaml
+# A planner of your own (line_planner.py beside this file), named by module:Class: code, so
+# it runs only when you allow it: tetherlift run examples/line-planner.yaml --allow-code
 name: line-planner
 description: "A user's planner: the paper's 4-UAV team flies straight at the target"
 duration: 40.0

@@ -1,8 +1,9 @@
 """A planner of your own in one file: the formation flies straight at the target, rigidly.
 
-Fly it with ``tetherlift run examples/line-planner.yaml`` from this folder (the scenario
-names it ``kind: "line_planner:LinePlanner"``, imported from the current directory), or from
-Python with ``ClosedLoop(sim, planner=LinePlanner)``.
+Fly it with ``tetherlift run examples/line-planner.yaml --allow-code`` (the scenario names
+it ``kind: "line_planner:LinePlanner"``: code, imported from the scenario file's folder only
+when you allow it), or from Python with ``ClosedLoop(sim, planner=LinePlanner)``. Installed
+as a package, it can register a name instead (an entry point in ``tetherlift.planners``).
 
 A planner is a class built from a :class:`~tetherlift.plugins.PlannerContext` and its own
 fields (validated by ``Config``), with ``params`` and ``state`` (named tuples of numbers and

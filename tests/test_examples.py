@@ -48,7 +48,8 @@ def test_simulator_example_carries_the_payload(tmp_path):
 
 def test_line_planner_scenario_runs_from_its_folder(tmp_path):
     done = subprocess.run(
-        [sys.executable, "-m", "tetherlift", "run", "line-planner.yaml", "--out", str(tmp_path)],
+        [sys.executable, "-m", "tetherlift", "run", "line-planner.yaml", "--allow-code"]
+        + ["--out", str(tmp_path)],
         cwd=EXAMPLES,
         capture_output=True,
         text=True,

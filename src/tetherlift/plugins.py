@@ -29,12 +29,14 @@ model when it has one (see :mod:`tetherlift.scenarios.kinds`).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from tetherlift.errors import ConfigError
 from tetherlift.vehicles import UavTeam
 
 
@@ -127,3 +129,41 @@ def plugin_buffer(plugin, name: str, factory: Callable[[], Any]):
     so the loop copies nothing."""
     buffer = getattr(plugin, name, None)
     return factory() if buffer is None else buffer
+
+
+STEP_ARGUMENTS = {"planner": 6, "controller": 7}  # (params, state, signals...) of a step
+
+
+def _members(protocol) -> list[str]:
+    """The attributes and methods a protocol asks for."""
+    methods = [k for k, v in vars(protocol).items() if callable(v) and not k.startswith("_")]
+    return [*protocol.__annotations__, *methods]
+
+
+def check_plugin(plugin, role: str) -> None:
+    """A ConfigError naming what ``plugin`` lacks to be a ``role`` ("planner" or
+    "controller"; :class:`Planner`, :class:`Controller`): checked when it is built, before
+    anything flies. Its ``step`` must take the step's arguments (a numba function's Python
+    signature is read through ``py_func``)."""
+    protocol = Planner if role == "planner" else Controller
+    name = type(plugin).__name__
+    missing = [m for m in _members(protocol) if not hasattr(plugin, m)]
+    if missing:
+        raise ConfigError(
+            f"{role}: {name} is not a {role}: it has no {', '.join(missing)} (see "
+            f"tetherlift.plugins.{protocol.__name__})"
+        )
+    for method in ("step", *(m for m in _members(protocol) if callable(getattr(protocol, m, 0)))):
+        if not callable(getattr(plugin, method)):
+            raise ConfigError(f"{role}: {name}.{method} is not callable")
+    step = getattr(plugin.step, "py_func", plugin.step)
+    count = STEP_ARGUMENTS[role]
+    try:
+        inspect.signature(step).bind(*range(count))
+    except TypeError:
+        raise ConfigError(
+            f"{role}: {name}.step{inspect.signature(step)} cannot take the {count} arguments "
+            f"of a {role}'s step (see tetherlift.plugins.{protocol.__name__})"
+        ) from None
+    except ValueError:
+        pass  # a builtin without a signature: the loop's own call will tell

@@ -171,3 +171,42 @@ def test_the_planner_sees_different_payloads_only_through_the_estimates():
         refs.append((log.ref_pos[0].copy(), loop.planner.state.acc.copy()))
     np.testing.assert_array_equal(refs[0][0], refs[1][0])
     np.testing.assert_array_equal(refs[0][1], refs[1][1])
+
+
+def test_the_plug_ins_are_built_from_what_the_team_knows_whatever_the_payload():
+    """The contexts a planner and a controller are built from hold the UAVs' own airframes
+    and start, the same for any payload or cables (a context carrying the airframe's mass
+    plus a share of the payload's would fly the same team differently)."""
+    from tetherlift.loop import ClosedLoop
+    from tetherlift.plan.scripted import HoldPlanner
+
+    built = []
+
+    def planner(context):
+        built.append(context)
+        return HoldPlanner()
+
+    def controller(context):
+        built.append(context)
+        return FlightStack.from_context(context, None)
+
+    for payload_kg, cables in ((6.0, PAPER_CABLES), (2.0, [c + 0.5 for c in PAPER_CABLES])):
+        sim = Simulator(
+            UavTeam.build(4, mass=4.0),
+            Payload(payload_kg),
+            Cables.build(cables),
+            uav_positions=PAPER_UAVS,
+            payload_position=None,
+        )
+        ClosedLoop(sim, planner=planner, controller=controller, target=(12.0, 70.0, 7.0))
+    assert len(built) == 4
+    for first, second in (built[0:3:2], built[1:4:2]):
+        assert type(first) is type(second)
+        for field in dataclasses.fields(first):
+            a, b = getattr(first, field.name), getattr(second, field.name)
+            if isinstance(a, UavTeam):
+                for part in dataclasses.fields(UavTeam):
+                    np.testing.assert_array_equal(getattr(a, part.name), getattr(b, part.name))
+                np.testing.assert_array_equal(a.mass, np.full(4, 4.0))  # the airframe alone
+            else:
+                np.testing.assert_array_equal(a, b)

@@ -23,9 +23,9 @@ def example(**changes) -> dict:
     return data
 
 
-def test_a_user_planner_flies_compiled_and_in_python_with_identical_logs(monkeypatch):
-    monkeypatch.chdir(EXAMPLES)  # the scenario names line_planner:LinePlanner, found here
-    scenario = validate_scenario(example(duration=2.0))
+def test_a_user_planner_flies_compiled_and_in_python_with_identical_logs():
+    # the scenario names line_planner:LinePlanner, beside the file
+    scenario = validate_scenario(example(duration=2.0), allow_code=True, folder=EXAMPLES)
     compiled = build_loop(scenario)
     python = build_loop(scenario, compiled=False)
     assert compiled.compiled and not python.compiled
@@ -37,18 +37,17 @@ def test_a_user_planner_flies_compiled_and_in_python_with_identical_logs(monkeyp
     np.testing.assert_allclose(moved, np.broadcast_to(moved[0], moved.shape), atol=1e-9)
 
 
-def test_the_user_planners_fields_are_validated_by_its_config(monkeypatch):
-    monkeypatch.chdir(EXAMPLES)
+def test_the_user_planners_fields_are_validated_by_its_config():
     data = example()
     data["planner"] = {"kind": "line_planner:LinePlanner", "speed_m_s": -1.0}
     with pytest.raises(ConfigError, match=r"planner\.speed_m_s: Input should be greater"):
-        validate_scenario(data)
+        validate_scenario(data, allow_code=True, folder=EXAMPLES)
     data["planner"] = {"kind": "line_planner:LinePlanner", "sped_m_s": 1.0}
     with pytest.raises(ConfigError, match=r"sped_m_s"):
-        validate_scenario(data)
+        validate_scenario(data, allow_code=True, folder=EXAMPLES)
     data["planner"] = {"kind": "no_such_module:Planner"}
     with pytest.raises(ConfigError, match=r"planner: cannot load 'no_such_module:Planner'"):
-        validate_scenario(data)
+        validate_scenario(data, allow_code=True)
 
 
 def test_a_wrong_type_in_a_kind_names_the_field():

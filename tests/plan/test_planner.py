@@ -132,7 +132,8 @@ def test_compiling_the_loop_does_not_advance_it():
     sim = paper_simulator()
     loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
     before = sim.state
-    assert loop.compile() >= 0.0
+    loop.compile()
+    assert len(loop._run_steps.signatures) == 1  # compiled (or loaded) for these arguments
     after = sim.state
     assert after.time == before.time == 0.0 and after.step == 0
     np.testing.assert_array_equal(after.uav_pos, before.uav_pos)
@@ -156,3 +157,28 @@ def test_a_slack_cable_creeps_taut_at_a_quarter_of_the_share_cap():
     cap = planner.params.max_share
     assert f1[0] == pytest.approx(SLACK_CREEP * cap)
     assert f1[1] == pytest.approx(0.6 * cap)
+
+
+def test_a_moving_cylinder_is_planned_around_where_it_will_be():
+    """One step of the planner, the same scene but for the cylinder's velocity: coming
+    towards the team it pushes the formation's first acceleration, still it does not (out of
+    reach now, in reach within the obstacle horizon)."""
+    from tetherlift.observation import Observation
+
+    team = UavTeam.build(4, mass=4.0)
+    accelerations = []
+    for velocity in (None, (0.0, 0.0), (0.0, -2.0)):  # no cylinder, static, coming
+        arrays = make_observation_arrays(4, 0 if velocity is None else 1)
+        arrays.uav_pos[:] = PAPER_UAVS
+        arrays.target[:] = [0.0, 70.0, 5.0]
+        if velocity is not None:
+            arrays.obstacle_center[0] = [0.0, 14.0]
+            arrays.obstacle_radius[0] = 1.0
+            arrays.obstacle_velocity[0] = velocity
+        planner = FormationPlanner(team, PAPER_UAVS, PlannerGains())
+        tension = np.tile([0.0, 0.0, 15.0], (4, 1))
+        ref = planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
+        accelerations.append(ref.acc.copy())
+    clear, static, moving = accelerations
+    np.testing.assert_array_equal(static, clear)  # out of reach where it is
+    assert np.abs(moving - static).max() > 1e-3  # in reach where it will be

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tetherlift.cli.main import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_OK, main
-from tetherlift.scenarios.yamlfile import read_yaml
+from tetherlift.scenarios.yamlfile import MAX_BYTES, MAX_VALUES, read_yaml
 
 BASE = {
     "name": "fuzz",
@@ -147,3 +147,15 @@ def test_a_boolean_is_not_a_number_and_two_uavs_at_one_point_is_a_uavs_error(tmp
 def test_read_yaml_reads_a_valid_file(tmp_path):
     path = write(tmp_path, yaml.safe_dump(BASE).encode())
     assert read_yaml(path) == BASE
+
+
+def test_large_files_are_refused_before_they_are_built(tmp_path, capsys):
+    too_big = yaml.safe_dump(BASE).encode() + b"#" * (MAX_BYTES + 1)
+    assert "MiB; a scenario or campaign file is at most 8 MiB" in run_bytes(
+        tmp_path, capsys, too_big
+    )
+    # a list of 400,000 values, one a line (under the byte limit): the parse stops at the
+    # first value over the limit, on its line, instead of building the rest
+    long_list = b"name: big\nuavs:\n" + b"- 1\n" * 400_000
+    line = run_bytes(tmp_path, capsys, long_list)
+    assert f"line {MAX_VALUES}: more than {MAX_VALUES:,} values" in line  # 3 values on 2 lines

@@ -1,6 +1,7 @@
 """The structured cable LCP solver against an independent dense solution."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import nnls
@@ -92,3 +93,28 @@ def test_non_candidates_get_zero_and_delassus_product_matches_matrix():
     out = np.zeros(6)
     apply_delassus(q, d, WL, x, out)
     np.testing.assert_allclose(out, (np.diag(d) + q @ WL @ q.T) @ x, rtol=1e-14, atol=1e-14)
+
+
+def wide_problem(seed):
+    """A team of 3 to 60 cables with compliances and right-hand sides over decades."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 60))
+    q = rng.normal(size=(n, 3))
+    q[:, 2] = np.abs(q[:, 2]) + rng.uniform(0.0, 0.5)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    d = 1.0 / rng.uniform(0.5, 1e4, n) ** rng.uniform(0.5, 1.5)
+    mL = rng.uniform(0.01, 50.0)
+    WL = np.eye(3) / mL if rng.random() < 0.5 else np.diag([1.0, 1.0, 0.0]) / mL
+    b = rng.normal(size=n) * 10 ** rng.uniform(-2, 3, n)
+    return q, d, WL, b
+
+
+@pytest.mark.parametrize("seed", [18, 20, 40])
+def test_problems_where_block_pivoting_cycles_are_solved_by_the_single_pivot_fallback(seed):
+    """These problems (found by search) make the block-pivoting sweep revisit active sets:
+    without the solver's single-pivot fallback they end at the pivot limit."""
+    q, d, WL, b = wide_problem(seed)
+    x, _, pivots = solve(q, d, WL, b)
+    assert pivots >= 0
+    ref, _ = dense_reference(q, d, WL, b)
+    np.testing.assert_allclose(x, ref, atol=1e-7 * (np.abs(ref).max() + 1e-12))

@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import psutil
 import pyarrow.parquet as pq
@@ -114,3 +115,57 @@ def test_the_report_counts_successes_with_wilson_intervals_and_replays_the_worst
         again = fly_point(load_scenario(path))
         assert again["collisions"] == row["collisions"]
         assert again["tension_spread_final"] == row["tension_spread_final"]
+
+
+DATA = Path(__file__).parent / "data"
+SHORT = {"name": "short", "base": "paper-sim-4uav", "missions": 4, "draws": {"duration": [1, 2]}}
+
+
+def test_damaged_or_deleted_mission_files_are_flown_again_to_the_same_table(tmp_path):
+    spec = CampaignSpec(**SHORT)
+    run_campaign(spec, tmp_path, jobs=1, progress=False)
+    whole = pq.read_table(tmp_path / "campaign.parquet")
+    metrics = tmp_path / "missions" / "000001" / "metrics.json"
+    metrics.write_text(metrics.read_text()[:40])  # truncated
+    (tmp_path / "table" / "000002.parquet").unlink()  # deleted
+    (tmp_path / "table" / "000003.parquet").write_bytes(b"PAR1 not a table")  # garbage
+    summary = run_campaign(spec, tmp_path, jobs=1, progress=False)
+    assert summary["flown_now"] == summary["redone_now"] == 3
+    assert pq.read_table(tmp_path / "campaign.parquet").equals(whole)
+    assert run_campaign(spec, tmp_path, jobs=1, progress=False)["flown_now"] == 0
+
+
+def test_a_folder_of_another_campaign_is_refused_in_one_line(tmp_path):
+    run_campaign(CampaignSpec(**{**SHORT, "missions": 1}), tmp_path, jobs=1, progress=False)
+    other = CampaignSpec(**{**SHORT, "missions": 1, "seed": 5})  # same name, another seed
+    with pytest.raises(ConfigError, match=r"holds the missions of another campaign \('short'"):
+        run_campaign(other, tmp_path, jobs=1, progress=False)
+
+
+def test_a_mission_that_raises_or_kills_its_worker_is_recorded_and_the_rest_fly(
+    tmp_path, monkeypatch
+):
+    from tetherlift.scenarios.config import load_scenario
+
+    base = load_scenario("paper-sim-4uav").model_dump(mode="json")
+    base.update(duration=1.0, planner={"kind": "poison:Poison"})
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    monkeypatch.setenv("TETHERLIFT_ALLOW_CODE", "1")  # the workers inherit both
+    monkeypatch.setenv("PYTHONPATH", str(DATA))
+    monkeypatch.syspath_prepend(str(DATA))
+    spec = CampaignSpec(
+        name="poisoned",
+        base=str(tmp_path / "base.yaml"),
+        grid={"planner.action": ["hold", "raise", "die", "hold"]},
+    )
+    out = tmp_path / "out"
+    summary = run_campaign(spec, out, jobs=2, progress=False)
+    assert summary["flown_now"] == 4  # a 1 s hold reaches nothing: all four "fail"
+    rows = {r["mission"]: r for r in pq.read_table(out / "campaign.parquet").to_pylist()}
+    assert [r["error"] is None for r in rows.values()] == [True, False, False, True]
+    assert (
+        rows["000000-0001"]["error"]
+        == "ConfigError: planner: poison:Poison could not be built: poisoned mission"
+    )
+    assert rows["000000-0002"]["error"].startswith("its worker died: KilledWorker")
+    assert rows["000000-0000"]["completed"] and rows["000000-0003"]["completed"]

@@ -31,6 +31,7 @@ from matplotlib.patches import Circle, Polygon
 from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
 from tetherlift.analysis.metrics import tension_j1
+from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -41,7 +42,8 @@ MAX_POINTS = 2000  # time samples drawn per series at most
 
 def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as temporary:
+        fig.savefig(temporary, dpi=120)
     plt.close(fig)
 
 

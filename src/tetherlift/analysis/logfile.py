@@ -34,6 +34,7 @@ import yaml
 from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
 from tetherlift.analysis.metrics import payload_swing_deg, tension_j1
 from tetherlift.contracts import PLANNER_COST_TERMS
+from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 
@@ -215,14 +216,15 @@ def write_log(out_dir: Path, log: RunLog, scenario: Scenario) -> list[Path]:
             for f in table.schema
             if pa.types.is_floating(f.type) or pa.types.is_integer(f.type)
         }
-        pq.write_table(
-            table,
-            path,
-            compression="zstd",
-            compression_level=6,
-            use_dictionary=False,
-            column_encoding=encoding,
-        )
+        with atomic_path(path) as temporary:
+            pq.write_table(
+                table,
+                temporary,
+                compression="zstd",
+                compression_level=6,
+                use_dictionary=False,
+                column_encoding=encoding,
+            )
         paths.append(path)
     return paths
 

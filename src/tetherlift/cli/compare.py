@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import OutputLock
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.generate import random_scenario
 from tetherlift.studies.compare import compare, markdown_table, summary_table, write_compare
@@ -40,10 +41,11 @@ def run(
     scenarios += [random_scenario(seed) for seed in range(random_count)]
     if not scenarios:
         raise ConfigError("scenario: give at least one scenario or --random N")
-    rows = compare(
-        scenarios, _kinds(planners, "--planners"), _kinds(controllers, "--controllers"), jobs
-    )
-    paths = write_compare(rows, Path(out_dir))
+    with OutputLock(Path(out_dir)):
+        rows = compare(
+            scenarios, _kinds(planners, "--planners"), _kinds(controllers, "--controllers"), jobs
+        )
+        paths = write_compare(rows, Path(out_dir))
     print(markdown_table(rows))
     print(summary_table(rows), end="")
     print(f"results in {', '.join(str(p) for p in paths)}")

@@ -6,6 +6,7 @@ Exit codes: 0 done, 2 bad input (one message naming the field), 3 the simulation
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from tetherlift import ConfigError, SimulationDiverged, __version__
@@ -21,12 +22,21 @@ def _parser() -> argparse.ArgumentParser:
         description="Multirotor teams carrying a cable-suspended payload of unknown mass.",
     )
     parser.add_argument("--version", action="version", version=f"tetherlift {__version__}")
+    code = argparse.ArgumentParser(add_help=False)
+    code.add_argument(
+        "--allow-code",
+        action="store_true",
+        help="let scenario files import the planner or controller classes they name by "
+        "module:Class (searched on the import path and beside the file; never run otherwise)",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="the paper's team flown by the flight stack")
     demo.add_argument(
         "--duration", type=float, default=None, help="simulated seconds (default: the mission)"
     )
-    run = sub.add_parser("run", help="fly a scenario (a YAML file or a built-in name)")
+    run = sub.add_parser(
+        "run", help="fly a scenario (a YAML file or a built-in name)", parents=[code]
+    )
     run.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
     run.add_argument("--out", default=None, help="output directory (default results/NAME)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -43,7 +53,9 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FIELD=VALUE",
         help="override a field, e.g. planner.c=0.7 or target.1=40 (repeat for more)",
     )
-    sweep = sub.add_parser("sweep", help="fly a scenario over a grid of field values")
+    sweep = sub.add_parser(
+        "sweep", help="fly a scenario over a grid of field values", parents=[code]
+    )
     sweep.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
     sweep.add_argument(
         "--set",
@@ -61,7 +73,9 @@ def _parser() -> argparse.ArgumentParser:
     fig4.add_argument("--out", default="results/fig4", help="output directory")
     fig4.add_argument("--jobs", type=int, default=1, help="parallel processes")
     comp = sub.add_parser(
-        "compare", help="fly scenarios under several planners and controllers, tabulate them"
+        "compare",
+        help="fly scenarios under several planners and controllers, tabulate them",
+        parents=[code],
     )
     comp.add_argument("scenarios", nargs="*", help="scenario files or built-in names")
     comp.add_argument(
@@ -73,7 +87,9 @@ def _parser() -> argparse.ArgumentParser:
     comp.add_argument("--random", type=int, default=0, help="add N generated missions (seeds 0..)")
     comp.add_argument("--out", default="results/compare", help="output directory")
     comp.add_argument("--jobs", type=int, default=1, help="parallel processes")
-    camp = sub.add_parser("campaign", help="fly a Monte Carlo campaign file (resumable)")
+    camp = sub.add_parser(
+        "campaign", help="fly a Monte Carlo campaign file (resumable)", parents=[code]
+    )
     camp.add_argument("campaign", help="path to a campaign YAML file")
     camp.add_argument("--out", default=None, help="output directory (default results/NAME)")
     camp.add_argument("--jobs", type=int, default=2, help="local worker processes")
@@ -107,6 +123,23 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = _parser().parse_args(argv)
+    if not getattr(args, "allow_code", False):
+        return _dispatch(args)
+    from tetherlift.scenarios.kinds import ALLOW_CODE_ENV
+
+    before = os.environ.get(ALLOW_CODE_ENV)
+    os.environ[ALLOW_CODE_ENV] = "1"  # inherited by a campaign's and a sweep's workers
+    try:
+        return _dispatch(args)
+    finally:
+        if before is None:
+            del os.environ[ALLOW_CODE_ENV]
+        else:
+            os.environ[ALLOW_CODE_ENV] = before
+
+
+def _dispatch(args) -> int:
+    """The command ``args`` names; a bad input or a diverged run is one line on stderr."""
     try:
         if args.command == "demo":
             from tetherlift.cli import demo

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tetherlift.outputs import write_text_atomic
 from tetherlift.studies.report import campaign_report
 
 
@@ -12,6 +13,6 @@ def run(out_dir: str) -> int:
     """Write and print the report. Returns the exit code (0)."""
     out = Path(out_dir)
     text = campaign_report(out)
-    (out / "report.md").write_text(text)
+    write_text_atomic(out / "report.md", text)
     print(text, end="")
     return 0

@@ -23,6 +23,7 @@ from tetherlift.analysis.figures import write_figures
 from tetherlift.analysis.logfile import TABLES, write_log
 from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import OutputLock, atomic_path, write_text_atomic
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_loop, fly
@@ -148,7 +149,13 @@ def run(
         from tetherlift.analysis.replay import require_rerun
 
         require_rerun()  # before anything flies
-    check_writable(out, ["metrics.json", *(f"{t}.parquet" for t in TABLES)])
+    with OutputLock(out):  # one run writes into a folder at a time
+        check_writable(out, ["metrics.json", *(f"{t}.parquet" for t in TABLES)])
+        return _fly_and_write(scenario, loop, out, figures, animate, rerun, mcap)
+
+
+def _fly_and_write(scenario, loop, out: Path, figures, animate, rerun, mcap) -> int:
+    """Fly ``loop`` and write every result into ``out`` (each file atomically)."""
     for notice in loop.notices:
         print(f"note: {notice}")
     flight = fly(scenario, loop, progress=ProgressBar(scenario.name))
@@ -162,26 +169,28 @@ def run(
         write_log(out, flight.log, scenario)
     if flight.diverged is not None:
         metrics["diverged"] = str(flight.diverged)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    write_text_atomic(out / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     drawn = _finite_rows(flight.log)
     if figures and len(drawn.time) > 1:
         write_figures(drawn, scenario, out)
     made = ["metrics.json", "log*.parquet"] + (["figures"] if figures else [])
-    if animate and len(drawn.time) > 1:
+    extras = []
+    if animate:
         from tetherlift.analysis.animation import write_animation
 
-        write_animation(drawn, scenario, out / "animation.gif")
-        made.append("animation.gif")
-    if rerun and len(drawn.time) > 1:
+        extras.append(("animation.gif", write_animation))
+    if rerun:
         from tetherlift.analysis.replay import write_replay
 
-        write_replay(out / "replay.rrd", drawn, scenario)
-        made.append("replay.rrd")
-    if mcap and len(drawn.time) > 1:
+        extras.append(("replay.rrd", lambda log, sc, path: write_replay(path, log, sc)))
+    if mcap:
         from tetherlift.analysis.mcap_log import write_mcap
 
-        write_mcap(out / "log.mcap", drawn, scenario)
-        made.append("log.mcap")
+        extras.append(("log.mcap", lambda log, sc, path: write_mcap(path, log, sc)))
+    for name, write in extras if len(drawn.time) > 1 else ():
+        with atomic_path(out / name) as temporary:
+            write(drawn, scenario, temporary)
+        made.append(name)
     print(
         f"{scenario.name}: {flight.simulated_s:.1f} s simulated in {flight.wall_time_s:.2f} s "
         f"(compiling or loading the compiled loop took {flight.compile_time_s:.1f} s before)"

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import OutputLock, atomic_path, write_text_atomic
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.studies.sweep import parse_axis, run_sweep
 
@@ -40,19 +41,16 @@ def run(scenario_ref: str, settings: list[str], out_dir: str | None, jobs: int) 
     base = load_scenario(scenario_ref)
     axes = [parse_axis(text) for text in settings]
     out = Path(out_dir) if out_dir else Path("results") / f"{base.name}-sweep"
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ConfigError(f"--out: cannot create {str(out)!r}: {err.strerror}") from None
-    t0 = time.perf_counter()
-    rows = run_sweep(base, axes, jobs)
-    wall = time.perf_counter() - t0
-    (out / "sweep.json").write_text(json.dumps(rows, indent=2) + "\n")
-    columns = list(dict.fromkeys(key for row in rows for key in row))
-    with (out / "sweep.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
+    with OutputLock(out):
+        t0 = time.perf_counter()
+        rows = run_sweep(base, axes, jobs)
+        wall = time.perf_counter() - t0
+        write_text_atomic(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
+        columns = list(dict.fromkeys(key for row in rows for key in row))
+        with atomic_path(out / "sweep.csv") as temporary, temporary.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(rows)
     keys = [path for path, _ in axes] + [k for k in SHOWN if k in columns]
     table = [keys] + [[_cell(row.get(k)) for k in keys] for row in rows]
     widths = [max(len(r[c]) for r in table) for c in range(len(keys))]

@@ -212,6 +212,8 @@ class FlightStack:
         the sufficient conditions (17) and (19), ``notices`` warns of those not met.
     dt : s, the control step.
 
+    Notes
+    -----
     ``update(observation, reference)`` returns ``(thrust (n,) N, torque (n, 3) N m)``; the
     estimates and desired attitudes of the last step are in :attr:`state`.
     """

@@ -44,7 +44,7 @@ from tetherlift.plan.scripted import (
     HoldPlanner,
     hold_profile,
 )
-from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
+from tetherlift.plugins import ControllerContext, PlannerContext, check_plugin, plugin_buffer
 from tetherlift.runlog import LogArrays, RunLog, make_log
 from tetherlift.sim.sensors import LabSensors, MotionCapture
 from tetherlift.sim.simulator import Simulator
@@ -59,7 +59,9 @@ def _build_planner(planner: PlannerChoice, context: PlannerContext):
         return HoldPlanner()
     if isinstance(planner, PlannerGains):
         return FormationPlanner.from_context(context, planner)
-    return planner(context)
+    built = planner(context)
+    check_plugin(built, "planner")
+    return built
 
 
 def _carry_on(old, new, active: np.ndarray, fresh: tuple[str, ...] = ()) -> None:
@@ -125,6 +127,8 @@ class ClosedLoop:
     compiled : run the compiled loop (default: when both plug-ins' steps are compiled) or
         the same loop in Python (``False``: the plug-ins' steps as pure Python).
 
+    Notes
+    -----
     ``notices`` lists what the set-up adapted or warns about (the simulator's start, the
     plug-ins' notices); ``planner_gains`` every number the paper's planner flies with, derived
     defaults included (None for another planner).
@@ -159,6 +163,7 @@ class ClosedLoop:
             self.controller = FlightStack.from_context(control_context, gains)
         else:
             self.controller = controller(control_context)
+            check_plugin(self.controller, "controller")
         sensors = MotionCapture() if sensors is None else sensors
         self.sensor = sensors.build(sim.n, sim.dt)
         if estimator is None:

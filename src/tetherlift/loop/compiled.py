@@ -34,13 +34,14 @@ from __future__ import annotations
 import hashlib
 import importlib
 import importlib.util
-import inspect
 import os
 import sys
 import tempfile
+import types
 from collections.abc import Callable
 from pathlib import Path
 
+from numba import njit
 from numba.core.registry import CPUDispatcher
 
 import tetherlift
@@ -136,12 +137,20 @@ _runners: dict[tuple, tuple] = {}
 
 
 def resolve(module: str, qualname: str, python: bool):
-    """The object ``module:qualname``; with ``python``, a numba function's pure-Python
-    ``py_func``."""
+    """The step function ``module:qualname`` for the loop: with ``python``, a numba
+    function's pure-Python ``py_func``; else a numba function compiled afresh from it (same
+    options, not read from numba's cache: that cache does not notice an edit to a function
+    it calls in another module, numba issue #1833; the loop around it, cached under a hash
+    of all the plug-in's code, is what is read back)."""
     target = importlib.import_module(module)
     for part in qualname.split("."):
         target = getattr(target, part)
-    return target.py_func if python and isinstance(target, CPUDispatcher) else target
+    if not isinstance(target, CPUDispatcher):
+        return target
+    if python:
+        return target.py_func
+    options = {k: v for k, v in target.targetoptions.items() if k != "nopython"}  # njit's own
+    return njit(**options)(target.py_func)
 
 
 def is_compiled(step) -> bool:
@@ -160,16 +169,42 @@ def _address(step) -> tuple[str, str]:
     return module, qualname
 
 
+# top-level packages a plug-in's code is not in: the standard library's and those the loop
+# itself runs on (an upgrade of them recompiles the loop through numba's own cache checks)
+NOT_PLUGIN_CODE = frozenset(
+    [*sys.stdlib_module_names, "tetherlift", "numpy", "numba", "llvmlite", "scipy", "pydantic"]
+)
+
+
+def plugin_sources(modules: list[str]) -> list[Path]:
+    """The source files of the plug-ins' modules and of every module they import, directly
+    or through another (found from the modules, functions and classes in their namespaces),
+    outside NOT_PLUGIN_CODE: the code a compiled plug-in step may call."""
+    seen: set[str] = set()
+    files = []
+    stack = [sys.modules[m] for m in modules if m in sys.modules]
+    while stack:
+        module = stack.pop()
+        if module.__name__ in seen or module.__name__.partition(".")[0] in NOT_PLUGIN_CODE:
+            continue
+        seen.add(module.__name__)
+        path = getattr(module, "__file__", None)
+        if path is not None and path.endswith(".py"):
+            files.append(Path(path))
+        parent = module.__name__.rpartition(".")[0]
+        for value in [sys.modules.get(parent), *vars(module).values()]:  # a package's init too
+            if not isinstance(value, types.ModuleType):
+                value = sys.modules.get(getattr(value, "__module__", None) or "")
+            if value is not None and value.__name__ not in seen:
+                stack.append(value)
+    return sorted(set(files))
+
+
 def _source_digest(modules: list[str]) -> str:
-    """A hash of the package's source files and of the plug-ins' modules."""
+    """A hash of the package's source files and of the plug-ins' code (plugin_sources)."""
     digest = hashlib.sha1()
     root = Path(tetherlift.__file__).parent
-    files = sorted(root.rglob("*.py"))
-    for module in modules:
-        path = inspect.getsourcefile(sys.modules[module])
-        if path is not None:
-            files.append(Path(path))
-    for path in files:
+    for path in [*sorted(root.rglob("*.py")), *plugin_sources(modules)]:
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 

@@ -331,6 +331,8 @@ class FormationPlanner:
     dt : s, the control step.
     waypoints : (k, 3) m, points to fly through in order before the observation's target.
 
+    Notes
+    -----
     ``update(observation, tension_est, tension_rate_est)`` returns the
     :class:`~tetherlift.contracts.ReferenceArrays` for this step. It reads an
     :class:`~tetherlift.observation.Observation` (UAV positions, obstacles and target) and the

@@ -41,6 +41,7 @@ from tetherlift.scenarios.kinds import (
     SmcSpec,
     TensionBalanceSpec,
 )
+from tetherlift.scenarios.kinds import allow_code as allow_code_in
 from tetherlift.scenarios.parts import (
     SENSOR_KINDS,
     CableSpec,
@@ -255,12 +256,19 @@ def _field_path(loc: tuple) -> str:
     return out
 
 
-def validate_scenario(data, source: str = "scenario") -> Scenario:
-    """A :class:`Scenario` from a parsed mapping; a ConfigError names the first bad field."""
+def validate_scenario(
+    data, source: str = "scenario", allow_code: bool = False, folder: Path | None = None
+) -> Scenario:
+    """A :class:`Scenario` from a parsed mapping; a ConfigError names the first bad field.
+
+    ``allow_code``: a planner or controller ``kind: "module:Class"`` may be imported (from
+    the import path and ``folder``, a scenario file's own; see
+    :mod:`tetherlift.scenarios.kinds`); without it such a kind is refused."""
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: expected a mapping of fields, got {type(data).__name__}")
     try:
-        return Scenario.model_validate(data)
+        with allow_code_in(allow_code, folder):
+            return Scenario.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
         where = _field_path(first["loc"])
@@ -284,8 +292,9 @@ def builtin_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_DIR.glob("*.yaml"))
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a scenario file, or a built-in scenario by name."""
+def load_scenario(name_or_path: str | Path, allow_code: bool = False) -> Scenario:
+    """Load a scenario file, or a built-in scenario by name; ``allow_code``: a plug-in it
+    names by ``module:Class`` may be imported, from the import path and the file's folder."""
     path = Path(name_or_path)
     if not path.is_file():
         builtin = BUILTIN_DIR / f"{name_or_path}.yaml"
@@ -296,4 +305,4 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             )
         path = builtin
     data = read_yaml(path)
-    return validate_scenario(data, path.name)
+    return validate_scenario(data, path.name, allow_code, path.resolve().parent)

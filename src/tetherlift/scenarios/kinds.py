@@ -28,22 +28,37 @@ geometric           a geometric SE(3) tracking controller (Lee, Leok, McClamroch
                     same observer and tension feed-forward (:mod:`tetherlift.control.geometric`)
 =================== ===========================================================================
 
-``kind: "package.module:ClassName"`` loads a user's :class:`~tetherlift.plugins.Planner` (or
-:class:`~tetherlift.plugins.Controller`) class, called as ``ClassName(context, **fields)``;
-its fields are validated by the class's ``Config`` pydantic model when it has one (and must
-be empty when it has none). The module is imported by name, with the current directory on
-the import path.
+A user's :class:`~tetherlift.plugins.Planner` (or :class:`~tetherlift.plugins.Controller`)
+class is called as ``ClassName(context, **fields)``, its fields validated by the class's
+``Config`` pydantic model when it has one (and empty when it has none). It is named in one
+of two ways:
+
+* by the name an installed package registers for it, as the shipped kinds are registered:
+  an entry point in the group ``tetherlift.planners`` (or ``tetherlift.controllers``) whose
+  value is the class, ``my-planner = "my_package.planners:MyPlanner"``. An installed
+  package is code its user chose to install: it needs no permission;
+* by ``kind: "package.module:ClassName"``: code that a scenario file names. It is imported
+  only when the user allows code (``--allow-code``, ``TETHERLIFT_ALLOW_CODE=1``, or
+  ``allow_code=True`` from Python: :func:`allow_code`), from the import path and the
+  scenario file's own folder, never from the current directory; anything but a class is
+  refused.
 
 A wrong field names itself: ``planner.c: Input should be a valid number``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import importlib
+import os
+import re
 import sys
 import types
 import typing
+from contextvars import ContextVar
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -52,10 +67,12 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    PrivateAttr,
     Strict,
     Tag,
     ValidationError,
     create_model,
+    field_validator,
     model_validator,
 )
 
@@ -73,6 +90,9 @@ Finite = Annotated[float, Strict(), Field(ge=-LIMIT, le=LIMIT, allow_inf_nan=Fal
 StrictInt = Annotated[int, Strict(), Field(ge=-(2**31), lt=2**31)]
 StrictBool = Annotated[bool, Strict()]
 PLUGIN_PATTERN = r"^[A-Za-z_][\w.]*:[A-Za-z_][\w.]*$"
+KIND_PATTERN = r"^[A-Za-z_][\w.-]*(:[A-Za-z_][\w.]*)?$"  # a registered name, or module:Class
+ALLOW_CODE_ENV = "TETHERLIFT_ALLOW_CODE"
+PLANNER_GROUP, CONTROLLER_GROUP = "tetherlift.planners", "tetherlift.controllers"
 SHARING_FIELDS = ("tension_sharing_sign", "share_speed_m_s", "share_gain_m_s", "share_scale")
 
 
@@ -246,31 +266,142 @@ GeometricSpec = create_model(
 )
 
 
+PLANNER_KINDS = {
+    "tension-balance": TensionBalanceSpec,
+    "position-only": PositionOnlySpec,
+    "fixed-formation": FixedFormationSpec,
+    "decentralized": DecentralizedSpec,
+}
+CONTROLLER_KINDS = {"smc": SmcSpec, "geometric": GeometricSpec}
+
+
+_code_allowed: ContextVar[bool] = ContextVar("tetherlift_allow_code", default=False)
+_code_dir: ContextVar[Path | None] = ContextVar("tetherlift_code_dir", default=None)
+
+
+def code_allowed() -> bool:
+    """Whether a scenario may name Python code (``module:Class``) to import: inside
+    :func:`allow_code`, or with ``TETHERLIFT_ALLOW_CODE=1`` (what ``--allow-code`` sets, so
+    that a campaign's workers inherit it)."""
+    flag = os.environ.get(ALLOW_CODE_ENV, "").strip().lower()
+    return _code_allowed.get() or flag in ("1", "true", "yes")
+
+
+@contextlib.contextmanager
+def allow_code(allowed: bool = True, folder: Path | None = None):
+    """Within the block, scenarios validated may (``allowed``) import the ``module:Class``
+    they name, searching ``folder`` (a scenario file's own) besides the import path."""
+    tokens = _code_allowed.set(_code_allowed.get() or allowed), _code_dir.set(folder)
+    try:
+        yield
+    finally:
+        _code_allowed.reset(tokens[0])
+        _code_dir.reset(tokens[1])
+
+
+def _import_path() -> list[str]:
+    """The import path a plug-in is found on: ``sys.path`` without the current directory
+    (which ``python -m`` puts first), with the scenario file's folder first when known."""
+    cwd = os.getcwd()
+    given = os.environ.get("PYTHONPATH", "").split(os.pathsep)
+    explicit = {os.path.abspath(p) for p in given if p}  # PYTHONPATH=. is a choice
+    path = [p for p in sys.path if (p and os.path.abspath(p) != cwd) or p in explicit]
+    folder = _code_dir.get()
+    return path if folder is None else [str(folder), *path]
+
+
 def load_plugin(address: str):
-    """The class at ``"package.module:ClassName"`` (the current directory importable)."""
+    """The class at ``"package.module:ClassName"``, when code is allowed (see
+    :func:`code_allowed`); a ValueError saying why not otherwise."""
+    if not code_allowed():
+        raise ValueError(
+            f"{address!r} names Python code to import, and a scenario runs code only when "
+            f"you allow it: add --allow-code (or set {ALLOW_CODE_ENV}=1; from Python, "
+            "validate_scenario(..., allow_code=True)), or install it as a registered kind"
+        )
     module_name, _, qualname = address.partition(":")
-    cwd = str(Path.cwd())
-    if cwd not in sys.path:
-        sys.path.append(cwd)
+    saved = sys.path[:]
+    sys.path[:] = _import_path()
     try:
         target = importlib.import_module(module_name)
         for part in qualname.split("."):
             target = getattr(target, part)
     except (ImportError, AttributeError) as err:
         raise ValueError(f"cannot load {address!r}: {err}") from None
+    finally:
+        sys.path[:] = saved
+    if not isinstance(target, type):
+        raise ValueError(
+            f"{address!r} is a {type(target).__name__}, not a class: a plug-in is a class "
+            "called as ClassName(context, **fields)"
+        )
     return target
 
 
+def _not_shipped_pattern() -> str:
+    """KIND_PATTERN, but for the shipped kinds' names (a JSON Schema regex: lookahead)."""
+    shipped = "|".join(re.escape(k) for k in [*PLANNER_KINDS, *CONTROLLER_KINDS])
+    return f"^(?!(?:{shipped})$){KIND_PATTERN[1:]}"
+
+
+@functools.cache
+def registered_plugins(group: str) -> dict[str, type]:
+    """The plug-in classes installed packages register in the entry-point ``group`` (the
+    shipped kinds, registered there too, are not among them: they are typed specs)."""
+    shipped = PLANNER_KINDS if group == PLANNER_GROUP else CONTROLLER_KINDS
+    found = {}
+    for point in entry_points(group=group):
+        if point.name in shipped:
+            continue
+        try:
+            target = point.load()
+        except Exception as err:  # an installed package's import: any failure is reported
+            raise ConfigError(f"{group}: entry point {point.name!r} cannot load: {err}") from None
+        if isinstance(target, type):
+            found[point.name] = target
+    return found
+
+
 class PluginSpec(BaseModel):
-    """A user's class, ``kind: "package.module:ClassName"``, with its own fields."""
+    """A user's class, by a registered kind's name or ``kind: "package.module:ClassName"``,
+    with its own fields."""
 
     model_config = ConfigDict(extra="allow", frozen=True)
 
-    kind: Annotated[str, Field(pattern=PLUGIN_PATTERN)]
+    # the schema's pattern leaves out the shipped names (their own specs hold their fields)
+    kind: Annotated[str, Field(json_schema_extra={"pattern": _not_shipped_pattern()})]
+    _class: type | None = PrivateAttr(default=None)
+
+    @field_validator("kind")
+    @classmethod
+    def _kind_form(cls, kind: str) -> str:
+        if not re.fullmatch(KIND_PATTERN, kind):
+            raise ValueError(f"{kind!r} is neither a kind's name nor 'package.module:ClassName'")
+        return kind
+
+    def plugin_class(self) -> type:
+        """The class this spec names (resolved once, at validation)."""
+        if self._class is None:
+            self._class = self._resolve()
+        return self._class
+
+    def _resolve(self) -> type:
+        for group in (PLANNER_GROUP, CONTROLLER_GROUP):
+            registered = registered_plugins(group)
+            if self.kind in registered:
+                return registered[self.kind]
+        if ":" not in self.kind:
+            known = [*PLANNER_KINDS, *CONTROLLER_KINDS]
+            known += [*registered_plugins(PLANNER_GROUP), *registered_plugins(CONTROLLER_GROUP)]
+            raise ValueError(
+                f"unknown kind {self.kind!r} (known: {', '.join(known)}; or a class of your "
+                "own, 'package.module:ClassName', with --allow-code)"
+            )
+        return load_plugin(self.kind)
 
     @model_validator(mode="after")
     def _check_fields(self) -> PluginSpec:
-        cls = load_plugin(self.kind)
+        cls = self.plugin_class()
         config = getattr(cls, "Config", None)
         extra = dict(self.model_extra or {})
         if config is None:
@@ -294,23 +425,15 @@ class PluginSpec(BaseModel):
 
     def options(self) -> dict:
         """The user's fields, validated by the class's ``Config`` when it has one."""
-        cls = load_plugin(self.kind)
         extra = dict(self.model_extra or {})
-        config = getattr(cls, "Config", None)
+        config = getattr(self.plugin_class(), "Config", None)
         return extra if config is None else config.model_validate(extra).model_dump()
 
     def build(self, context):
         """An instance of the user's class: ``ClassName(context, **fields)``."""
-        return load_plugin(self.kind)(context, **self.options())
+        return self.plugin_class()(context, **self.options())
 
 
-PLANNER_KINDS = {
-    "tension-balance": TensionBalanceSpec,
-    "position-only": PositionOnlySpec,
-    "fixed-formation": FixedFormationSpec,
-    "decentralized": DecentralizedSpec,
-}
-CONTROLLER_KINDS = {"smc": SmcSpec, "geometric": GeometricSpec}
 PLUGIN_TAG = "plugin"
 
 

@@ -356,6 +356,8 @@ class Simulator:
         uav_accel : (n, 3) m/s^2, world-frame acceleration of each kinematic UAV (rows of the
             others must be 0); default zero: the kinematic UAVs keep their velocity.
 
+        Notes
+        -----
         Returns the new :class:`TrueState`. Raises :class:`SimulationDiverged` (naming the
         step and the quantity) if the state stops being finite.
         """

@@ -8,19 +8,31 @@ the generator (:mod:`tetherlift.scenarios.generate`, over the ``classes``, ``lay
 and the same metrics.
 
 Output (``out``): each finished mission writes ``missions/ID/metrics.json`` and
-``missions/ID/scenario.yaml`` (to replay it with ``tetherlift run``), and one row of the
+``missions/ID/scenario.yaml`` (to replay it with ``tetherlift run``), one row of the
 campaign table, ``table/ID.parquet`` (the mission's settings and its scalar metrics, timings
-left out so that a table does not depend on the machine). A mission counts as done once its
-``metrics.json`` exists (written last, atomically): a campaign killed at any moment keeps
-every finished mission, and the same command run again skips them and flies the rest. At the
-end the rows are gathered, in mission order, into ``campaign.parquet``.
+left out so that a table does not depend on the machine), and last its manifest,
+``missions/ID/done.json``: the SHA-256 of those three files, the campaign's key and the
+mission's own. Every file is written atomically. A mission counts as done only when its
+manifest reads back and its three files still match it: a campaign killed at any moment
+keeps every finished mission, and the same command run again flies the rest, and again any
+mission whose files were truncated, deleted or written by another campaign.
+
+The campaign's key is a hash of its definition (the file's fields) and of the package's
+version, kept in ``campaign.json``: a folder holding another campaign's missions (its seed
+changed, say) is refused, in one line, instead of being mixed in.
+
+A mission that raises, or whose worker dies, is recorded as failed with its ``error`` and
+the campaign goes on. At the end the rows are gathered, in mission order, into
+``campaign.parquet``. One campaign writes into a folder at a time
+(:class:`~tetherlift.outputs.OutputLock`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import itertools
 import json
-import os
 import time
 from pathlib import Path
 from typing import Annotated, Literal
@@ -31,8 +43,10 @@ import pyarrow.parquet as pq
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+import tetherlift
 from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import OutputLock, atomic_path, owned_dir, write_text_atomic
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
 from tetherlift.scenarios.parts import Name
@@ -129,12 +143,6 @@ def _with(scenario: Scenario, values: dict, source: str) -> Scenario:
     return validate_scenario(data, source)
 
 
-def _atomic_write(path: Path, write) -> None:
-    temporary = path.with_name(path.name + ".part")
-    write(temporary)
-    os.replace(temporary, path)
-
-
 def _row(label: str, settings: dict, metrics: dict) -> dict:
     row = {"mission": label, **{f"set.{k}": v for k, v in settings.items()}}
     for key, value in metrics.items():
@@ -147,28 +155,96 @@ def _row(label: str, settings: dict, metrics: dict) -> dict:
     return row
 
 
-def _save(out: Path, label: str, settings: dict, scenario: Scenario, metrics: dict) -> None:
+def campaign_key(spec: CampaignSpec) -> str:
+    """A hash of the campaign's definition and the package's version."""
+    text = json.dumps([spec.model_dump(mode="json"), tetherlift.__version__], sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def mission_key(scenario: Scenario) -> str:
+    """A hash of what one mission flies."""
+    text = json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _mission_files(out: Path, label: str) -> dict[str, Path]:
     folder = out / "missions" / label
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "scenario.yaml").write_text(
-        yaml.safe_dump(scenario.model_dump(mode="json", exclude_unset=True), sort_keys=False)
+    return {
+        "scenario.yaml": folder / "scenario.yaml",
+        "metrics.json": folder / "metrics.json",
+        "table": out / "table" / f"{label}.parquet",
+    }
+
+
+def _save(out: Path, label: str, settings: dict, scenario: Scenario, metrics: dict, key: str):
+    folder = owned_dir(out / "missions" / label)
+    files = _mission_files(out, label)
+    with contextlib.suppress(FileNotFoundError):
+        (folder / "done.json").unlink()  # not done until the manifest below is written
+    write_text_atomic(
+        files["scenario.yaml"],
+        yaml.safe_dump(scenario.model_dump(mode="json", exclude_unset=True), sort_keys=False),
     )
     table = pa.Table.from_pylist([_row(label, settings, metrics)])
-    _atomic_write(out / "table" / f"{label}.parquet", lambda p: pq.write_table(table, p))
+    with atomic_path(files["table"]) as temporary:
+        pq.write_table(table, temporary)
     text = json.dumps({"mission": label, "settings": settings, **metrics}, indent=2) + "\n"
-    _atomic_write(folder / "metrics.json", lambda p: p.write_text(text))
+    write_text_atomic(files["metrics.json"], text)
+    manifest = {
+        "campaign": key,
+        "mission": mission_key(scenario),
+        "sha256": {name: _digest(path) for name, path in files.items()},
+    }
+    write_text_atomic(folder / "done.json", json.dumps(manifest, indent=2) + "\n")
+
+
+def _is_done(out: Path, label: str, key: str, scenario: Scenario) -> bool:
+    """Whether the mission's manifest reads back, is this campaign's and this mission's,
+    and its files still match it."""
+    try:
+        manifest = json.loads((out / "missions" / label / "done.json").read_text())
+        if manifest["campaign"] != key or manifest["mission"] != mission_key(scenario):
+            return False
+        files = _mission_files(out, label)
+        return all(_digest(files[name]) == manifest["sha256"][name] for name in files)
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
 
 
 def finished(out: Path) -> set[str]:
-    """The missions already written in ``out``."""
-    return {p.parent.name for p in (out / "missions").glob("*/metrics.json")}
+    """The missions in ``out`` whose manifest was written (:func:`run_campaign` checks each
+    against its files, its campaign and its scenario before it counts it done)."""
+    return {p.parent.name for p in (out / "missions").glob("*/done.json")}
 
 
-def gather(out: Path) -> pa.Table:
-    """Every finished row, in mission order, as one table (``campaign.parquet``)."""
-    parts = sorted((out / "table").glob("*.parquet"))
-    rows = [r for p in parts for r in pq.read_table(p).to_pylist()]
-    return pa.Table.from_pylist(rows)
+def gather(out: Path, labels: list[str]) -> pa.Table:
+    """The rows of the missions ``labels``, in that order, as one table
+    (``campaign.parquet``; a column some rows lack, an ``error`` say, is null in them)."""
+    tables = [pq.read_table(out / "table" / f"{label}.parquet") for label in labels]
+    if not tables:
+        return pa.table({})
+    return pa.concat_tables(tables, promote_options="permissive")
+
+
+def _check_owner(out: Path, spec: CampaignSpec, key: str) -> None:
+    """Refuse a folder that holds another campaign (its key in ``campaign.json``)."""
+    try:
+        held = json.loads((out / "campaign.json").read_text())
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError):
+        held = {}
+    if held.get("key") != key:
+        other = held.get("campaign", "?")
+        raise ConfigError(
+            f"--out: {str(out)!r} holds the missions of another campaign ({other!r}, key "
+            f"{held.get('key', 'unreadable')}; this file's is {key}: its fields or the package "
+            "version differ); write elsewhere or delete that folder"
+        )
 
 
 def run_campaign(
@@ -178,16 +254,27 @@ def run_campaign(
     scheduler: str | None = None,
     progress: bool = True,
 ) -> dict:
-    """Fly the campaign's missions not yet in ``out``, writing each as it lands; returns a
-    summary (missions, flown now, failures, seconds)."""
+    """Fly the campaign's missions not yet done in ``out`` (see the module docstring),
+    writing each as it lands; returns a summary (missions, flown now, of which found damaged
+    or foreign, failures, seconds)."""
     missions = campaign_missions(spec)
-    try:
-        (out / "table").mkdir(parents=True, exist_ok=True)
-        (out / "missions").mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ConfigError(f"--out: cannot write {str(out)!r}: {err.strerror}") from None
-    done = finished(out)
-    todo = [m for m in missions if m[0] not in done]
+    key = campaign_key(spec)
+    with OutputLock(out):
+        _check_owner(out, spec, key)
+        owned_dir(out / "table")
+        owned_dir(out / "missions")
+        header = {"campaign": spec.name, "key": key, "version": tetherlift.__version__}
+        write_text_atomic(out / "campaign.json", json.dumps(header, indent=2) + "\n")
+        written = finished(out)
+        todo = [m for m in missions if not _is_done(out, m[0], key, m[2])]
+        redone = sum(m[0] in written for m in todo)
+        summary = _fly(spec, out, key, missions, todo, jobs, scheduler, progress)
+        summary["redone_now"] = redone
+        write_text_atomic(out / "campaign.json", json.dumps({**header, **summary}, indent=2) + "\n")
+    return summary
+
+
+def _fly(spec, out: Path, key: str, missions, todo, jobs, scheduler, progress) -> dict:
     bar = _progress(len(missions), len(missions) - len(todo)) if progress else None
     failures = 0
     t0 = time.perf_counter()
@@ -195,7 +282,7 @@ def run_campaign(
     def land(index: int, metrics: dict) -> None:
         nonlocal failures
         label, settings, scenario = todo[index]
-        _save(out, label, settings, scenario, metrics)
+        _save(out, label, settings, scenario, metrics, key)
         failures += not mission_succeeded(metrics)
         if bar is not None:
             bar.set_description("flying")
@@ -207,16 +294,15 @@ def run_campaign(
     finally:
         if bar is not None:
             bar.close()
-    pq.write_table(gather(out), out / "campaign.parquet")
-    summary = {
+    with atomic_path(out / "campaign.parquet") as temporary:
+        pq.write_table(gather(out, [m[0] for m in missions]), temporary)
+    return {
         "campaign": spec.name,
         "missions": len(missions),
         "flown_now": len(todo),
         "failures_now": failures,
         "seconds": time.perf_counter() - t0,
     }
-    (out / "campaign.json").write_text(json.dumps(summary, indent=2) + "\n")
-    return summary
 
 
 def _progress(total: int, initial: int):

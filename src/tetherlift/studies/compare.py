@@ -19,6 +19,7 @@ import numpy as np
 
 from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import atomic_path, owned_dir, write_text_atomic
 from tetherlift.scenarios.config import Scenario, validate_scenario
 from tetherlift.scenarios.kinds import CONTROLLER_KINDS, PLANNER_KINDS
 from tetherlift.studies.engine import fly_many
@@ -123,13 +124,13 @@ def write_compare(rows: list[dict], out_dir: Path) -> list[Path]:
     """``compare.csv``, ``compare.md`` (the rows, then :func:`summary_table`) and
     ``compare.png`` (the :data:`PLOTTED` metrics per scenario, one bar per planner and
     controller) in ``out_dir``."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    owned_dir(out_dir)
     paths = [out_dir / "compare.csv", out_dir / "compare.md", out_dir / "compare.png"]
-    with paths[0].open("w", newline="") as f:
+    with atomic_path(paths[0]) as temporary, temporary.open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    paths[1].write_text(markdown_table(rows) + "\n" + summary_table(rows))
+    write_text_atomic(paths[1], markdown_table(rows) + "\n" + summary_table(rows))
     scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
     choices = list(dict.fromkeys(f"{r['planner']} / {r['controller']}" for r in rows))
     labels = dict(COLUMNS)
@@ -149,6 +150,7 @@ def write_compare(rows: list[dict], out_dir: Path) -> list[Path]:
         ax.set_title(labels[key], fontsize=9)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(paths[2], dpi=110)
+    with atomic_path(paths[2]) as temporary:
+        fig.savefig(temporary, dpi=110)
     plt.close(fig)
     return paths

@@ -6,6 +6,11 @@ here, one after the other. Otherwise it starts a ``LocalCluster`` of ``jobs`` si
 worker processes, or connects to the running cluster at ``scheduler`` (``tcp://host:8786``),
 with no other difference. Local workers are told to give up 5 s after they lose their
 scheduler, so none outlives a campaign whose process is killed.
+
+A mission that raises gives metrics ``{"completed": False, "outcome": "failed", "error":
+...}`` instead of stopping the others; so does one whose worker dies twice under it (Dask
+retries a task once on another worker, then gives up on it). A result is let go as soon as
+the callback has it: a worker lost later does not make Dask fly finished missions again.
 """
 
 from __future__ import annotations
@@ -18,8 +23,24 @@ from tetherlift.scenarios.config import Scenario
 WORKER_DEATH_TIMEOUT_S = 5.0
 
 
+WORKER_RETRIES = 1  # a task whose worker died is tried once more elsewhere
+
+
+def failed_metrics(error: str) -> dict:
+    """The metrics of a mission that could not be flown to its end: ``error`` says why."""
+    return {"completed": False, "outcome": "failed", "error": error}
+
+
 def fly_point(scenario: Scenario) -> dict:
-    """Fly one mission and return its metrics (``completed`` False if it diverged)."""
+    """Fly one mission and return its metrics (``completed`` False if it diverged, or if
+    flying it raised: :func:`failed_metrics`)."""
+    try:
+        return _fly_point(scenario)
+    except Exception as err:  # one mission's failure, whatever it is, is that mission's
+        return failed_metrics(f"{type(err).__name__}: {err}"[:500])
+
+
+def _fly_point(scenario: Scenario) -> dict:
     from tetherlift.analysis.metrics import compute_metrics
     from tetherlift.scenarios.mission import fly
 
@@ -35,8 +56,10 @@ def fly_point(scenario: Scenario) -> dict:
 
 
 def _client(jobs: int, scheduler: str | None):
+    import dask
     from dask.distributed import Client, LocalCluster
 
+    dask.config.set({"distributed.scheduler.allowed-failures": WORKER_RETRIES})
     if scheduler is not None:
         try:
             return Client(scheduler, timeout=10), None
@@ -72,8 +95,15 @@ def run_missions(
     client, cluster = _client(jobs, scheduler)
     try:
         futures = {client.submit(fly_point, s, pure=False): k for k, s in enumerate(scenarios)}
-        for future in as_completed(futures):
-            on_result(futures[future], future.result())
+        for future in as_completed(list(futures)):
+            index = futures.pop(future)  # released below: written missions are not kept
+            if future.status == "error":
+                error = future.exception()
+                metrics = failed_metrics(f"its worker died: {type(error).__name__}: {error}"[:500])
+            else:
+                metrics = future.result()
+            future.release()
+            on_result(index, metrics)
     finally:
         client.close()
         if cluster is not None:

@@ -1,0 +1,155 @@
+"""Write the documentation's results pages (``docs/results/``) from the commands that
+measure them: ``make results`` (all), or ``python tools/results.py NAME...`` for some.
+
+Every page says which command wrote it and on which commit, and holds nothing typed by hand:
+the tables are the commands' own output. Long ones (the fault campaign, about half an hour
+on two cores) keep their raw output under ``results/`` so that a rerun resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = ROOT / "docs" / "results"
+TETHERLIFT = [sys.executable, "-m", "tetherlift"]
+BUILTINS = [
+    "crazyflie-4uav",
+    "heavy-lift-6uav",
+    "paper-experiment-3uav",
+    "paper-sim-4uav",
+    "paper-sim-8uav",
+    "slim-cylinder-4uav",
+]
+
+
+def _commit() -> str:
+    done = subprocess.run(
+        ["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True, text=True
+    )
+    return done.stdout.strip() or "unknown"
+
+
+def _run(arguments: list[str]) -> str:
+    done = subprocess.run(TETHERLIFT + arguments, cwd=ROOT, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"results: tetherlift {shlex.join(arguments)} failed:\n{done.stderr}")
+    return done.stdout
+
+
+def _page(name: str, title: str, commands: list[list[str]], body: str, about: str) -> None:
+    shown = "\n".join(f"    tetherlift {shlex.join(c)}" for c in commands)
+    day = datetime.date.today().isoformat()
+    header = (
+        f"# {title}\n\n{about}\n\nWritten by `make results` on {day}, at commit "
+        f"`{_commit()}`, from:\n\n{shown}\n\n"
+    )
+    (PAGES / f"{name}.md").write_text(header + body.rstrip() + "\n")
+    print(f"results: wrote docs/results/{name}.md")
+
+
+def builtins() -> None:
+    """The built-in missions' headline metrics."""
+    out = ROOT / "results" / "builtins"
+    rows = {}
+    for name in BUILTINS:
+        _run(["run", name, "--no-figures", "--out", str(out / name)])
+        rows[name] = json.loads((out / name / "metrics.json").read_text())
+    keys = [
+        "outcome",
+        "arrival_time_s",
+        "collisions",
+        "min_obstacle_clearance_m",
+        "min_cable_clearance_m",
+        "obstacle_in_polygon_s",
+        "payload_in_hull_fraction",
+        "tension_spread_initial",
+        "tension_spread_final",
+        "J1_initial",
+        "J1_final",
+        "estimator_rms_share",
+        "tracking_rms_m",
+        "slack_events",
+    ]
+    lines = ["| metric | " + " | ".join(BUILTINS) + " |", "|---|" + "---:|" * len(BUILTINS)]
+    for key in keys:
+        cells = [_cell(rows[name].get(key)) for name in BUILTINS]
+        lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    commands = [["run", name, "--no-figures"] for name in BUILTINS]
+    about = "Each built-in mission flown once by the default planner and controller."
+    _page("builtins", "The built-in missions", commands, "\n".join(lines), about)
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool | str | int):
+        return str(value)
+    return f"{value:.3g}"
+
+
+def compare() -> None:
+    """Every planner under both controllers on the built-ins and 12 generated missions."""
+    out = ROOT / "results" / "compare"
+    command = ["compare", *BUILTINS, "--random", "12", "--controllers", "smc,geometric"]
+    command += ["--jobs", "2", "--out", str(out.relative_to(ROOT))]
+    _run(command)
+    about = "Every planner kind under both controllers: every run, then the summary per suite."
+    table = (out / "compare.md").read_text()
+    _page("compare", "Planners and controllers compared", [command], table, about)
+
+
+def faults() -> None:
+    """The fault campaign: every fault class in every team class."""
+    out = ROOT / "results" / "faults"
+    campaign = ["campaign", "examples/faults-campaign.yaml", "--out", str(out.relative_to(ROOT))]
+    _run([*campaign, "--no-progress"])
+    report = ["report", str(out.relative_to(ROOT))]
+    text = _run(report)
+    body = text.split("\n", 1)[1]  # the report's own title is this page's
+    about = "Success per fault class and team class (a Wilson interval for each rate)."
+    _page("faults", "Faults and team classes", [campaign, report], body, about)
+
+
+def speed() -> None:
+    """The benchmarks, on this machine."""
+    rows = []
+    commands = [["bench", target] for target in ("sim", "loop", "env")]
+    for command in commands:
+        for line in _run(command).splitlines():
+            if line.startswith("{"):
+                rows.append(json.loads(line))
+    keys = list(dict.fromkeys(k for row in rows for k in row))
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    for row in rows:
+        lines.append("| " + " | ".join(_cell(row.get(k)) for k in keys) + " |")
+    about = (
+        "The benchmarks' own figures, one row per benchmark and team size (their keys are "
+        "explained by `tetherlift bench --help`); times depend on the machine."
+    )
+    _page("speed", "Speed", commands, "\n".join(lines), about)
+
+
+WRITERS = {"builtins": builtins, "compare": compare, "faults": faults, "speed": speed}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("names", nargs="*", help=f"pages: {', '.join(WRITERS)} (default all)")
+    names = parser.parse_args().names or list(WRITERS)
+    unknown = sorted(set(names) - set(WRITERS))
+    if unknown:
+        parser.error(f"no page {unknown[0]!r} (pages: {', '.join(WRITERS)})")
+    PAGES.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        WRITERS[name]()
+
+
+if __name__ == "__main__":
+    main()
