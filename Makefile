@@ -23,8 +23,8 @@ test: $(BIN)/tetherlift docs
 # The documentation site in site/: strict (a broken link or reference fails), and any warning
 # at all (mkdocstrings' docstring parser logs its own) fails it too.
 docs: $(BIN)/tetherlift
-	@log=$$(NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet 2>&1); status=$$?; \
-	  if [ -n "$$log" ]; then echo "$$log"; exit 1; fi; exit $$status
+	@log=$$(NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict 2>&1); status=$$?; \
+	  if [ $$status -ne 0 ] || echo "$$log" | grep -qv '^INFO'; then echo "$$log"; exit 1; fi
 
 # The docs' results pages (docs/results/), each from the commands it names: long (the fault
 # campaign takes about half an hour on two cores); `tools/results.py NAME` writes one page.

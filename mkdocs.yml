@@ -20,7 +20,11 @@ nav:
       - Your own planner or controller: plugins.md
       - Campaigns, faults and bad input: campaigns.md
       - Speed: speed.md
-  - Results: results/index.md
+  - Results:
+      - results/index.md
+      - The built-in missions: results/builtins.md
+      - Planners and controllers compared: results/compare.md
+      - Speed: results/speed.md
   - API reference:
       - reference/index.md
       - Simulator: reference/simulator.md

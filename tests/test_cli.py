@@ -85,7 +85,10 @@ def test_run_refuses_a_bad_file_with_one_message(tmp_path, capsys):
     bad.write_text("name: x\nduration: 10\nuav: {mass: 4}\nuavs: [[0, 0, 5]]\n")
     assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["tetherlift: error: bad.yaml: payload: required field is missing (and 1 more)"]
+    assert err == [
+        "tetherlift: error: bad.yaml: payload: required field is missing; "
+        "cables: required field is missing"
+    ]
     bad.write_text("name: [unclosed\n")
     assert main(["run", str(bad)]) == EXIT_BAD_INPUT
     assert "not valid YAML" in capsys.readouterr().err

@@ -35,13 +35,27 @@ import numpy as np
 
 
 class LoopStatus(IntEnum):
-    """What a run of closed-loop steps ended on (kernels return the integer)."""
+    """What a run of closed-loop steps (or of the simulator's) ended on; kernels return the
+    integer. 1-7: the simulator's state stopped being finite, in this quantity."""
 
     OK = 0
+    UAV_POSITION_NONFINITE = 1
+    UAV_VELOCITY_NONFINITE = 2
+    UAV_ATTITUDE_NONFINITE = 3
+    UAV_BODY_RATES_NONFINITE = 4
+    PAYLOAD_POSITION_NONFINITE = 5
+    PAYLOAD_VELOCITY_NONFINITE = 6
+    CABLE_TENSION_NONFINITE = 7
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
     REPLAN = 201  # the planner asks for a route (not an error: the host routes and goes on)
     UAV_LOST = 202  # the team called a UAV lost (not an error: the host re-forms the team)
+
+    @property
+    def quantity(self) -> str:
+        """What stopped being finite ("UAV position", ...), for the NONFINITE members."""
+        name = self.name.removesuffix("_NONFINITE")
+        return "" if name == self.name else name.replace("_", " ").lower().replace("uav", "UAV")
 
 
 class SensorReadings(NamedTuple):

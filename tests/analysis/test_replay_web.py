@@ -99,3 +99,50 @@ def test_web_viewer_draws_the_replay_in_headless_chromium(tmp_path):
     finally:
         os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=10)
+
+
+def test_the_web_viewer_binds_this_machine_only_and_ends_with_every_child_on_sigterm(tmp_path):
+    pytest.importorskip("rerun")
+    import psutil
+
+    from tetherlift.analysis.replay import write_replay
+
+    scenario = apply_settings(load_scenario("paper-sim-4uav"), ["duration=1"])
+    write_replay(tmp_path / "replay.rrd", fly(scenario).log, scenario)
+    port = _free_port_pair()
+    command = [sys.executable, "-m", "tetherlift", "replay", str(tmp_path), "--web"]
+    server = subprocess.Popen(
+        [*command, "--port", str(port), "--no-open"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 60.0
+        while True:
+            try:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2.0)
+                break
+            except OSError:
+                assert server.poll() is None, "the replay server exited"
+                assert time.monotonic() < deadline, "the web viewer never answered"
+                time.sleep(0.5)
+        family = psutil.Process(server.pid)
+        children = family.children(recursive=True)
+        assert children  # the viewer runs in processes of its own
+        listening = {
+            (c.laddr.ip, c.laddr.port)
+            for p in children
+            for c in p.net_connections(kind="inet")
+            if c.status == psutil.CONN_LISTEN
+        }
+        assert {port, port + 1} <= {p for _, p in listening}
+        assert {ip for ip, _ in listening} == {"127.0.0.1"}
+        assert "http://127.0.0.1:" in server.stdout.readline()  # the address it prints
+        server.send_signal(signal.SIGTERM)  # to the command alone, not its process group
+        assert server.wait(timeout=20) == 0
+        _, alive = psutil.wait_procs(children, timeout=10)
+        assert not alive, f"left running: {[p.pid for p in alive]}"
+    finally:
+        if server.poll() is None:
+            server.kill()

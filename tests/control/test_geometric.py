@@ -38,9 +38,12 @@ def test_the_desired_attitude_points_the_thrust_along_the_force_and_keeps_the_he
 def test_the_geometric_controller_flies_the_paper_mission():
     scenario = choice_scenario(load_scenario("paper-sim-4uav"), "tension-balance", "geometric")
     flight = fly(scenario)
-    m = compute_metrics(flight.log, scenario, flight.wall_time_s)
+    margins = flight.loop.controller.margins
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, margins=margins)
     assert flight.diverged is None and m["reached_target"] and m["collisions"] == 0
     assert m["tension_spread_final"] < 0.05
     assert m["tracking_rms_m"] < 0.1
     assert m["estimator_rms_N"] < 0.02 * m["payload_weight_N"]
-    assert m["condition_17_margin"] is None  # (17) and (19) are the sliding-mode stack's
+    # the controller's own margins: the paper's observer, so (17); (19) is the SMC law's
+    assert m["condition_17_margin"] == margins.observer_margin > 0.0
+    assert m["condition_19_margin"] is None

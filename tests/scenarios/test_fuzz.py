@@ -159,3 +159,28 @@ def test_large_files_are_refused_before_they_are_built(tmp_path, capsys):
     long_list = b"name: big\nuavs:\n" + b"- 1\n" * 400_000
     line = run_bytes(tmp_path, capsys, long_list)
     assert f"line {MAX_VALUES}: more than {MAX_VALUES:,} values" in line  # 3 values on 2 lines
+
+
+def test_every_error_is_listed_unknown_fields_first_with_the_value_echoed(tmp_path, capsys):
+    data = {**BASE, "paylod": BASE["payload"], "duration": "long"}
+    del data["payload"]
+    data["planner"] = {"cc": 0.5}
+    data["sensors"] = {"kind": "lab", "mocap_rate": 100}
+    line = run_bytes(tmp_path, capsys, yaml.safe_dump(data).encode())
+    parts = line.removeprefix("tetherlift: error: s.yaml: ").split("; ")
+    assert {p for p in parts[:3]} == {  # the unknown fields first
+        "paylod: unknown field (did you mean payload?)",
+        "planner.cc: unknown field (did you mean c?)",
+        "sensors.mocap_rate: unknown field (did you mean mocap_rate_hz?)",
+    }
+    assert "duration: Input should be a valid number (got 'long')" in line
+    assert "payload: required field is missing" in line
+    data = {**BASE, "xyz": 1}
+    line = run_bytes(tmp_path, capsys, yaml.safe_dump(data).encode())
+    assert "xyz: unknown field (known: attitude_model, cables, controller," in line
+
+
+def test_a_cable_too_short_for_the_start_names_its_cable_and_uav(tmp_path, capsys):
+    data = {**BASE, "payload": {"mass": 2.0, "position": [0.0, 0.0, -1.0]}}
+    line = run_bytes(tmp_path, capsys, yaml.safe_dump(data).encode())
+    assert "cables.lengths[1]: cable 2 is 5.0 m long but UAV 2 (uavs[1]) starts 6.7089 m" in line

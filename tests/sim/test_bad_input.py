@@ -40,7 +40,8 @@ def build(**over):
         (lambda: build(cables=Cables.build(PAPER_CABLES[:3])), r"3 cables for 4 UAVs"),
         (
             lambda: build(payload_position=[0.0, 0.0, -0.5]),
-            r"cable 2 spans 7\.8899 m but is 7\.55 m long \(over by",
+            r"^cables\.lengths\[1\]: cable 2 is 7\.55 m long but UAV 2 \(uav_positions\[1\]\) "
+            r"starts 7\.8899 m from the payload \(over by",
         ),
         (
             lambda: build(uav_positions=np.where(PAPER_UAVS == 5.0, np.nan, PAPER_UAVS)),

@@ -68,11 +68,10 @@ import numpy as np
 
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
 from tetherlift.analysis.geometry import inside_hulls
-from tetherlift.control.gains import condition_margins
+from tetherlift.control.gains import ConditionMargins
 from tetherlift.estimation.loss_monitor import LossCause
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
-from tetherlift.scenarios.mission import control_gains
 from tetherlift.vehicles import GRAVITY_M_S2
 
 FINAL_WINDOW_S = 5.0
@@ -209,10 +208,15 @@ def payload_in_hull(log: RunLog) -> np.ndarray:
 
 
 def compute_metrics(
-    log: RunLog, scenario: Scenario, wall_time_s: float, waypoints: list | None = None
+    log: RunLog,
+    scenario: Scenario,
+    wall_time_s: float,
+    waypoints: list | None = None,
+    margins: ConditionMargins | None = None,
 ) -> dict:
     """All metrics of the run as a JSON-ready dict (see the module docstring); ``waypoints``
-    (m) are those the planner flew to, when known (``Flight.waypoints``)."""
+    (m) are those the planner flew to, when known (``Flight.waypoints``); ``margins`` the
+    controller's own margins of the conditions (17) and (19) (its ``margins``), when known."""
     t = log.time
     gamma = np.where(log.cable_cut, np.nan, np.linalg.norm(log.tension, axis=2))  # (K, n) N
     centroid = crew_mean(log, log.uav_pos)  # of the UAVs still in the team
@@ -246,8 +250,6 @@ def compute_metrics(
     tracking = np.linalg.norm(log.uav_pos - log.ref_pos, axis=2)
     simulated = float(t[-1])
     swing = payload_swing_deg(log)[planned]
-    gains = control_gains(scenario)
-    margins = None if gains is None else condition_margins(gains, scenario.airframe_array("mass"))
     return {
         "scenario": scenario.name,
         "n_uavs": len(scenario.uavs),
@@ -292,8 +294,10 @@ def compute_metrics(
         "stalled": bool(log.stalls[-1] > 0),
         "stalls": int(log.stalls[-1]),
         "waypoints": scenario.waypoints if waypoints is None else waypoints,
-        "condition_17_margin": None if margins is None else margins.observer_margin,
-        "condition_19_margin": None if margins is None else margins.combined_margin,
+        "condition_17_margin": None if margins is None else float(margins.observer_margin),
+        "condition_19_margin": None
+        if margins is None or margins.combined_margin is None
+        else float(margins.combined_margin),
         "uavs_lost": lost,
         "state_estimator": state_estimator_health(log, scenario),
         "wall_time_s": float(wall_time_s),

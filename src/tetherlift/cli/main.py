@@ -102,6 +102,11 @@ def _parser() -> argparse.ArgumentParser:
     replay.add_argument("--web", action="store_true", help="serve the web viewer, open a browser")
     replay.add_argument("--port", type=int, default=9090, help="the web viewer's port (--web)")
     replay.add_argument("--no-open", action="store_true", help="do not open a browser (--web)")
+    replay.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="the address the web viewer binds (--web; default 127.0.0.1, this machine only)",
+    )
     export = sub.add_parser("export", help="write a run's log in another format")
     export.add_argument("run_dir", help="a run's output directory")
     export.add_argument("--csv", action="store_true", help="the log tables as CSV")
@@ -184,7 +189,7 @@ def _dispatch(args) -> int:
         if args.command == "replay":
             from tetherlift.cli import replay
 
-            return replay.run(args.run_dir, args.web, args.port, not args.no_open)
+            return replay.run(args.run_dir, args.web, args.port, not args.no_open, args.host)
         if args.command == "export":
             from tetherlift.cli import export
 
@@ -213,6 +218,10 @@ def _dispatch(args) -> int:
     except SimulationDiverged as err:
         print(f"tetherlift: {err}", file=sys.stderr)
         return EXIT_DIVERGED
+    except BrokenPipeError:  # the reader left (tetherlift schema | head): no traceback
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python's final flush must not fail again
+        return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -162,7 +162,13 @@ def _fly_and_write(scenario, loop, out: Path, figures, animate, rerun, mcap) -> 
     if len(flight.log.time) == 0:
         metrics = {"scenario": scenario.name, "completed": False}
     else:
-        metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+        metrics = compute_metrics(
+            flight.log,
+            scenario,
+            flight.wall_time_s,
+            flight.waypoints,
+            flight.loop.controller.margins,
+        )
         metrics["completed"] = flight.diverged is None
         metrics["compile_time_s"] = flight.compile_time_s
         metrics["notices"] = list(loop.notices)  # the set-up's repairs and pre-flight warnings

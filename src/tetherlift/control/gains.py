@@ -157,7 +157,9 @@ class ConditionMargins(NamedTuple):
 
     observer_eigenvalues: np.ndarray  # (6,) complex, eigenvalues of L
     observer_margin: float  # 1 - ||P gamma||_2, condition (17); -inf if L is not Hurwitz
-    combined_margin: float  # observer_margin - 1 / (4 min(R_p) m^2), lightest UAV, (19)
+    # observer_margin - 1 / (4 min(R_p) m^2), lightest UAV, (19); None for a controller
+    # without the sliding-mode position law that (19) is a condition of
+    combined_margin: float | None
 
 
 def observer_error_matrix(gains: ControlGains) -> np.ndarray:
@@ -239,7 +241,7 @@ def gain_notices(margins: ConditionMargins, uav_mass) -> list[str]:
             "warning: condition (17) is not met: 1 - ||P gamma||_2 = "
             f"{margins.observer_margin:.3f} <= 0 (a sufficient condition; flying anyway)"
         )
-    if margins.combined_margin <= 0.0:
+    if margins.combined_margin is not None and margins.combined_margin <= 0.0:
         m_min = float(np.min(np.asarray(uav_mass, dtype=float)))
         notices.append(
             f"warning: condition (19) is not met for a UAV of {m_min:g} kg: margin "

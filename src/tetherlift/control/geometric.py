@@ -299,8 +299,9 @@ class GeometricController:
             observer_l1_per_s=g.observer_l1_per_s, observer_l2_per_s2=g.observer_l2_per_s2
         )
         self.gains = g
-        self.margins = check_gains(observer, team.mass, context.dt)
-        self.notices = [x for x in gain_notices(self.margins, team.mass) if "(17)" in x]
+        # the paper's observer, so its condition (17); (19) is the sliding-mode law's
+        self.margins = check_gains(observer, team.mass, context.dt)._replace(combined_margin=None)
+        self.notices = gain_notices(self.margins, team.mass)
         self.params = GeometricParams(
             dt=float(context.dt),
             gravity=GRAVITY_M_S2,

@@ -109,7 +109,7 @@ class TransportEnv(gymnasium.Env):
         limit = self.planner.gains.max_accel_m_s2
         self.max_offset = float(limit if self._max_offset is None else self._max_offset)
         self._cruise_step = self.planner.gains.approach_speed_m_s * dt * self.control_steps
-        signals, st = self.loop.signals, self.loop.sim.arrays[1]
+        signals, st = self.loop.signals, self.loop.sim.live_state
         self._state = st
         self._vector = np.zeros(self.observation_space.shape)
         self._terms = np.zeros(4)

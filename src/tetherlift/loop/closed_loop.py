@@ -33,7 +33,7 @@ from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
-from tetherlift.loop.bound import bind
+from tetherlift.loop.bound import LoopArguments, bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
 from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains
@@ -249,9 +249,9 @@ class ClosedLoop:
 
     def _advance(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         """Run ``n_steps`` steps, routing whenever the planner asks; returns the status."""
-        end_step = int(self.sim.arrays[1].step[0]) + n_steps
+        end_step = int(self.sim.live_state.step[0]) + n_steps
         while True:
-            remaining = end_step - int(self.sim.arrays[1].step[0])
+            remaining = end_step - int(self.sim.live_state.step[0])
             status = self._batch(remaining, log, log_every)
             if status == LoopStatus.UAV_LOST:
                 self._reform()
@@ -316,31 +316,31 @@ class ClosedLoop:
         height = self.floor_height_m + max(0.6 * depth, clearance)
         return np.array([centroid[0], centroid[1], height])
 
-    def _arguments(self, end_step: int, log: LogArrays) -> tuple:
+    def _arguments(self, end_step: int, log: LogArrays) -> LoopArguments:
         """``run_steps``'s arguments for a batch ending at ``end_step`` (but the last two)."""
         sim = self.sim
         model, st = sim.arrays
         script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
-        return (
-            model,
-            st,
-            sim.workspace,
-            self.sensor,
-            self.estimator,
-            self.air,
-            self.monitor,
-            self._crew,
-            self.signals,
-            (self.planner.params, self.planner.state),
-            (self.controller.params, self.controller.state),
-            script,
-            self.plan_start_step,
-            self._f_ext,
-            log,
+        return LoopArguments(
+            model=model,
+            st=st,
+            ws=sim.workspace,
+            sensor=self.sensor,
+            estimator=self.estimator,
+            air=self.air,
+            monitor=self.monitor,
+            crew=self._crew,
+            signals=self.signals,
+            planner=(self.planner.params, self.planner.state),
+            controller=(self.controller.params, self.controller.state),
+            script=script,
+            plan_start_step=self.plan_start_step,
+            f_ext=self._f_ext,
+            log=log,
         )
 
     def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
-        end_step = int(self.sim.arrays[1].step[0]) + n_steps
+        end_step = int(self.sim.live_state.step[0]) + n_steps
         try:
             return self._run_steps(*self._arguments(end_step, log), log_every, n_steps)
         except NumbaError as err:
@@ -359,7 +359,7 @@ class ClosedLoop:
         It neither routes nor raises: the caller reads the status (the compiled loop only)."""
         if self._run_bound is None:
             raise ConfigError("bound: needs the compiled loop (compiled=True)")
-        end_step = int(self.sim.arrays[1].step[0]) + horizon_steps
+        end_step = int(self.sim.live_state.step[0]) + horizon_steps
         args = bind(self._arguments(end_step, log))
         run_bound = self._run_bound
         return lambda n_steps: run_bound(args, log_every, n_steps)
@@ -382,7 +382,7 @@ class ClosedLoop:
         n_steps = round(seconds / sim.dt)
         log = make_log(n_steps // int(log_every) + 1, sim.n, len(sim.obstacles))
         status = self._advance(n_steps, log, int(log_every))
-        st = sim.arrays[1]
+        st = sim.live_state
         result = RunLog.from_arrays(log)
         if status == LoopStatus.CONTROL_NONFINITE:
             err = SimulationDiverged(int(st.step[0]), float(st.time[0]), "the control command")

@@ -126,10 +126,11 @@ def run_steps(
 @njit(cache=True)
 def run_bound(bound, log_every, n_steps):
     """``run_steps`` on arguments bound by tetherlift.loop.bound.bind."""
-    a = bound.args
+    a = bound.args  # a tetherlift.loop.bound.LoopArguments
     return run_steps(
-        a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13],
-        a[14], log_every, n_steps,
+        a.model, a.st, a.ws, a.sensor, a.estimator, a.air, a.monitor, a.crew, a.signals,
+        a.planner, a.controller, a.script, a.plan_start_step, a.f_ext, a.log,
+        log_every, n_steps,
     )
 '''
 

@@ -17,13 +17,16 @@ Errors name the field (``obstacles[2].radius``) and the reason, as one
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
+import typing
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import (
+    BaseModel,
     Discriminator,
     Field,
     Strict,
@@ -35,7 +38,10 @@ from scipy.spatial import cKDTree
 
 from tetherlift.errors import ConfigError
 from tetherlift.scenarios.kinds import (
+    CONTROLLER_KINDS,
     KIND_TAGS,
+    PLANNER_KINDS,
+    PLUGIN_TAG,
     ControllerSpec,
     PlannerSpec,
     SmcSpec,
@@ -256,10 +262,70 @@ def _field_path(loc: tuple) -> str:
     return out
 
 
+MAX_LISTED = 8  # errors listed in the one message; the rest are counted
+
+
+def _models_in(annotation) -> list[type[BaseModel]]:
+    """The pydantic models an annotation can hold (through unions, lists, Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
+
+
+def known_fields(path: tuple) -> list[str]:
+    """The fields a scenario accepts at ``path`` (a pydantic error's location, without the
+    unknown field itself)."""
+    tags = {**PLANNER_KINDS, **CONTROLLER_KINDS, **SENSOR_KINDS}
+    models: list[type[BaseModel]] = [Scenario]
+    for part in path:
+        if isinstance(part, int) or part in ("all", "per-uav"):
+            continue
+        if part in tags or part == PLUGIN_TAG:
+            models = [m for m in models if m is tags.get(part)] or models
+            continue
+        models = [m for model in models for m in _models_in(_annotation(model, part))]
+    return sorted({name for model in models for name in model.model_fields})
+
+
+def _annotation(model: type[BaseModel], name: str):
+    field = model.model_fields.get(name)
+    return None if field is None else field.annotation
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _describe(error: dict) -> str:
+    """One error as ``field: what is wrong (got the value)``; an unknown field with the one
+    it may stand for, or the known ones."""
+    where = _field_path(error["loc"])
+    message = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "missing":
+        message = "required field is missing"
+    elif error["type"] == "extra_forbidden":
+        name = str(error["loc"][-1])
+        known = known_fields(error["loc"][:-1])
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        message = "unknown field" + (
+            f" (did you mean {close[0]}?)" if close else f" (known: {', '.join(known)})"
+        )
+    elif error["type"] != "value_error" and "input" in error:
+        message += f" (got {_shown(error['input'])})"  # our own checks name their values
+    if where and message.startswith(f"{where}."):
+        where = ""  # the message names the field itself (a gains check)
+    named = re.match(r"([A-Za-z_]\w*): ", message)
+    if where and named:  # a sub-model's check names its own field: join the paths
+        where, message = f"{where}.{named[1]}", message[named.end() :]
+    return f"{where}: {message}" if where else message
+
+
 def validate_scenario(
     data, source: str = "scenario", allow_code: bool = False, folder: Path | None = None
 ) -> Scenario:
-    """A :class:`Scenario` from a parsed mapping; a ConfigError names the first bad field.
+    """A :class:`Scenario` from a parsed mapping; a ConfigError lists what is wrong, unknown
+    fields first (up to MAX_LISTED, then a count), each naming its field and the value.
 
     ``allow_code``: a planner or controller ``kind: "module:Class"`` may be imported (from
     the import path and ``folder``, a scenario file's own; see
@@ -270,21 +336,11 @@ def validate_scenario(
         with allow_code_in(allow_code, folder):
             return Scenario.model_validate(data)
     except ValidationError as err:
-        first = err.errors()[0]
-        where = _field_path(first["loc"])
-        message = first["msg"].removeprefix("Value error, ")
-        if first["type"] == "missing":
-            message = "required field is missing"
-        elif first["type"] == "extra_forbidden":
-            message = "unknown field"
-        extra = f" (and {err.error_count() - 1} more)" if err.error_count() > 1 else ""
-        if where and message.startswith(f"{where}."):
-            where = ""  # the message names the field itself (a gains check)
-        named = re.match(r"([A-Za-z_]\w*): ", message)
-        if where and named:  # a sub-model's check names its own field: join the paths
-            where, message = f"{where}.{named[1]}", message[named.end() :]
-        prefix = f"{source}: {where}: " if where else f"{source}: "
-        raise ConfigError(f"{prefix}{message}{extra}") from None
+        errors = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")
+        listed = [_describe(e) for e in errors[:MAX_LISTED]]
+        if len(errors) > MAX_LISTED:
+            listed.append(f"and {len(errors) - MAX_LISTED} more")
+        raise ConfigError(f"{source}: {'; '.join(listed)}") from None
 
 
 def builtin_names() -> list[str]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tetherlift.control.gains import ControlGains
-from tetherlift.errors import SimulationDiverged
+from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.loop import ClosedLoop
 from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
 from tetherlift.runlog import RunLog
@@ -66,7 +66,19 @@ def build_simulator(scenario: Scenario) -> Simulator:
     cut = [(f.uav - 1, f.at_s) for f in faults.uav_lost if f.mode == "cable"]
     cut += [(f.cable - 1, f.at_s) for f in faults.cable_snap]
     rotors = [(f.uav - 1, f.at_s) for f in faults.uav_lost if f.mode == "rotors"]
-    wind = scenario.wind
+    try:
+        return _simulator(scenario, team, obstacles, ground, rotors, cut)
+    except ConfigError as err:  # named as the scenario names them
+        text = (
+            str(err)
+            .replace("uav_positions[", "uavs[")
+            .replace("payload_position", "payload.position")
+        )
+        raise ConfigError(text) from None
+
+
+def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simulator:
+    n, wind = len(scenario.uavs), scenario.wind
     return Simulator(
         team,
         Payload(scenario.payload.mass, scenario.payload.drag_n_s_m),

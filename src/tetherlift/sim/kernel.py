@@ -25,39 +25,36 @@ from tetherlift.sim.translation import translation_step
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
 STATUS_OK = int(LoopStatus.OK)
 STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
-NONFINITE_QUANTITIES = (
-    "",
-    "UAV position",
-    "UAV velocity",
-    "UAV attitude",
-    "UAV body rates",
-    "payload position",
-    "payload velocity",
-    "cable tension",
-)
+UAV_POSITION = int(LoopStatus.UAV_POSITION_NONFINITE)
+UAV_VELOCITY = int(LoopStatus.UAV_VELOCITY_NONFINITE)
+UAV_ATTITUDE = int(LoopStatus.UAV_ATTITUDE_NONFINITE)
+UAV_BODY_RATES = int(LoopStatus.UAV_BODY_RATES_NONFINITE)
+PAYLOAD_POSITION = int(LoopStatus.PAYLOAD_POSITION_NONFINITE)
+PAYLOAD_VELOCITY = int(LoopStatus.PAYLOAD_VELOCITY_NONFINITE)
+CABLE_TENSION = int(LoopStatus.CABLE_TENSION_NONFINITE)
 
 
 @kernel
 def _first_nonfinite(st):
-    """0 if the state is finite, else the index into NONFINITE_QUANTITIES."""
+    """0 if the state is finite, else the LoopStatus of the first quantity that is not."""
     n = st.uav_pos.shape[0]
     for i in range(n):
         for c in range(3):
             if not math.isfinite(st.uav_pos[i, c]):
-                return 1
+                return UAV_POSITION
             if not math.isfinite(st.uav_vel[i, c]):
-                return 2
+                return UAV_VELOCITY
             if not math.isfinite(st.euler[i, c]):
-                return 3
+                return UAV_ATTITUDE
             if not math.isfinite(st.body_rate[i, c]):
-                return 4
+                return UAV_BODY_RATES
             if not math.isfinite(st.tension[i, c]):
-                return 7
+                return CABLE_TENSION
     for c in range(3):
         if not math.isfinite(st.payload_pos[c]):
-            return 5
+            return PAYLOAD_POSITION
         if not math.isfinite(st.payload_vel[c]):
-            return 6
+            return PAYLOAD_VELOCITY
     return 0
 
 
@@ -110,7 +107,7 @@ def step_kernel(model, st, ws, thrust, torque, f_ext):
 
     ``thrust`` (n,) N collective thrust along body z, ``torque`` (n, 3) N m body torques (both
     clipped to the model's limits), ``f_ext`` (n, 3) N world-frame extra force on each UAV.
-    Returns 0, an index into NONFINITE_QUANTITIES if the new state is not finite, or
+    Returns 0, the LoopStatus of the quantity if the new state is not finite, or
     STATUS_TENSION_SOLVE if a tension solve failed.
     """
     n = st.uav_pos.shape[0]

@@ -15,13 +15,13 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import nnls
 
+from tetherlift.contracts import LoopStatus
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.attitude import pack_attitude, unpack_attitude
 from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
 from tetherlift.sim.kernel import (
     CUT_LENGTH_M,
-    NONFINITE_QUANTITIES,
     STATUS_TENSION_SOLVE,
     advance_kernel,
     advance_series_kernel,
@@ -175,9 +175,9 @@ class Simulator:
             return ppos
         if over[worst] > tol:
             raise ConfigError(
-                f"initial positions: cable {worst + 1} spans {span[worst]:.4f} m but is "
-                f"{lengths[worst]} m long (over by {over[worst]:.4f} m, more than the "
-                f"{tol} m start tolerance)"
+                f"cables.lengths[{worst}]: cable {worst + 1} is {lengths[worst]} m long but UAV "
+                f"{worst + 1} (uav_positions[{worst}]) starts {span[worst]:.4f} m from the "
+                f"payload (over by {over[worst]:.4f} m, more than the {tol} m start tolerance)"
             )
         fixed = nearest_feasible_point(ppos, pos, lengths)
         # land exactly on the spheres the repair touches (SLSQP may stop a hair outside)
@@ -273,6 +273,12 @@ class Simulator:
         return self.model, self._state
 
     @property
+    def live_state(self) -> StateArrays:
+        """The live state arrays (mutable: what the step kernel advances), for compiled loops;
+        :attr:`state` is a copy."""
+        return self._state
+
+    @property
     def workspace(self):
         """The scratch arrays the step kernel needs (for loops compiled around it)."""
         return self._ws
@@ -340,7 +346,7 @@ class Simulator:
         step, t = int(st.step[0]), float(st.time[0])
         if status == STATUS_TENSION_SOLVE:
             raise SimulationDiverged(step, t, "the cable tension solve (pivot limit reached)")
-        raise SimulationDiverged(step, t, NONFINITE_QUANTITIES[status])
+        raise SimulationDiverged(step, t, LoopStatus(status).quantity)
 
     def step(
         self, thrust, torque=None, external_force=None, payload_force=None, uav_accel=None

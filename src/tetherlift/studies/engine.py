@@ -47,7 +47,9 @@ def _fly_point(scenario: Scenario) -> dict:
     flight = fly(scenario)
     if len(flight.log.time) == 0:
         return {"completed": False, "diverged": str(flight.diverged)}
-    metrics = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    metrics = compute_metrics(
+        flight.log, scenario, flight.wall_time_s, flight.waypoints, flight.loop.controller.margins
+    )
     metrics["completed"] = flight.diverged is None
     metrics["notices"] = list(flight.loop.notices)
     if flight.diverged is not None:
