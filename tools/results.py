@@ -125,13 +125,18 @@ def speed() -> None:
         for line in _run(command).splitlines():
             if line.startswith("{"):
                 rows.append(json.loads(line))
-    keys = list(dict.fromkeys(k for row in rows for k in row))
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    for row in rows:
-        lines.append("| " + " | ".join(_cell(row.get(k)) for k in keys) + " |")
+    lines = []
+    for bench in dict.fromkeys(row["bench"] for row in rows):  # one table per benchmark
+        group = [row for row in rows if row["bench"] == bench]
+        keys = [k for k in dict.fromkeys(k for row in group for k in row) if k != "bench"]
+        lines += [f"## bench {bench}", "", "| " + " | ".join(keys) + " |"]
+        lines.append("|" + "---|" * len(keys))
+        lines += ["| " + " | ".join(_cell(row.get(k)) for k in keys) + " |" for row in group]
+        lines.append("")
     about = (
-        "The benchmarks' own figures, one row per benchmark and team size (their keys are "
-        "explained by `tetherlift bench --help`); times depend on the machine."
+        "The benchmarks' own figures, one row per team size (`tetherlift bench --help` says "
+        "what each benchmark times; the speed guide explains the columns); times depend on "
+        "the machine and on what else it runs."
     )
     _page("speed", "Speed", commands, "\n".join(lines), about)
 
