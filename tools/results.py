@@ -16,17 +16,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+from tetherlift.scenarios.config import builtin_names
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = ROOT / "docs" / "results"
 TETHERLIFT = [sys.executable, "-m", "tetherlift"]
-BUILTINS = [
-    "crazyflie-4uav",
-    "heavy-lift-6uav",
-    "paper-experiment-3uav",
-    "paper-sim-4uav",
-    "paper-sim-8uav",
-    "slim-cylinder-4uav",
-]
+BUILTINS = builtin_names()
 
 
 def _commit() -> str:

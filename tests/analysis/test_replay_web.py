@@ -57,6 +57,24 @@ def _drawn_fraction(png: bytes) -> float:
     return 1.0 - counts.max() / len(rgb)
 
 
+def _serve(folder, port: int, **popen) -> subprocess.Popen:
+    """``tetherlift replay FOLDER --web --port PORT --no-open``, once its viewer answers."""
+    command = [sys.executable, "-m", "tetherlift", "replay", str(folder), "--web"]
+    server = subprocess.Popen(
+        [*command, "--port", str(port), "--no-open"], stderr=subprocess.DEVNULL, **popen
+    )
+    deadline = time.monotonic() + 60.0
+    while True:
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2.0)
+            return server
+        except OSError:
+            if server.poll() is not None or time.monotonic() > deadline:
+                server.kill()
+                pytest.fail("the replay server exited or never answered")
+            time.sleep(0.5)
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed")
 def test_web_viewer_draws_the_replay_in_headless_chromium(tmp_path):
     pytest.importorskip("rerun")
@@ -67,23 +85,8 @@ def test_web_viewer_draws_the_replay_in_headless_chromium(tmp_path):
     scenario = apply_settings(load_scenario("paper-sim-4uav"), ["duration=12"])
     write_replay(tmp_path / "replay.rrd", fly(scenario).log, scenario)
     port = _free_port_pair()
-    command = [sys.executable, "-m", "tetherlift", "replay", str(tmp_path), "--web"]
-    server = subprocess.Popen(
-        [*command, "--port", str(port), "--no-open"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,
-    )
+    server = _serve(tmp_path, port, stdout=subprocess.DEVNULL, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60.0
-        while True:
-            try:
-                urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2.0)
-                break
-            except OSError:
-                assert server.poll() is None, "the replay server exited"
-                assert time.monotonic() < deadline, "the web viewer never answered"
-                time.sleep(0.5)
         with sync_api.sync_playwright() as play:
             browser = play.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
             page = browser.new_page(viewport={"width": 1280, "height": 800})
@@ -110,23 +113,8 @@ def test_the_web_viewer_binds_this_machine_only_and_ends_with_every_child_on_sig
     scenario = apply_settings(load_scenario("paper-sim-4uav"), ["duration=1"])
     write_replay(tmp_path / "replay.rrd", fly(scenario).log, scenario)
     port = _free_port_pair()
-    command = [sys.executable, "-m", "tetherlift", "replay", str(tmp_path), "--web"]
-    server = subprocess.Popen(
-        [*command, "--port", str(port), "--no-open"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-    )
+    server = _serve(tmp_path, port, stdout=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60.0
-        while True:
-            try:
-                urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2.0)
-                break
-            except OSError:
-                assert server.poll() is None, "the replay server exited"
-                assert time.monotonic() < deadline, "the web viewer never answered"
-                time.sleep(0.5)
         family = psutil.Process(server.pid)
         children = family.children(recursive=True)
         assert children  # the viewer runs in processes of its own

@@ -153,19 +153,26 @@ def test_the_stack_refuses_the_true_state():
         stack.update(sim, ref)
 
 
-def test_the_planner_sees_different_payloads_only_through_the_estimates():
-    """Same UAV start, different payload and cables: the same first desired motion."""
-    from tetherlift.loop import ClosedLoop
-
-    refs = []
-    for payload_kg, cables in ((6.0, PAPER_CABLES), (2.0, [c + 0.5 for c in PAPER_CABLES])):
-        sim = Simulator(
+def two_payloads() -> list[Simulator]:
+    """The paper's team at its start with two payloads and two sets of cables."""
+    return [
+        Simulator(
             UavTeam.build(4, mass=4.0),
             Payload(payload_kg),
             Cables.build(cables),
             uav_positions=PAPER_UAVS,
             payload_position=None,
         )
+        for payload_kg, cables in ((6.0, PAPER_CABLES), (2.0, [c + 0.5 for c in PAPER_CABLES]))
+    ]
+
+
+def test_the_planner_sees_different_payloads_only_through_the_estimates():
+    """Same UAV start, different payload and cables: the same first desired motion."""
+    from tetherlift.loop import ClosedLoop
+
+    refs = []
+    for sim in two_payloads():
         loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
         log = loop.run(0.001, log_every=1)
         refs.append((log.ref_pos[0].copy(), loop.planner.state.acc.copy()))
@@ -190,14 +197,7 @@ def test_the_plug_ins_are_built_from_what_the_team_knows_whatever_the_payload():
         built.append(context)
         return FlightStack.from_context(context, None)
 
-    for payload_kg, cables in ((6.0, PAPER_CABLES), (2.0, [c + 0.5 for c in PAPER_CABLES])):
-        sim = Simulator(
-            UavTeam.build(4, mass=4.0),
-            Payload(payload_kg),
-            Cables.build(cables),
-            uav_positions=PAPER_UAVS,
-            payload_position=None,
-        )
+    for sim in two_payloads():
         ClosedLoop(sim, planner=planner, controller=controller, target=(12.0, 70.0, 7.0))
     assert len(built) == 4
     for first, second in (built[0:3:2], built[1:4:2]):
