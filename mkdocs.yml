@@ -24,6 +24,7 @@ nav:
       - results/index.md
       - The built-in missions: results/builtins.md
       - Planners and controllers compared: results/compare.md
+      - Faults and team classes: results/faults.md
       - Speed: results/speed.md
   - API reference:
       - reference/index.md

@@ -25,10 +25,16 @@ BUILTINS = builtin_names()
 
 
 def _commit() -> str:
-    done = subprocess.run(
-        ["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True, text=True
+    """The commit the pages are measured on, ``-dirty`` when the code differs from it (the
+    results pages themselves do not count: they are what this writes)."""
+    git = ["git", "-C", str(ROOT)]
+    head = subprocess.run([*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    changed = subprocess.run(
+        [*git, "status", "--porcelain", "--", ".", ":!docs/results"],
+        capture_output=True,
+        text=True,
     )
-    return done.stdout.strip() or "unknown"
+    return (head.stdout.strip() or "unknown") + ("-dirty" if changed.stdout.strip() else "")
 
 
 def _run(arguments: list[str]) -> str:

@@ -140,7 +140,22 @@ class CommandArrays(NamedTuple):
     torque: np.ndarray  # (n, 3) N m, body frame
 
 
+class CostTerm(IntEnum):
+    """The slots of a planner's ``report.cost`` (and the log's columns, PLANNER_COST_TERMS):
+    J1 of the estimated tensions (N^2), then J2 (m^2/s) and its three parts, in this order
+    (a kernel writes J2's parts as the slice from J2_SPACING)."""
+
+    J1_EST = 0
+    J2 = 1
+    J2_SPACING = 2
+    J2_OBSTACLES = 3
+    J2_TARGET = 4
+
+
 PLANNER_COST_TERMS = ("J1_est", "J2", "J2_spacing", "J2_obstacles", "J2_target")
+COST_J1 = int(CostTerm.J1_EST)  # the slots as plain integers, for the kernels
+COST_J2 = int(CostTerm.J2)
+COST_J2_PARTS = int(CostTerm.J2_SPACING)  # J2's parts: cost[COST_J2_PARTS:]
 
 
 class PlannerReport(NamedTuple):

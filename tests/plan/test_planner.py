@@ -182,3 +182,10 @@ def test_a_moving_cylinder_is_planned_around_where_it_will_be():
     clear, static, moving = accelerations
     np.testing.assert_array_equal(static, clear)  # out of reach where it is
     assert np.abs(moving - static).max() > 1e-3  # in reach where it will be
+
+
+def test_the_cost_slots_are_the_logs_columns_in_order():
+    from tetherlift.contracts import PLANNER_COST_TERMS, CostTerm
+
+    assert [t.name.lower() for t in CostTerm] == [t.lower() for t in PLANNER_COST_TERMS]
+    assert [int(t) for t in CostTerm] == list(range(len(PLANNER_COST_TERMS)))

@@ -31,6 +31,7 @@ from matplotlib.patches import Circle, Polygon
 from tetherlift.analysis.contacts import contact_events
 from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
 from tetherlift.analysis.metrics import tension_j1
+from tetherlift.contracts import CostTerm
 from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -182,14 +183,20 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
     gamma = np.linalg.norm(log.tension[rows], axis=2)
     j1_true = tension_j1(gamma)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    floor = 1e-7 * max(float(np.max(cost[:, 0], initial=0.0)), 1e-12)  # seven decades shown
-    top.semilogy(t, np.maximum(cost[:, 0], floor), lw=1.0, label="J1 of the estimated tensions")
+    j1_est = cost[:, CostTerm.J1_EST]
+    floor = 1e-7 * max(float(np.max(j1_est, initial=0.0)), 1e-12)  # seven decades shown
+    top.semilogy(t, np.maximum(j1_est, floor), lw=1.0, label="J1 of the estimated tensions")
     top.semilogy(t, np.maximum(j1_true, floor), lw=0.8, ls="--", label="J1 of the true tensions")
     top.set_ylabel("J1 [N^2]")
     top.set_title("Planning cost: tension sharing J1 (top), formation J2 (bottom)")
-    floor = 1e-7 * max(float(np.max(cost[:, 1], initial=0.0)), 1e-12)
-    bottom.semilogy(t, np.maximum(cost[:, 1], floor), color="k", lw=1.2, label="J2")
-    for part, label in ((2, "spacing"), (3, "obstacles"), (4, "target")):
+    floor = 1e-7 * max(float(np.max(cost[:, CostTerm.J2], initial=0.0)), 1e-12)
+    bottom.semilogy(t, np.maximum(cost[:, CostTerm.J2], floor), color="k", lw=1.2, label="J2")
+    parts = (
+        (CostTerm.J2_SPACING, "spacing"),
+        (CostTerm.J2_OBSTACLES, "obstacles"),
+        (CostTerm.J2_TARGET, "target"),
+    )
+    for part, label in parts:
         bottom.semilogy(t, np.maximum(cost[:, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
     bottom.set_ylabel("J2 [m^2/s]")
     bottom.set_xlabel("t [s]")

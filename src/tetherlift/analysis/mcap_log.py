@@ -28,6 +28,7 @@ from mcap.writer import Writer
 from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
 from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
 from tetherlift.analysis.scene import scene_rows, tension_rgba
+from tetherlift.contracts import CostTerm
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -233,8 +234,8 @@ def write_mcap(path: Path, log: RunLog, scenario: Scenario) -> Path:
                 "payload_m": _vec(log.payload_pos[k]),
                 "payload_swing_deg": float(swing[k]),
                 "tension_spread": float(tension_spread(gamma[k])),
-                "J1_est_N2": float(log.cost[k, 0]),
-                "J2_m2_s": float(log.cost[k, 1]),
+                "J1_est_N2": float(log.cost[k, CostTerm.J1_EST]),
+                "J2_m2_s": float(log.cost[k, CostTerm.J2]),
                 "contacts": {kind: int(contacts[kind][k]) for kind in KINDS},
                 "tensions_N": [float(g) for g in gamma[k]],
             }

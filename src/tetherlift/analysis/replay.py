@@ -28,6 +28,7 @@ import numpy as np
 from tetherlift.analysis.contacts import contacts_per_sample, system_clearances
 from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
 from tetherlift.analysis.scene import scene_rows, tension_rgba
+from tetherlift.contracts import CostTerm
 from tetherlift.errors import ConfigError
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
@@ -198,8 +199,8 @@ def _plots(rr, rec, log: RunLog, scenario: Scenario, gamma: np.ndarray) -> None:
                 rr, rec, f"plots/tension_est/{name}", seconds, np.percentile(estimate, q, axis=1)
             )
     _scalars(rr, rec, "plots/spread", seconds, tension_spread(gamma))
-    _scalars(rr, rec, "plots/J1", seconds, log.cost[:, 0])
-    _scalars(rr, rec, "plots/J2", seconds, log.cost[:, 1])
+    _scalars(rr, rec, "plots/J1", seconds, log.cost[:, CostTerm.J1_EST])
+    _scalars(rr, rec, "plots/J2", seconds, log.cost[:, CostTerm.J2])
     _scalars(rr, rec, "plots/swing_deg", seconds, payload_swing_deg(log))
     contacts = sum(contacts_per_sample(system_clearances(log, scenario)).values())
     _scalars(rr, rec, "plots/contacts", seconds, contacts)

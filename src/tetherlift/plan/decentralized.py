@@ -39,7 +39,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.contracts import PLANNER_COST_TERMS, PlannerReport
+from tetherlift.contracts import (
+    COST_J1,
+    COST_J2,
+    COST_J2_PARTS,
+    PLANNER_COST_TERMS,
+    PlannerReport,
+)
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
 from tetherlift.plan.admittance import (
@@ -207,10 +213,10 @@ def decentralized_step(dp, ds, obs, est, ref, report):
             ds.grad,
             ds.acc3,
             ds.soft,
-            ds.cost[2:],
+            ds.cost[COST_J2_PARTS:],
         )
         if i == 0:
-            ds.cost[1] = j2
+            ds.cost[COST_J2] = j2
         t = ds.tension_f[i]
         g = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (g - mean) * (g - mean)
@@ -223,7 +229,7 @@ def decentralized_step(dp, ds, obs, est, ref, report):
             ds.acc[i, a] = pp.k1 * (f1[a] + f2) - pp.k2 * ds.vel[i, a]
             ds.jerk[i, a] = 0.0
         limit_motion(pp, ds.vel[i], ds.acc[i], ds.jerk[i])
-    ds.cost[0] = j1
+    ds.cost[COST_J1] = j1
     for i in range(n):
         publish_and_integrate(pp, ds.pos, ds.vel, ds.acc, ds.jerk, ref, i)
     ds.steps[0] += 1

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.contracts import PLANNER_COST_TERMS, PlannerReport
+from tetherlift.contracts import COST_J1, PLANNER_COST_TERMS, PlannerReport
 from tetherlift.jit import kernel
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.routing import route_with_margin
@@ -114,7 +114,7 @@ def fixed_step(pp, ps, obs, est, ref, report):
         t = est.tension[i]
         gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (gamma - mean) * (gamma - mean)
-    ps.cost[0] = j1
+    ps.cost[COST_J1] = j1
     ps.steps[0] += 1
     if ps.steps[0] % pp.replan_every == 0:
         ps.replan[0] = True

@@ -71,6 +71,9 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.contracts import (
+    COST_J1,
+    COST_J2,
+    COST_J2_PARTS,
     PLANNER_COST_TERMS,
     EstimateArrays,
     PlannerReport,
@@ -196,7 +199,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
             ps.force1[i, a] = share * ps.direction[i, a]
         rate = pp.sign * kappa * (mean_rate - ps.share_rate[i])
         ps.share_rate[i] = rate if share == raw else 0.0
-    ps.cost[0] = j1
+    ps.cost[COST_J1] = j1
 
 
 @inline_kernel
@@ -286,7 +289,7 @@ def plan_step(pp, ps, obs, est, ref, report):
         current_goal(ps, obs.target, goal)
         watch_progress(pp, ps, goal)
         current_goal(ps, obs.target, goal)
-        ps.cost[1] = cost_gradient(
+        ps.cost[COST_J2] = cost_gradient(
             pp,
             ps.pos,
             obs.obstacle_center,
@@ -297,12 +300,12 @@ def plan_step(pp, ps, obs, est, ref, report):
             ps.grad,
             scratch[:3],
             ps.soft,
-            ps.cost[2:],
+            ps.cost[COST_J2_PARTS:],
         )
         extra = separation_guard(pp, ps.pos, obs.uav_pos, ps.grad)
         extra += payload_inside_term(pp, ps.pos, ps.payload_offset, ps.grad)
-        ps.cost[1] += extra
-        ps.cost[2] += extra
+        ps.cost[COST_J2] += extra
+        ps.cost[COST_J2_PARTS] += extra  # a spacing term
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
             share_rate = ps.share_rate[i]
