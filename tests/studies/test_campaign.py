@@ -56,6 +56,11 @@ def test_a_wrong_campaign_file_names_the_field(tmp_path):
     path.write_text(yaml.safe_dump({"name": "x", "draws": {"payload.mass": [1, 2]}}))
     with pytest.raises(ConfigError, match=r"missions: give a number of random missions"):
         load_campaign(path)
+    path.write_text(yaml.safe_dump({"name": "x", "mission": 5}))  # a typo
+    with pytest.raises(
+        ConfigError, match=r"c.yaml: mission: unknown field \(did you mean missions"
+    ):
+        load_campaign(path)
     # its name names the output folder: never a path out of results/
     path.write_text(yaml.safe_dump({"name": "../../escape", "missions": 2}))
     with pytest.raises(ConfigError, match=r"c.yaml: name: a name, not a path"):

@@ -272,11 +272,11 @@ def _models_in(annotation) -> list[type[BaseModel]]:
     return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
 
 
-def known_fields(path: tuple) -> list[str]:
-    """The fields a scenario accepts at ``path`` (a pydantic error's location, without the
-    unknown field itself)."""
+def known_fields(path: tuple, root: type[BaseModel] | None = None) -> list[str]:
+    """The fields a ``root`` model (default a :class:`Scenario`) accepts at ``path`` (a
+    pydantic error's location, without the unknown field itself)."""
     tags = {**PLANNER_KINDS, **CONTROLLER_KINDS, **SENSOR_KINDS}
-    models: list[type[BaseModel]] = [Scenario]
+    models: list[type[BaseModel]] = [Scenario if root is None else root]
     for part in path:
         if isinstance(part, int) or part in ("all", "per-uav"):
             continue
@@ -297,16 +297,16 @@ def _shown(value) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _describe(error: dict) -> str:
+def _describe(error: dict, root: type[BaseModel] | None) -> str:
     """One error as ``field: what is wrong (got the value)``; an unknown field with the one
-    it may stand for, or the known ones."""
+    it may stand for, or the known ones (of ``root``, default a Scenario)."""
     where = _field_path(error["loc"])
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] == "missing":
         message = "required field is missing"
     elif error["type"] == "extra_forbidden":
         name = str(error["loc"][-1])
-        known = known_fields(error["loc"][:-1])
+        known = known_fields(error["loc"][:-1], root)
         close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
         message = "unknown field" + (
             f" (did you mean {close[0]}?)" if close else f" (known: {', '.join(known)})"
@@ -336,11 +336,17 @@ def validate_scenario(
         with allow_code_in(allow_code, folder):
             return Scenario.model_validate(data)
     except ValidationError as err:
-        errors = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")
-        listed = [_describe(e) for e in errors[:MAX_LISTED]]
-        if len(errors) > MAX_LISTED:
-            listed.append(f"and {len(errors) - MAX_LISTED} more")
-        raise ConfigError(f"{source}: {'; '.join(listed)}") from None
+        raise ConfigError(f"{source}: {describe_errors(err)}") from None
+
+
+def describe_errors(err: ValidationError, root: type[BaseModel] | None = None) -> str:
+    """Every error of ``err`` in one line: unknown fields first, up to MAX_LISTED, then a
+    count (``root``: the model validated, default a Scenario)."""
+    errors = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")
+    listed = [_describe(e, root) for e in errors[:MAX_LISTED]]
+    if len(errors) > MAX_LISTED:
+        listed.append(f"and {len(errors) - MAX_LISTED} more")
+    return "; ".join(listed)
 
 
 def builtin_names() -> list[str]:

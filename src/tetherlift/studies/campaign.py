@@ -47,7 +47,12 @@ import tetherlift
 from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 from tetherlift.outputs import OutputLock, atomic_path, owned_dir, write_text_atomic
-from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
+from tetherlift.scenarios.config import (
+    Scenario,
+    describe_errors,
+    load_scenario,
+    validate_scenario,
+)
 from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
 from tetherlift.scenarios.parts import Name
 from tetherlift.scenarios.yamlfile import read_yaml
@@ -101,10 +106,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     try:
         return CampaignSpec.model_validate(data)
     except ValidationError as err:
-        first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        message = first["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"{path.name}: {where}: {message}") from None
+        raise ConfigError(f"{path.name}: {describe_errors(err, CampaignSpec)}") from None
 
 
 def campaign_missions(spec: CampaignSpec) -> list[tuple[str, dict, Scenario]]:
