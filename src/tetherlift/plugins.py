@@ -134,10 +134,9 @@ def plugin_buffer(plugin, name: str, factory: Callable[[], Any]):
 STEP_ARGUMENTS = {"planner": 6, "controller": 7}  # (params, state, signals...) of a step
 
 
-def _members(protocol) -> list[str]:
-    """The attributes and methods a protocol asks for."""
-    methods = [k for k, v in vars(protocol).items() if callable(v) and not k.startswith("_")]
-    return [*protocol.__annotations__, *methods]
+def _methods(protocol) -> list[str]:
+    """The methods a protocol asks for (its attributes are its annotations)."""
+    return [k for k, v in vars(protocol).items() if callable(v) and not k.startswith("_")]
 
 
 def check_plugin(plugin, role: str) -> None:
@@ -147,13 +146,14 @@ def check_plugin(plugin, role: str) -> None:
     signature is read through ``py_func``)."""
     protocol = Planner if role == "planner" else Controller
     name = type(plugin).__name__
-    missing = [m for m in _members(protocol) if not hasattr(plugin, m)]
+    methods = _methods(protocol)
+    missing = [m for m in [*protocol.__annotations__, *methods] if not hasattr(plugin, m)]
     if missing:
         raise ConfigError(
             f"{role}: {name} is not a {role}: it has no {', '.join(missing)} (see "
             f"tetherlift.plugins.{protocol.__name__})"
         )
-    for method in ("step", *(m for m in _members(protocol) if callable(getattr(protocol, m, 0)))):
+    for method in ("step", *methods):
         if not callable(getattr(plugin, method)):
             raise ConfigError(f"{role}: {name}.{method} is not callable")
     step = getattr(plugin.step, "py_func", plugin.step)

@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if not getattr(args, "allow_code", False):
         return _dispatch(args)
-    from tetherlift.scenarios.kinds import ALLOW_CODE_ENV
+    from tetherlift.scenarios.plugin_code import ALLOW_CODE_ENV
 
     before = os.environ.get(ALLOW_CODE_ENV)
     os.environ[ALLOW_CODE_ENV] = "1"  # inherited by a campaign's and a sweep's workers

@@ -47,7 +47,6 @@ from tetherlift.scenarios.kinds import (
     SmcSpec,
     TensionBalanceSpec,
 )
-from tetherlift.scenarios.kinds import allow_code as allow_code_in
 from tetherlift.scenarios.parts import (
     SENSOR_KINDS,
     CableSpec,
@@ -67,6 +66,7 @@ from tetherlift.scenarios.parts import (
     WindSpec,
     default_sensors,
 )
+from tetherlift.scenarios.plugin_code import allow_code as allow_code_in
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.sim.params import check_mass_ratio
 

@@ -157,16 +157,19 @@ def _row(label: str, settings: dict, metrics: dict) -> dict:
     return row
 
 
+def _key(value) -> str:
+    """A short hash of a JSON-ready value (mappings in sorted order)."""
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()[:16]
+
+
 def campaign_key(spec: CampaignSpec) -> str:
     """A hash of the campaign's definition and the package's version."""
-    text = json.dumps([spec.model_dump(mode="json"), tetherlift.__version__], sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return _key([spec.model_dump(mode="json"), tetherlift.__version__])
 
 
 def mission_key(scenario: Scenario) -> str:
     """A hash of what one mission flies."""
-    text = json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return _key(scenario.model_dump(mode="json"))
 
 
 def _digest(path: Path) -> str:
@@ -232,7 +235,7 @@ def gather(out: Path, labels: list[str]) -> pa.Table:
     return pa.concat_tables(tables, promote_options="permissive")
 
 
-def _check_owner(out: Path, spec: CampaignSpec, key: str) -> None:
+def _check_owner(out: Path, key: str) -> None:
     """Refuse a folder that holds another campaign (its key in ``campaign.json``)."""
     try:
         held = json.loads((out / "campaign.json").read_text())
@@ -262,7 +265,7 @@ def run_campaign(
     missions = campaign_missions(spec)
     key = campaign_key(spec)
     with OutputLock(out):
-        _check_owner(out, spec, key)
+        _check_owner(out, key)
         owned_dir(out / "table")
         owned_dir(out / "missions")
         header = {"campaign": spec.name, "key": key, "version": tetherlift.__version__}
