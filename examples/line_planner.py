@@ -36,8 +36,10 @@ class LineState(NamedTuple):
 
 
 @njit(cache=True)
-def line_step(params, state, obs, est, ref, report):
-    """Move the desired centroid towards the target at ``speed`` (slowing in the knee)."""
+def line_step(params, state, signals):
+    """Move the desired centroid towards the target at ``speed`` (slowing in the knee);
+    ``signals`` are tetherlift.contracts.PlannerSignals. Returns 0: no route is needed."""
+    obs, ref = signals.obs, signals.ref
     n = ref.pos.shape[0]
     if not state.started[0]:
         for a in range(3):
@@ -63,6 +65,7 @@ def line_step(params, state, obs, est, ref, report):
             ref.vel[i, a] = velocity
             ref.acc[i, a] = 0.0
             ref.jerk[i, a] = 0.0
+    return 0
 
 
 class LinePlanner:
@@ -81,7 +84,7 @@ class LinePlanner:
         self.notices = []
 
     def replan(self, observation):
-        """Never asked: this planner never sets ``report.replan``."""
+        """Never asked: this planner never returns REPLAN."""
 
     def waypoints_flown(self):
         return []

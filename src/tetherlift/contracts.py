@@ -29,7 +29,7 @@ Frames and units everywhere: world frame, z up, SI units; Euler angles ZYX store
 from __future__ import annotations
 
 from enum import IntEnum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -48,14 +48,21 @@ class LoopStatus(IntEnum):
     CABLE_TENSION_NONFINITE = 7
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
-    REPLAN = 201  # the planner asks for a route (not an error: the host routes and goes on)
-    UAV_LOST = 202  # the team called a UAV lost (not an error: the host re-forms the team)
+    REPLAN = 201  # a planner's step asks for a route (not an error: the host routes, goes on)
+    UAV_LOST = 202  # the loss monitor called a UAV lost (not an error: the team re-forms)
 
     @property
     def quantity(self) -> str:
         """What stopped being finite ("UAV position", ...), for the NONFINITE members."""
         name = self.name.removesuffix("_NONFINITE")
         return "" if name == self.name else name.replace("_", " ").lower().replace("uav", "UAV")
+
+
+# the statuses a box's step returns, as plain integers for the kernels
+STATUS_OK = int(LoopStatus.OK)
+STATUS_CONTROL_NONFINITE = int(LoopStatus.CONTROL_NONFINITE)
+STATUS_REPLAN = int(LoopStatus.REPLAN)
+STATUS_UAV_LOST = int(LoopStatus.UAV_LOST)
 
 
 class SensorReadings(NamedTuple):
@@ -166,7 +173,6 @@ class PlannerReport(NamedTuple):
     payload_est: np.ndarray  # (3,) m, where the planner believes the payload is
     route_index: np.ndarray  # (1,) int64, the waypoint it flies to (= waypoints: the target)
     stalls: np.ndarray  # (1,) int64, stalls noticed so far
-    replan: np.ndarray  # (1,) bool, set to ask the host for a route (LoopStatus.REPLAN)
 
 
 class ControllerReport(NamedTuple):
@@ -190,6 +196,73 @@ class Signals(NamedTuple):
     cmd: CommandArrays
     planner: PlannerReport
     controller: ControllerReport
+
+
+# The signals of each box's step. Every box of the loop is one function
+# ``step(params, state, signals) -> status``: ``params`` fixed, ``state`` its own and mutable,
+# ``signals`` one of these named tuples (read the fields marked in, write those marked out),
+# ``status`` a LoopStatus as an int (OK: carry on).
+
+
+class SensorSignals(NamedTuple):
+    """The sensors' (:func:`~tetherlift.sim.sensors.observe`): the only box that reads the
+    truth."""
+
+    model: Any  # in: the simulator's ModelArrays (obstacles, gravity)
+    truth: Any  # in: the simulator's StateArrays now
+    readings: SensorReadings  # out: the lab kind's IMU samples and frames of this step
+    obs: ObservationArrays  # out: the ideal kind's view of the team; the obstacles (both)
+
+
+class EstimatorSignals(NamedTuple):
+    """The state estimator's (:func:`~tetherlift.estimation.state_estimator.estimate_states`)."""
+
+    readings: SensorReadings  # in
+    obs: ObservationArrays  # out: each UAV's state now
+
+
+class PlannerSignals(NamedTuple):
+    """A planner's (:class:`~tetherlift.plugins.Planner`)."""
+
+    obs: ObservationArrays  # in
+    est: EstimateArrays  # in: the cables' tension estimates of the step before
+    ref: ReferenceArrays  # out (in on the first step: the reference taken over, at rest)
+    report: PlannerReport  # out
+
+
+class ControllerSignals(NamedTuple):
+    """A controller's (:class:`~tetherlift.plugins.Controller`)."""
+
+    obs: ObservationArrays  # in
+    ref: ReferenceArrays  # in
+    est: EstimateArrays  # out: each UAV's tension estimate (cable plus air)
+    cmd: CommandArrays  # out
+    report: ControllerReport  # out
+
+
+class AirSignals(NamedTuple):
+    """The air separation's (:func:`~tetherlift.estimation.air_separation.separate_air`)."""
+
+    ref: ReferenceArrays  # in
+    est: EstimateArrays  # in: the controller's
+    cable: EstimateArrays  # out: the cables' share
+
+
+class MonitorSignals(NamedTuple):
+    """The loss monitor's (:func:`~tetherlift.estimation.loss_monitor.watch_losses`; it
+    writes its :class:`LossReport` into its state)."""
+
+    obs: ObservationArrays  # in
+    est: EstimateArrays  # in: the controller's
+    ref: ReferenceArrays  # in
+
+
+class SimulatorSignals(NamedTuple):
+    """The truth simulator's (:func:`~tetherlift.sim.kernel.step_kernel`; its state is the
+    pair (StateArrays, Workspace))."""
+
+    cmd: CommandArrays  # in: before the actuators' limits
+    f_ext: np.ndarray  # in: (n, 3) N, an external world-frame force on each UAV
 
 
 def make_observation_arrays(n: int, m: int) -> ObservationArrays:
@@ -253,7 +326,6 @@ def make_planner_report() -> PlannerReport:
         payload_est=np.zeros(3),
         route_index=np.zeros(1, dtype=np.int64),
         stalls=np.zeros(1, dtype=np.int64),
-        replan=np.zeros(1, dtype=np.bool_),
     )
 
 

@@ -4,7 +4,11 @@ Both follow one pattern (RotorPy's controller template, typed, and split so that
 compile the step): an object holds fixed ``params`` and mutable ``state``, each a named tuple
 of numbers and numpy arrays, and names a ``step`` function that advances it by one control
 step, reading and writing only the signal buffers of :mod:`tetherlift.contracts`. The loop
-calls ``step(params, state, ...)`` once per control step (1 kHz by default).
+calls ``step(params, state, signals) -> status`` once per control step (1 kHz by default):
+``signals`` a named tuple (:class:`~tetherlift.contracts.PlannerSignals`,
+:class:`~tetherlift.contracts.ControllerSignals`), ``status`` a
+:class:`~tetherlift.contracts.LoopStatus` as an int, 0 to carry on. Every box of the loop
+(sensors, state estimator, simulator) has this contract.
 
 * If ``step`` is a numba-compiled function (``@numba.njit``, or :func:`tetherlift.jit.kernel`),
   the loop is compiled around it, with no dispatch cost: a loop is specialised per pair of
@@ -72,17 +76,21 @@ class ControllerContext:
 class Planner(Protocol):
     """Writes every UAV's desired motion from what the team knows.
 
-    ``step(params, state, obs, est, ref, report) -> None``, once per control step while the
-    planner is in charge:
+    ``step(params, state, signals) -> int``, once per control step while the planner is in
+    charge; ``signals`` a :class:`~tetherlift.contracts.PlannerSignals`:
 
-    * ``obs`` (:class:`~tetherlift.contracts.ObservationArrays`) and ``est``
-      (:class:`~tetherlift.contracts.EstimateArrays`): read only;
-    * ``ref`` (:class:`~tetherlift.contracts.ReferenceArrays`): on the planner's first step it
-      holds the reference the planner takes over (the desired positions at rest); the step
-      writes the desired position, velocity, acceleration and jerk (and yaw) of this step;
-    * ``report`` (:class:`~tetherlift.contracts.PlannerReport`): costs, payload estimate,
-      route progress for the log; setting ``report.replan[0]`` stops the compiled batch and
-      the host calls :meth:`replan` before it goes on.
+    * ``signals.obs`` (:class:`~tetherlift.contracts.ObservationArrays`) and ``signals.est``
+      (:class:`~tetherlift.contracts.EstimateArrays`, the cables' tension estimates): read
+      only;
+    * ``signals.ref`` (:class:`~tetherlift.contracts.ReferenceArrays`): on the planner's
+      first step it holds the reference the planner takes over (the desired positions at
+      rest); the step writes the desired position, velocity, acceleration and jerk (and yaw)
+      of this step;
+    * ``signals.report`` (:class:`~tetherlift.contracts.PlannerReport`): costs, payload
+      estimate, route progress for the log.
+
+    It returns 0, or ``LoopStatus.REPLAN`` to ask for a route: the compiled batch stops after
+    the step and the host calls :meth:`replan` before it goes on.
 
     ``notices`` lists what the set-up adapted or warns about; :meth:`waypoints_flown` the
     points (m) it flew to before the target (for ``metrics.json``).
@@ -90,11 +98,11 @@ class Planner(Protocol):
 
     params: Any
     state: Any
-    step: Callable[..., None]
+    step: Callable[..., int]
     notices: list[str]
 
     def replan(self, observation) -> None:
-        """Called when a step set ``report.replan`` (``observation``: the packed one)."""
+        """Called when a step returned REPLAN (``observation``: the packed one)."""
 
     def waypoints_flown(self) -> list[list[float]]:
         """The waypoints flown before the target, m."""
@@ -104,12 +112,13 @@ class Planner(Protocol):
 class Controller(Protocol):
     """Estimates the cable tensions and turns a reference into each UAV's commands.
 
-    ``step(params, state, obs, ref, est, cmd, report) -> bool``, once per control step:
-    reads ``obs`` and ``ref``; writes the tension estimates ``est`` the planner reads next,
-    the commands ``cmd`` (:class:`~tetherlift.contracts.CommandArrays`) and the ``report``
-    (:class:`~tetherlift.contracts.ControllerReport`). Returns False when its inputs or its
-    commands are not finite (the loop then stops with
-    :attr:`~tetherlift.contracts.LoopStatus.CONTROL_NONFINITE`).
+    ``step(params, state, signals) -> int``, once per control step; ``signals`` a
+    :class:`~tetherlift.contracts.ControllerSignals`: reads ``obs`` and ``ref``; writes the
+    tension estimates ``est`` the planner reads next, the commands ``cmd``
+    (:class:`~tetherlift.contracts.CommandArrays`) and the ``report``
+    (:class:`~tetherlift.contracts.ControllerReport`). Returns 0, or
+    ``LoopStatus.CONTROL_NONFINITE`` when its inputs or its commands are not finite (the loop
+    then stops).
 
     ``notices`` lists warnings (for example gain conditions not met); ``margins`` the
     :class:`~tetherlift.control.gains.ConditionMargins` of its gains, or None.
@@ -117,7 +126,7 @@ class Controller(Protocol):
 
     params: Any
     state: Any
-    step: Callable[..., bool]
+    step: Callable[..., int]
     notices: list[str]
     margins: Any
 
@@ -131,7 +140,7 @@ def plugin_buffer(plugin, name: str, factory: Callable[[], Any]):
     return factory() if buffer is None else buffer
 
 
-STEP_ARGUMENTS = {"planner": 6, "controller": 7}  # (params, state, signals...) of a step
+STEP_ARGUMENTS = 3  # (params, state, signals) of every step
 
 
 def _methods(protocol) -> list[str]:
@@ -157,13 +166,13 @@ def check_plugin(plugin, role: str) -> None:
         if not callable(getattr(plugin, method)):
             raise ConfigError(f"{role}: {name}.{method} is not callable")
     step = getattr(plugin.step, "py_func", plugin.step)
-    count = STEP_ARGUMENTS[role]
     try:
-        inspect.signature(step).bind(*range(count))
+        inspect.signature(step).bind(*range(STEP_ARGUMENTS))
     except TypeError:
         raise ConfigError(
-            f"{role}: {name}.step{inspect.signature(step)} cannot take the {count} arguments "
-            f"of a {role}'s step (see tetherlift.plugins.{protocol.__name__})"
+            f"{role}: {name}.step{inspect.signature(step)} cannot take the arguments "
+            f"(params, state, signals) of a {role}'s step (see "
+            f"tetherlift.plugins.{protocol.__name__})"
         ) from None
     except ValueError:
         pass  # a builtin without a signature: the loop's own call will tell

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tetherlift.analysis.metrics import compute_metrics, tension_spread
-from tetherlift.contracts import make_estimate_arrays
+from tetherlift.contracts import AirSignals, make_estimate_arrays
 from tetherlift.control.reference import hold_reference
 from tetherlift.estimation.air_separation import AirSeparation, separate_air
 from tetherlift.scenarios.config import load_scenario, validate_scenario
@@ -36,7 +36,7 @@ def test_a_common_push_shared_by_mass_is_taken_out_exactly(seed):
     ref = hold_reference(np.zeros((n, 3)))
     ref.acc[:] = acc
     params, state = AirSeparation().build(team, 1e-3)
-    separate_air(params, state, ref, est, cable)
+    separate_air(params, state, AirSignals(ref, est, cable))
     assert np.allclose(cable.tension, tension, rtol=0.0, atol=1e-12)
     assert np.array_equal(cable.tension_rate, est.tension_rate)
     # a UAV out of the team keeps what its observer reads and takes no share of the air
@@ -47,7 +47,7 @@ def test_a_common_push_shared_by_mass_is_taken_out_exactly(seed):
     drag = np.zeros((n, 3))
     drag[keep] = team.mass[keep, None] / team.mass[keep].sum() * push
     est.tension[:] = tension - drag
-    separate_air(params, state, ref, est, cable)
+    separate_air(params, state, AirSignals(ref, est, cable))
     assert np.allclose(cable.tension, tension, rtol=0.0, atol=1e-12)
     assert np.array_equal(cable.tension[2], est.tension[2])
 
@@ -59,10 +59,10 @@ def test_the_airs_estimate_is_low_passed_over_its_filter_time():
     ref = hold_reference(np.zeros((3, 3)))
     dt, filter_s = 1e-3, 0.5
     params, state = AirSeparation(filter_s=filter_s).build(team, dt)
-    separate_air(params, state, ref, est, cable)  # starts from still air
+    separate_air(params, state, AirSignals(ref, est, cable))  # starts from still air
     est.tension[:, 0] -= 1.0  # a step of 3 N of air along x on the team
     for _ in range(round(filter_s / dt)):
-        separate_air(params, state, ref, est, cable)
+        separate_air(params, state, AirSignals(ref, est, cable))
     assert state.air_force[0] == pytest.approx(3.0 * (1.0 - np.exp(-1.0)), rel=1e-3)
 
 

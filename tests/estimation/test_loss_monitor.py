@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import ring
-from tetherlift.contracts import make_estimate_arrays, make_observation_arrays
+from tetherlift.contracts import MonitorSignals, make_estimate_arrays, make_observation_arrays
 from tetherlift.control.reference import hold_reference
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor, watch_losses
 from tetherlift.vehicles import UavTeam
@@ -36,7 +36,7 @@ def _watch(monitor, team, start, obs, est, ref, seconds, change=None):
         if change is not None:
             change(t)
         looks = k % mp.check_steps == 0  # as the loop calls it
-        if looks and watch_losses(mp, ms, obs, est, ref) and called is None:
+        if looks and watch_losses(mp, ms, MonitorSignals(obs, est, ref)) and called is None:
             called = t
     return mp, ms, called
 

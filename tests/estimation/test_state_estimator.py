@@ -10,7 +10,12 @@ from filterpy.kalman import KalmanFilter
 from scipy.stats import chi2
 
 from tests.conftest import ring
-from tetherlift.contracts import make_observation_arrays, make_sensor_readings
+from tetherlift.contracts import (
+    EstimatorSignals,
+    SensorSignals,
+    make_observation_arrays,
+    make_sensor_readings,
+)
 from tetherlift.estimation.state_estimator import (
     StateEstimator,
     estimate_states,
@@ -81,7 +86,7 @@ def test_on_linear_data_the_filter_is_filterpys_kalman_filter_to_1e_9():
         readings.frame_time[0] = t[k]
         readings.frame_pos[0] = frames[k]
         readings.frame_quat[0] = (1.0, 0.0, 0.0, 0.0)
-        estimate_states(params, state, readings, obs)
+        estimate_states(params, state, EstimatorSignals(readings, obs))
         if k == 0:
             continue
         for c, kf in enumerate(filters):
@@ -120,8 +125,8 @@ def _estimate_now(loop: ClosedLoop):
     and its covariance at the same instant as the truth."""
     model, st = loop.sim.arrays
     readings, obs = loop.signals.readings, loop.signals.obs
-    observe(model, st, loop.sensor, readings, obs)
-    estimate_states(*loop.estimator, readings, obs)
+    observe(*loop.sensor, SensorSignals(model, st, readings, obs))
+    estimate_states(*loop.estimator, EstimatorSignals(readings, obs))
     cov = position_velocity_covariance(*loop.estimator)
     truth = np.stack([st.uav_pos, st.uav_vel], axis=2)  # (n, 3, 2)
     estimate = np.stack([obs.uav_pos, obs.uav_vel], axis=2)

@@ -119,8 +119,8 @@ class _Incomplete:
         self.params, self.state, self.notices = (), (), []
 
     @staticmethod
-    def step(params, state, obs, est, ref, report):
-        pass
+    def step(params, state, signals):
+        return 0
 
     def replan(self, observation):
         pass
@@ -128,8 +128,8 @@ class _Incomplete:
 
 class _WrongStep(_Incomplete):
     @staticmethod
-    def step(params, state, obs):
-        pass
+    def step(params, state, obs, est, ref, report):  # the positional form of old
+        return 0
 
     def waypoints_flown(self):
         return []
@@ -145,7 +145,9 @@ def test_a_planner_is_checked_before_it_flies():
     ):
         ClosedLoop(sim, planner=_Incomplete)
     with pytest.raises(
-        ConfigError, match=r"planner: _WrongStep.step\(params, state, obs\) cannot take the 6"
+        ConfigError,
+        match=r"planner: _WrongStep.step\(params, state, obs, est, ref, report\) cannot take the "
+        r"arguments \(params, state, signals\)",
     ):
         ClosedLoop(sim, planner=_WrongStep)
 

@@ -101,7 +101,7 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
     """Sensor -> FormationPlanner -> FlightStack -> air separation -> Simulator.step, one
     Python call each per step (how a user swaps in their own controller), gives the compiled
     loop's trajectory."""
-    from tetherlift.contracts import make_estimate_arrays
+    from tetherlift.contracts import AirSignals, make_estimate_arrays
     from tetherlift.control import FlightStack
     from tetherlift.estimation.air_separation import AirSeparation, separate_air
     from tetherlift.sim.sensors import Sensor
@@ -121,7 +121,7 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
         observation = sensor.observe()
         ref = planner.update(observation, cable.tension, cable.tension_rate)
         thrust, torque = stack.update(observation, ref)
-        separate_air(air_params, air_state, ref, stack.estimates, cable)
+        separate_air(air_params, air_state, AirSignals(ref, stack.estimates, cable))
         sensor.record_commands(thrust, torque)
         state = sim.step(thrust, torque)
     np.testing.assert_allclose(state.uav_pos, log.uav_pos[-1], rtol=0, atol=1e-9)

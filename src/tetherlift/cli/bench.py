@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from tetherlift.contracts import EstimatorSignals
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.jit import kernel
 from tetherlift.loop import ClosedLoop
@@ -137,11 +138,12 @@ def _bench_obstacles(n: int) -> list[Cylinder]:
 def _run_estimator(params, es, readings, obs, frame_every, steps):
     """``steps`` steps of the state estimator alone on the last readings, a frame arriving
     every ``frame_every`` steps (as the motion capture's rate gives them)."""
+    signals = EstimatorSignals(readings, obs)
     for k in range(steps):
         for i in range(readings.frame_new.shape[0]):
             readings.frame_new[i] = k % frame_every == 0
             readings.frame_time[i] = readings.time[0]
-        estimate_states(params, es, readings, obs)
+        estimate_states(params, es, signals)
         readings.time[0] += params.dt
 
 

@@ -33,7 +33,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.contracts import CommandArrays, ControllerReport, EstimateArrays
+from tetherlift.contracts import (
+    STATUS_CONTROL_NONFINITE,
+    CommandArrays,
+    ControllerReport,
+    EstimateArrays,
+)
 from tetherlift.control.attitude import command_torques, euler_model_torque
 from tetherlift.control.gains import ControlGains, check_gains, gain_notices
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
@@ -190,12 +195,15 @@ def _vee_antisym(a, b):
 
 
 @kernel
-def geometric_step(params, cs, obs, ref, est, cmd, report):
+def geometric_step(params, cs, signals):
     """One control step for the whole team (the :class:`~tetherlift.plugins.Controller`
-    step; ``est``, ``cmd`` and ``report`` are views of ``cs``). Returns False, changing
-    nothing, if the inputs are not finite, and False if a command came out non-finite."""
+    step; ``signals`` a :class:`~tetherlift.contracts.ControllerSignals` whose ``est``,
+    ``cmd`` and ``report`` are views of ``cs``). Returns CONTROL_NONFINITE, changing nothing,
+    if the inputs are not finite, and CONTROL_NONFINITE if a command came out non-finite;
+    else 0."""
+    obs, ref = signals.obs, signals.ref
     if not inputs_finite(obs, ref):
-        return False
+        return STATUS_CONTROL_NONFINITE
     n = obs.uav_pos.shape[0]
     l1, l2 = params.observer_l1, params.observer_l2
     first = not cs.started[0]
@@ -278,7 +286,7 @@ def geometric_step(params, cs, obs, ref, est, cmd, report):
     propagate_observer(
         l1, l2, params.dt, cs.known_force, cs.tension_est, cs.tension_rate_est, cs.xi1, cs.xi2
     )
-    return finite
+    return 0 if finite else STATUS_CONTROL_NONFINITE
 
 
 class GeometricController:

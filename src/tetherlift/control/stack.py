@@ -18,8 +18,10 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift.contracts import (
+    STATUS_CONTROL_NONFINITE,
     CommandArrays,
     ControllerReport,
+    ControllerSignals,
     EstimateArrays,
     ReferenceArrays,
 )
@@ -156,16 +158,19 @@ def stack_signals(cs: ControlState) -> tuple[EstimateArrays, CommandArrays, Cont
 
 
 @kernel
-def smc_step(params, cs, obs, ref, est, cmd, report):
+def smc_step(params, cs, signals):
     """One control step for the whole team: estimate, position law, attitude law, commands
-    (the :class:`~tetherlift.plugins.Controller` step; ``est``, ``cmd`` and ``report`` are
-    :func:`stack_signals` of ``cs``, written through the state).
+    (the :class:`~tetherlift.plugins.Controller` step; ``signals`` a
+    :class:`~tetherlift.contracts.ControllerSignals` whose ``est``, ``cmd`` and ``report``
+    are :func:`stack_signals` of ``cs``, written through the state).
 
-    Returns False, leaving the state and the last commands untouched, if the observation or
-    the reference is not finite, and False if a command came out non-finite.
+    Returns CONTROL_NONFINITE, leaving the state and the last commands untouched, if the
+    observation or the reference is not finite, and CONTROL_NONFINITE if a command came out
+    non-finite; else 0.
     """
+    obs, ref = signals.obs, signals.ref
     if not inputs_finite(obs, ref):
-        return False
+        return STATUS_CONTROL_NONFINITE
     n = obs.uav_pos.shape[0]
     l1, l2 = params.observer_l1, params.observer_l2
     first = not cs.started[0]
@@ -198,7 +203,7 @@ def smc_step(params, cs, obs, ref, est, cmd, report):
     propagate_observer(
         l1, l2, params.dt, cs.known_force, cs.tension_est, cs.tension_rate_est, cs.xi1, cs.xi2
     )
-    return finite
+    return 0 if finite else STATUS_CONTROL_NONFINITE
 
 
 class FlightStack:
@@ -253,16 +258,10 @@ class FlightStack:
             raise ConfigError(f"observation: {observation.n} UAVs, the stack flies {self.n}")
         if not isinstance(reference, ReferenceArrays):
             raise TypeError(f"reference: expected ReferenceArrays, got {type(reference).__name__}")
-        ok = smc_step(
-            self.params,
-            self.state,
-            observation.pack(),
-            reference,
-            self.estimates,
-            self.commands,
-            self.report,
+        signals = ControllerSignals(
+            observation.pack(), reference, self.estimates, self.commands, self.report
         )
-        if not ok:
+        if smc_step(self.params, self.state, signals) != 0:
             raise ConfigError(
                 f"observation at t = {observation.time:.3f} s (or the reference) is not "
                 "finite: no commands computed"

@@ -28,13 +28,16 @@ class CorrectedState(NamedTuple):
 
 
 @kernel
-def corrected_step(pp, ps, obs, est, ref, report):
-    """The planner's step, then the offsets added to the desired accelerations."""
-    plan_step(pp.inner, ps.inner, obs, est, ref, report)
+def corrected_step(pp, ps, signals):
+    """The planner's step, then the offsets added to the desired accelerations; returns the
+    planner's status."""
+    status = plan_step(pp.inner, ps.inner, signals)
+    ref = signals.ref
     for i in range(ref.acc.shape[0]):
         for a in range(3):
             ref.acc[i, a] += ps.offset[i, a]
             ps.inner.vel[i, a] += pp.dt * ps.offset[i, a]
+    return status
 
 
 class CorrectedPlanner:

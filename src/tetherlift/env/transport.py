@@ -128,7 +128,6 @@ class TransportEnv(gymnasium.Env):
         status = self._advance(goal_step - int(st.step[0]))
         while status == LoopStatus.REPLAN:
             self.planner.replan(self.loop.signals.obs)
-            self.loop.signals.planner.replan[0] = False
             status = self._advance(goal_step - int(st.step[0]))
         time_s = float(st.time[0])
         readout(self._read)

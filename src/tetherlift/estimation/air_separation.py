@@ -93,10 +93,16 @@ class AirSeparation:
 
 
 @inline_kernel
-def separate_air(ap, state, ref, est, cable):
-    """Write the cables' tensions ``cable`` (an :class:`EstimateArrays`) from the controller's
-    estimates ``est`` (cable plus air) and the reference ``ref`` of the step. UAVs no longer
-    in the team keep their estimates as they are and take no share."""
+def separate_air(ap, state, signals):
+    """The air separation's box of the loop (``signals`` an
+    :class:`~tetherlift.contracts.AirSignals`): write the cables' tensions ``signals.cable``
+    from the controller's estimates ``signals.est`` (cable plus air) and the reference
+    ``signals.ref`` of the step. UAVs no longer in the team keep their estimates as they are
+    and take no share. Disabled, it does nothing (the planner reads the controller's
+    estimates). Returns 0 (LoopStatus.OK)."""
+    if not ap.enabled:
+        return 0
+    ref, est, cable = signals.ref, signals.est, signals.cable
     n = est.tension.shape[0]
     members = 0
     mass_total = 0.0
@@ -135,6 +141,7 @@ def separate_air(ap, state, ref, est, cable):
             air = share * state.air_force[c] if c < 2 else 0.0
             cable.tension[i, c] = est.tension[i, c] + air
             cable.tension_rate[i, c] = est.tension_rate[i, c]
+    return 0
 
 
 def cable_buffers(est: EstimateArrays, ap: AirParams) -> EstimateArrays:

@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from tetherlift.contracts import LossReport, make_loss_report
+from tetherlift.contracts import STATUS_UAV_LOST, LossReport, make_loss_report
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -209,13 +209,16 @@ def _median(values, count):
 
 
 @kernel
-def watch_losses(mp, ms, obs, est, ref) -> bool:
-    """One look of the loss monitor, to be called every ``check_steps`` control steps; True
-    when a UAV was called lost at this look. A UAV is measured against the median of the team still
-    flying (its tension, its tracking error), so one UAV gone wrong does not make the others
-    look wrong, and a transient the whole team shares is no loss."""
+def watch_losses(mp, ms, signals) -> int:
+    """One look of the loss monitor (its box of the loop; ``signals`` a
+    :class:`~tetherlift.contracts.MonitorSignals`), to be called every ``check_steps``
+    control steps. Returns UAV_LOST when a UAV was called lost at this look, else 0. A UAV
+    is measured against the median of the team still flying (its tension, its tracking
+    error), so one UAV gone wrong does not make the others look wrong, and a transient the
+    whole team shares is no loss."""
     if not mp.enabled:
-        return False
+        return 0
+    obs, est, ref = signals.obs, signals.est, signals.ref
     ms.steps[0] += mp.check_steps  # called once a look (the loop skips the steps between)
     quiet = ms.steps[0] < ms.quiet_until[0]  # the counters run; no loss is called
     n = obs.uav_pos.shape[0]
@@ -232,7 +235,7 @@ def watch_losses(mp, ms, obs, est, ref) -> bool:
             ms.scratch[count] = ms.gamma[i]
             count += 1
     if count < 3:
-        return False
+        return 0
     carried = _median(ms.scratch, count)
     count = 0
     for i in range(n):
@@ -272,4 +275,4 @@ def watch_losses(mp, ms, obs, est, ref) -> bool:
             report.cause[i] = cause
             report.detected_at_s[i] = obs.time[0]
             newly = True
-    return newly
+    return STATUS_UAV_LOST if newly else 0

@@ -452,13 +452,15 @@ def _fuse(params, es, readings, i):
 
 
 @inline_kernel
-def estimate_states(params, es, readings, obs):
-    """One step of every UAV's filter: take the step's IMU samples and arriving frames from
-    ``readings``, write each UAV's state now into ``obs`` (position, velocity, Euler angles
-    and rates, body rates) and ``obs.time``. A disabled estimator (ideal sensors) does
-    nothing."""
+def estimate_states(params, es, signals):
+    """One step of every UAV's filter (the state estimator's box of the loop; ``signals`` an
+    :class:`~tetherlift.contracts.EstimatorSignals`): take the step's IMU samples and
+    arriving frames from ``signals.readings``, write each UAV's state now into
+    ``signals.obs`` (position, velocity, Euler angles and rates, body rates, and the time).
+    A disabled estimator (ideal sensors) does nothing. Returns 0 (LoopStatus.OK)."""
     if not params.enabled:
-        return
+        return 0
+    readings, obs = signals.readings, signals.obs
     n = readings.gyro.shape[0]
     if not es.started[0]:
         _start(params, es, readings)
@@ -516,6 +518,7 @@ def estimate_states(params, es, readings, obs):
         obs.body_rate[i, 0], obs.body_rate[i, 1], obs.body_rate[i, 2] = wx, wy, wz
     obs.time[0] = readings.time[0]
     es.steps[0] = step + 1
+    return 0
 
 
 def position_velocity_covariance(params: EstimatorParams, es: EstimatorState) -> np.ndarray:

@@ -31,7 +31,7 @@ class LoopArguments(NamedTuple):
     signals: Any  # the Signals between the stages
     planner: Any  # the planner's (params, state)
     controller: Any  # the controller's (params, state)
-    script: Any  # the scripted reference before the planner: (base, delta, profile)
+    script: Any  # the scripted phase before the planner: (ScriptParams, its clock)
     plan_start_step: int  # the step the planner takes over at
     f_ext: Any  # (n, 3) N, a constant external force on each UAV
     log: Any  # the LogArrays rows are written into

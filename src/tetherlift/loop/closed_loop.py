@@ -28,7 +28,6 @@ from tetherlift.contracts import (
 )
 from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
-from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
@@ -36,12 +35,11 @@ from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.loop.bound import LoopArguments, bind
 from tetherlift.loop.compiled import is_compiled, loop_runner
 from tetherlift.observation import Observation
-from tetherlift.plan.gains import PlannerGains
-from tetherlift.plan.planner import FormationPlanner
 from tetherlift.plan.scripted import (
     FormationTransition,
     FormationTranslation,
     HoldPlanner,
+    ScriptParams,
     hold_profile,
 )
 from tetherlift.plugins import ControllerContext, PlannerContext, check_plugin, plugin_buffer
@@ -50,15 +48,13 @@ from tetherlift.sim.sensors import LabSensors, MotionCapture
 from tetherlift.sim.simulator import Simulator
 from tetherlift.validation import as_array
 
-PlannerChoice = PlannerGains | Callable[[PlannerContext], object] | None
+PlannerChoice = Callable[[PlannerContext], object] | None
 ControllerChoice = Callable[[ControllerContext], object] | None
 
 
 def _build_planner(planner: PlannerChoice, context: PlannerContext):
     if planner is None:
         return HoldPlanner()
-    if isinstance(planner, PlannerGains):
-        return FormationPlanner.from_context(context, planner)
     built = planner(context)
     check_plugin(built, "planner")
     return built
@@ -112,12 +108,14 @@ class ClosedLoop:
         the planner and the log read the cables' share, the controller its full estimate.
     reference : a scripted reference (:class:`FormationTranslation` or
         :class:`FormationTransition`), or ``None`` to hold the start positions.
-    planner : :class:`PlannerGains` to fly the paper's planner with them, a callable that
-        builds a :class:`~tetherlift.plugins.Planner` from a
-        :class:`~tetherlift.plugins.PlannerContext` (a planner spec's ``build``), or ``None``
-        for the scripted reference alone.
+    planner : a callable that builds a :class:`~tetherlift.plugins.Planner` from a
+        :class:`~tetherlift.plugins.PlannerContext` (a planner spec's ``build``, a plug-in
+        class, or :class:`~tetherlift.plan.gains.PlannerGains`, which build the paper's
+        planner), or ``None`` for the scripted reference alone. The loop knows no planner:
+        it flies what this builds.
     controller : a callable that builds a :class:`~tetherlift.plugins.Controller` from a
-        :class:`~tetherlift.plugins.ControllerContext`; default the paper's flight stack.
+        :class:`~tetherlift.plugins.ControllerContext`; default ``gains`` (a
+        :class:`ControlGains` builds the paper's flight stack).
     plan_start_s : when the planner takes over, s (default: when the scripted reference ends,
         or at once); it starts at rest from the reference it takes over.
     target : (3,) m, the transport target written into every observation.
@@ -159,11 +157,10 @@ class ClosedLoop:
     ) -> None:
         self.sim = sim
         control_context = ControllerContext(sim.team, sim.dt, sim.state.uav_pos.copy())
-        if controller is None:
-            self.controller = FlightStack.from_context(control_context, gains)
-        else:
-            self.controller = controller(control_context)
-            check_plugin(self.controller, "controller")
+        if controller is None:  # the gains build the paper's flight stack
+            controller = ControlGains() if gains is None else gains
+        self.controller = controller(control_context)
+        check_plugin(self.controller, "controller")
         sensors = MotionCapture() if sensors is None else sensors
         self.sensor = sensors.build(sim.n, sim.dt)
         if estimator is None:
@@ -177,6 +174,7 @@ class ClosedLoop:
         self.floor_height_m = None if floor_height_m is None else float(floor_height_m)
         self.setting_down = False  # the team is setting the payload down (a UAV not following)
         self.base = sim.state.uav_pos.copy()
+        self._script_clock = np.zeros(1, dtype=np.int64)  # the scripted phase's state
         self.reference = reference
         self._profile_rows = None
         self.delta = np.zeros_like(self.base) if reference is None else reference.delta(self.base)
@@ -259,7 +257,6 @@ class ClosedLoop:
             if status != LoopStatus.REPLAN:
                 return status
             self.planner.replan(self.signals.obs)
-            self.signals.planner.replan[0] = False
 
     def _reform(self) -> None:
         """After the team called a UAV lost: send the lost ones clear (climb, then hold), and
@@ -320,7 +317,9 @@ class ClosedLoop:
         """``run_steps``'s arguments for a batch ending at ``end_step`` (but the last two)."""
         sim = self.sim
         model, st = sim.arrays
-        script = (self.base, self.delta, self._profile(min(end_step, self.plan_start_step)))
+        profile = self._profile(min(end_step, self.plan_start_step))
+        self._script_clock[0] = st.step[0]
+        script = (ScriptParams(self.base, self.delta, profile), self._script_clock)
         return LoopArguments(
             model=model,
             st=st,

@@ -100,7 +100,6 @@ class DecentralizedState(NamedTuple):
     payload_est: np.ndarray  # (3,) zeros
     route_index: np.ndarray  # (1,)
     stalls: np.ndarray  # (1,)
-    replan: np.ndarray  # (1,) never set
 
 
 MODULUS = 2147483647  # 2^31 - 1, the Park-Miller generator's
@@ -153,9 +152,10 @@ def _communicate(dp, ds, round_, gamma):
 
 
 @kernel
-def decentralized_step(dp, ds, obs, est, ref, report):
+def decentralized_step(dp, ds, signals):
     """One control step of every UAV's own planner (the :class:`~tetherlift.plugins.Planner`
-    step; ``report`` is a view of ``ds``)."""
+    step; ``signals.report`` is a view of ``ds``). Returns 0: it never asks for a route."""
+    obs, est, ref = signals.obs, signals.est, signals.ref
     pp = dp.inner
     n = ds.pos.shape[0]
     if not ds.started[0]:
@@ -233,6 +233,7 @@ def decentralized_step(dp, ds, obs, est, ref, report):
     for i in range(n):
         publish_and_integrate(pp, ds.pos, ds.vel, ds.acc, ds.jerk, ref, i)
     ds.steps[0] += 1
+    return 0
 
 
 @kernel
@@ -352,10 +353,9 @@ class DecentralizedPlanner:
             payload_est=f(3),
             route_index=np.zeros(1, dtype=np.int64),
             stalls=np.zeros(1, dtype=np.int64),
-            replan=np.zeros(1, dtype=np.bool_),
         )
         ds = self.state
-        self.report = PlannerReport(ds.cost, ds.payload_est, ds.route_index, ds.stalls, ds.replan)
+        self.report = PlannerReport(ds.cost, ds.payload_est, ds.route_index, ds.stalls)
 
     def replan(self, observation) -> None:
         """Never asked: this planner does not route."""

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.contracts import COST_J1, PLANNER_COST_TERMS, PlannerReport
+from tetherlift.contracts import COST_J1, PLANNER_COST_TERMS, STATUS_REPLAN, PlannerReport
 from tetherlift.jit import kernel
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.routing import route_with_margin
@@ -62,9 +62,11 @@ class FixedState(NamedTuple):
 
 
 @kernel
-def fixed_step(pp, ps, obs, est, ref, report):
+def fixed_step(pp, ps, signals):
     """One control step of the rigid formation (the :class:`~tetherlift.plugins.Planner`
-    step; ``report`` is a view of ``ps``)."""
+    step; ``signals.report`` is a view of ``ps``). Returns REPLAN when it needs a route
+    (on its first step, then every ``replan_every`` steps), else 0."""
+    obs, est, ref = signals.obs, signals.est, signals.ref
     n = ref.pos.shape[0]
     if not ps.started[0]:
         for a in range(3):
@@ -118,6 +120,7 @@ def fixed_step(pp, ps, obs, est, ref, report):
     ps.steps[0] += 1
     if ps.steps[0] % pp.replan_every == 0:
         ps.replan[0] = True
+    return STATUS_REPLAN if ps.replan[0] else 0
 
 
 class FixedFormationPlanner:
@@ -186,7 +189,7 @@ class FixedFormationPlanner:
             replan=np.zeros(1, dtype=np.bool_),
         )
         ps = self.state
-        self.report = PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls, ps.replan)
+        self.report = PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls)
         self._flown: list[list[float]] = []  # route points passed before the current route
 
     def replan(self, observation) -> None:

@@ -75,8 +75,10 @@ from tetherlift.contracts import (
     COST_J2,
     COST_J2_PARTS,
     PLANNER_COST_TERMS,
+    STATUS_REPLAN,
     EstimateArrays,
     PlannerReport,
+    PlannerSignals,
     ReferenceArrays,
 )
 from tetherlift.jit import inline_kernel, kernel
@@ -242,7 +244,7 @@ def _update_payload_offset(pp, obs, ps):
 
 def planner_report(ps: PlannerState) -> PlannerReport:
     """The planner's report: views of its state (the step writes them there)."""
-    return PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls, ps.replan)
+    return PlannerReport(ps.cost, ps.payload_est, ps.route_index, ps.stalls)
 
 
 @inline_kernel
@@ -255,18 +257,20 @@ def static_scene(obstacle_velocity):
 
 
 @kernel
-def plan_step(pp, ps, obs, est, ref, report):
+def plan_step(pp, ps, signals):
     """One control step of the planner for the whole team (the
-    :class:`~tetherlift.plugins.Planner` step).
+    :class:`~tetherlift.plugins.Planner` step; ``signals`` a
+    :class:`~tetherlift.contracts.PlannerSignals`).
 
     Reads the observation (UAV positions, obstacles, target) and the estimated tensions
     ``est`` only. On its first call it starts from ``ref`` (the desired positions it takes
     over, at rest). Writes the desired state of this step into ``ref`` (pos, vel, acc, jerk)
     and then integrates it one step. ``report`` is :func:`planner_report` of ``ps`` (written
-    through the state); a stall sets ``replan`` (the host routes, see
-    :mod:`tetherlift.plan.routing`).
+    through the state). Returns REPLAN when it needs a route (ahead on its first step, or
+    after a stall: the host routes, see :mod:`tetherlift.plan.routing`), else 0.
     """
-    tension_est, tension_rate_est = est.tension, est.tension_rate
+    obs, ref = signals.obs, signals.ref
+    tension_est, tension_rate_est = signals.est.tension, signals.est.tension_rate
     scratch = ps.scratch
     n = ps.pos.shape[0]
     if not ps.started[0]:
@@ -320,6 +324,7 @@ def plan_step(pp, ps, obs, est, ref, report):
     for i in range(n):
         publish_and_integrate(pp, ps.pos, ps.vel, ps.acc, ps.jerk, ref, i)
     ps.steps[0] += 1
+    return STATUS_REPLAN if ps.replan[0] else 0
 
 
 class FormationPlanner:
@@ -388,7 +393,7 @@ class FormationPlanner:
             np.ascontiguousarray(tension_rate_est, dtype=float).reshape(self.n, 3),
         )
         packed = observation.pack()
-        plan_step(self.params, self.state, packed, est, self.reference, self.report)
-        if self.state.replan[0]:
+        signals = PlannerSignals(packed, est, self.reference, self.report)
+        if plan_step(self.params, self.state, signals) == STATUS_REPLAN:
             self.replan(packed)
         return self.reference

@@ -14,6 +14,7 @@ acceleration and jerk are continuous and the position law gets exact feed-forwar
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -137,18 +138,32 @@ def hold_profile() -> np.ndarray:
     return np.zeros((1, 4))
 
 
+class ScriptParams(NamedTuple):
+    """A scripted reference as a planner phase's params: ``base`` (n, 3) m plus
+    ``profile[k]`` times ``delta`` (n, 3) at step k, the last row held after it ends."""
+
+    base: np.ndarray  # (n, 3) m, where the formation starts
+    delta: np.ndarray  # (n, 3) m, each UAV's displacement over the whole script
+    profile: np.ndarray  # (k, 4) the fraction of the way done and its three derivatives
+
+
 @kernel
-def reference_from_profile(base, delta, profile, step, ref):
-    """Write the reference at ``step``: ``base`` (n, 3) m plus ``profile[step]`` times ``delta``
-    (n, 3); the last row of the profile is held after it ends."""
-    k = min(step, profile.shape[0] - 1)
-    for i in range(base.shape[0]):
+def scripted_step(params, clock, signals):
+    """The scripted phase of the reference (a take-off, or a hold) as a planner's step
+    (``signals`` a :class:`~tetherlift.contracts.PlannerSignals`): writes ``signals.ref`` at
+    the step ``clock[0]`` (its state: (1,) int64, the control steps since the flight began)
+    and advances the clock. Returns 0."""
+    profile, ref = params.profile, signals.ref
+    k = min(clock[0], profile.shape[0] - 1)
+    for i in range(params.base.shape[0]):
         for c in range(3):
-            d = delta[i, c]
-            ref.pos[i, c] = base[i, c] + profile[k, 0] * d
+            d = params.delta[i, c]
+            ref.pos[i, c] = params.base[i, c] + profile[k, 0] * d
             ref.vel[i, c] = profile[k, 1] * d
             ref.acc[i, c] = profile[k, 2] * d
             ref.jerk[i, c] = profile[k, 3] * d
+    clock[0] += 1
+    return 0
 
 
 def regular_polygon_formation(start_positions, height_m: float, side_m: float) -> np.ndarray:
@@ -174,8 +189,9 @@ def regular_polygon_formation(start_positions, height_m: float, side_m: float) -
 
 
 @kernel
-def hold_step(pp, ps, obs, est, ref, report):
-    """Keep the reference the planner took over (nothing to plan)."""
+def hold_step(pp, ps, signals):
+    """Keep the reference the planner took over (nothing to plan); returns 0."""
+    return 0
 
 
 class HoldPlanner:

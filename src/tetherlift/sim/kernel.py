@@ -16,14 +16,13 @@ import math
 
 import numpy as np
 
-from tetherlift.contracts import LoopStatus
+from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
 from tetherlift.sim.translation import translation_step
 
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
-STATUS_OK = int(LoopStatus.OK)
 STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
 UAV_POSITION = int(LoopStatus.UAV_POSITION_NONFINITE)
 UAV_VELOCITY = int(LoopStatus.UAV_VELOCITY_NONFINITE)
@@ -102,14 +101,19 @@ def _blow(model, st):
 
 
 @kernel
-def step_kernel(model, st, ws, thrust, torque, f_ext):
-    """Advance the state ``st`` by one step of ``model.dt`` seconds, in place.
+def step_kernel(model, state, signals):
+    """Advance the truth by one step of ``model.dt`` seconds, in place (the simulator's box
+    of the loop).
 
-    ``thrust`` (n,) N collective thrust along body z, ``torque`` (n, 3) N m body torques (both
-    clipped to the model's limits), ``f_ext`` (n, 3) N world-frame extra force on each UAV.
-    Returns 0, the LoopStatus of the quantity if the new state is not finite, or
-    STATUS_TENSION_SOLVE if a tension solve failed.
+    ``state`` is the pair (StateArrays, Workspace); ``signals`` a
+    :class:`~tetherlift.contracts.SimulatorSignals`: the commands ``cmd`` (thrust (n,) N
+    along body z, torques (n, 3) N m in the body frame, both clipped to the model's limits)
+    and ``f_ext`` (n, 3) N, a world-frame extra force on each UAV. Returns 0, the LoopStatus
+    of the quantity if the new state is not finite, or STATUS_TENSION_SOLVE if a tension
+    solve failed.
     """
+    st, ws = state
+    thrust, torque, f_ext = signals.cmd.thrust, signals.cmd.torque, signals.f_ext
     n = st.uav_pos.shape[0]
     now = st.time[0]
     for i in range(n):
@@ -184,8 +188,9 @@ def step_kernel(model, st, ws, thrust, torque, f_ext):
 def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
     """Run ``n_steps`` steps with the inputs held (zero-order hold). Stops at the first step
     whose status is not 0 and returns that status."""
+    signals = SimulatorSignals(CommandArrays(thrust, torque), f_ext)
     for _ in range(n_steps):
-        status = step_kernel(model, st, ws, thrust, torque, f_ext)
+        status = step_kernel(model, (st, ws), signals)
         if status != 0:
             return status
     return 0
@@ -204,7 +209,8 @@ def advance_series_kernel(model, st, ws, thrust, torque, f_ext, payload_force, u
         for i in range(n):
             for c in range(3):
                 ws.accel_held[i, c] = uav_accel[k, i, c]
-        status = step_kernel(model, st, ws, thrust[k], torque[k], f_ext[k])
+        signals = SimulatorSignals(CommandArrays(thrust[k], torque[k]), f_ext[k])
+        status = step_kernel(model, (st, ws), signals)
         if status != 0:
             return status
     return 0

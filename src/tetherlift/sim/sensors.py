@@ -1,6 +1,7 @@
 """The team's sensors: the only way the flying team sees the simulated world.
 
-Two kinds, built into the same :class:`SensorArrays` and read by one kernel, :func:`observe`:
+Two kinds, built into the same :class:`SensorParams` and :class:`SensorState` and read by one
+kernel, :func:`observe` (the sensors' box of the loop):
 
 * :class:`MotionCapture` (``kind: ideal``): every UAV's position, velocity, attitude and rates
   at every step, delayed by a whole number of steps and with white Gaussian noise, written
@@ -30,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from tetherlift import datasheets
-from tetherlift.contracts import make_observation_arrays, make_sensor_readings
+from tetherlift.contracts import SensorSignals, make_observation_arrays, make_sensor_readings
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
@@ -103,7 +104,7 @@ class MotionCapture:
             _check_rate(name, getattr(self, name))
         require_non_negative("sensors.outlier_m", as_array("sensors.outlier_m", self.outlier_m, ()))
 
-    def build(self, n: int, dt: float) -> SensorArrays:
+    def build(self, n: int, dt: float) -> tuple[SensorParams, SensorState]:
         """Allocate the sensor's buffers for n UAVs at the control step ``dt`` (s) and seed
         the generator."""
         noise = (
@@ -202,7 +203,7 @@ class LabSensors:
         """The latency in whole control steps."""
         return round(float(self.mocap_latency_s) / dt)
 
-    def build(self, n: int, dt: float) -> SensorArrays:
+    def build(self, n: int, dt: float) -> tuple[SensorParams, SensorState]:
         """Allocate the sensors' buffers for n UAVs at the control step ``dt`` (s), draw the
         starting biases and seed the generator."""
         root = 1.0 / math.sqrt(dt)  # per-sample std of white noise of a given density
@@ -230,18 +231,22 @@ class LabSensors:
         )
 
 
-def _build(n, lab, noise, history_steps, frame_every, faults, imu, dt, seed) -> SensorArrays:
+def _build(
+    n, lab, noise, history_steps, frame_every, faults, imu, dt, seed
+) -> tuple[SensorParams, SensorState]:
     _seed(int(seed))
     d = int(history_steps)
     gyro_bias = np.random.default_rng(int(seed)).normal(0.0, imu[4], (n, 3))
     accel_bias = np.random.default_rng(int(seed) + 1).normal(0.0, imu[5], (n, 3))
-    return SensorArrays(
+    params = SensorParams(
         lab=bool(lab),
         dt=float(dt),
         noise_std=np.array(noise, dtype=float),
         faults=np.array(faults, dtype=float),
         imu_std=np.array(imu[:4], dtype=float),
         frame_every=int(frame_every),
+    )
+    state = SensorState(
         history=np.zeros((d + 1, n, _MEASURED)),
         history_time=np.zeros(d + 1),
         head=np.zeros(1, dtype=np.int64),
@@ -254,6 +259,7 @@ def _build(n, lab, noise, history_steps, frame_every, faults, imu, dt, seed) -> 
         rng=np.array([stream_state(int(seed))], dtype=np.uint64),
         spare_normal=np.zeros(2),
     )
+    return params, state
 
 
 class Sensor:
@@ -273,7 +279,7 @@ class Sensor:
 
         config = MotionCapture() if config is None else config
         self.sim = sim
-        self.arrays = config.build(sim.n, sim.dt)
+        self.params, self.state = config.build(sim.n, sim.dt)
         self.readings = make_sensor_readings(sim.n)
         self.obs = make_observation_arrays(sim.n, len(sim.obstacles))
         self.obs.target[:] = as_array("target", target, (3,))
@@ -288,16 +294,17 @@ class Sensor:
 
     def observe(self) -> Observation:
         """Measure (and estimate) now."""
+        from tetherlift.contracts import EstimatorSignals
         from tetherlift.estimation.state_estimator import estimate_states
 
         model, st = self.sim.arrays
-        observe(model, st, self.arrays, self.readings, self.obs)
-        estimate_states(*self.estimator, self.readings, self.obs)
+        observe(self.params, self.state, SensorSignals(model, st, self.readings, self.obs))
+        estimate_states(*self.estimator, EstimatorSignals(self.readings, self.obs))
         return Observation.snapshot(self.obs)
 
 
-class SensorArrays(NamedTuple):
-    """Buffers of one set of sensors (either kind)."""
+class SensorParams(NamedTuple):
+    """The fixed numbers of one set of sensors (either kind)."""
 
     lab: bool  # LabSensors (frames at a rate plus an IMU into the readings), else ideal
     dt: float  # s, the control step
@@ -306,6 +313,11 @@ class SensorArrays(NamedTuple):
     imu_std: np.ndarray  # (4,) per sample: gyro and accel noise; per frame period: their
     # biases' walks
     frame_every: int  # control steps between two frames
+
+
+class SensorState(NamedTuple):
+    """What one set of sensors keeps from step to step."""
+
     history: np.ndarray  # (d + 1, n, 15) ring buffer of true measurements (d: delay, latency)
     history_time: np.ndarray  # (d + 1,) s, when each buffered measurement was taken
     head: np.ndarray  # (1,) int64, the slot the next measurement goes into
@@ -325,9 +337,12 @@ def _seed(seed):
 
 
 @kernel
-def observe(model, st, sensor, readings, obs):
-    """Measure the true state ``st``: the ideal kind writes the team's view into ``obs``, the
-    lab kind writes the readings of this step into ``readings``; both write the obstacles."""
+def observe(params, sensor, signals):
+    """Measure the truth (``signals``: a :class:`~tetherlift.contracts.SensorSignals`): the
+    ideal kind writes the team's view into ``signals.obs``, the lab kind the readings of this
+    step into ``signals.readings``; both write the obstacles. ``sensor`` is the
+    :class:`SensorState`. Returns 0 (LoopStatus.OK)."""
+    model, st, readings, obs = signals.model, signals.truth, signals.readings, signals.obs
     n = st.uav_pos.shape[0]
     slots = sensor.history.shape[0]
     head = sensor.head[0]
@@ -339,10 +354,10 @@ def observe(model, st, sensor, readings, obs):
             sensor.history[head, i, EULER_RATE + c] = st.euler_rate[i, c]
             sensor.history[head, i, BODY_RATE + c] = st.body_rate[i, c]
     sensor.history_time[head] = st.time[0]
-    if sensor.lab:
-        _lab_readings(st, sensor, readings, model.gravity)
+    if params.lab:
+        _lab_readings(params, sensor, st, readings, model.gravity)
     else:
-        _ideal_observation(sensor, obs)
+        _ideal_observation(params, sensor, obs)
     sensor.head[0] = (head + 1) % slots
     sensor.count[0] += 1
     for k in range(st.obstacle_center.shape[0]):
@@ -357,42 +372,43 @@ def observe(model, st, sensor, readings, obs):
         model.obstacle_velocity,
         obs.obstacle_velocity,
     )
+    return 0
 
 
 @inline_kernel
-def _ideal_observation(sensor, obs):
+def _ideal_observation(params, sensor, obs):
     """The delayed full state, with noise, lost frames and one-step outliers, into ``obs``."""
     n = obs.uav_pos.shape[0]
     slots = sensor.history.shape[0]
     lag = min(slots - 1, sensor.count[0])
     slot = (sensor.head[0] - lag) % slots
     obs.time[0] = sensor.history_time[slot]
-    dropout, outlier_rate, outlier_m = sensor.faults[0], sensor.faults[1], sensor.faults[2]
+    dropout, outlier_rate, outlier_m = params.faults[0], params.faults[1], params.faults[2]
     for i in range(n):
         if dropout > 0.0 and sensor.count[0] > 0 and np.random.random() < dropout:
             continue  # this UAV's frame is lost: the team keeps its last view of it
         for c in range(3):
             measured = sensor.history[slot, i]
-            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(sensor.noise_std[0])
-            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(sensor.noise_std[1])
-            obs.euler[i, c] = measured[EULER + c] + _noise(sensor.noise_std[2])
-            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(sensor.noise_std[3])
-            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(sensor.noise_std[4])
+            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(params.noise_std[0])
+            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(params.noise_std[1])
+            obs.euler[i, c] = measured[EULER + c] + _noise(params.noise_std[2])
+            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(params.noise_std[3])
+            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(params.noise_std[4])
         if outlier_rate > 0.0 and np.random.random() < outlier_rate:
             _displace(obs.uav_pos[i], outlier_m)
 
 
 @kernel
-def _lab_readings(st, sensor, readings, gravity):
+def _lab_readings(params, sensor, st, readings, gravity):
     """This step's IMU samples, and the motion-capture frames that arrive now: those taken
     ``latency`` steps ago on the frame clock (the first step always brings one, taken now:
     the stream runs before the flight starts)."""
     n = st.uav_pos.shape[0]
     step = sensor.count[0]
-    dt = sensor.dt
+    dt = params.dt
     readings.time[0] = st.time[0]
-    gyro_std, accel_std = sensor.imu_std[0], sensor.imu_std[1]
-    gyro_walk, accel_walk = sensor.imu_std[2], sensor.imu_std[3]
+    gyro_std, accel_std = params.imu_std[0], params.imu_std[1]
+    gyro_walk, accel_walk = params.imu_std[2], params.imu_std[3]
     for i in range(n):
         if step == 0:
             for c in range(3):
@@ -401,7 +417,7 @@ def _lab_readings(st, sensor, readings, gravity):
         f0 = (st.uav_vel[i, 0] - sensor.last_vel[i, 0]) / dt
         f1 = (st.uav_vel[i, 1] - sensor.last_vel[i, 1]) / dt
         f2 = (st.uav_vel[i, 2] - sensor.last_vel[i, 2]) / dt + gravity
-        walk = step % sensor.frame_every == 0  # the biases wander once a frame period
+        walk = step % params.frame_every == 0  # the biases wander once a frame period
         for c in range(3):
             sensor.last_vel[i, c] = st.uav_vel[i, c]
             if walk:
@@ -420,21 +436,21 @@ def _lab_readings(st, sensor, readings, gravity):
     taken = step - latency  # the step the arriving frame was exposed at
     if step == 0:
         taken, slot = 0, sensor.head[0]
-    elif taken < 0 or taken % sensor.frame_every != 0:
+    elif taken < 0 or taken % params.frame_every != 0:
         return
     else:
         slot = (sensor.head[0] - latency) % slots
-    dropout = sensor.faults[0]
-    outlier_rate, outlier_m, burst = sensor.faults[1], sensor.faults[2], sensor.faults[3]
+    dropout = params.faults[0]
+    outlier_rate, outlier_m, burst = params.faults[1], params.faults[2], params.faults[3]
     for i in range(n):
         if step > 0 and dropout > 0.0 and uniform(sensor) < dropout:
             continue
         measured = sensor.history[slot, i]
         for c in range(3):
-            readings.frame_pos[i, c] = measured[POSITION + c] + normal(sensor, sensor.noise_std[0])
-        roll = measured[EULER] + normal(sensor, sensor.noise_std[2])
-        pitch = measured[EULER + 1] + normal(sensor, sensor.noise_std[2])
-        yaw = measured[EULER + 2] + normal(sensor, sensor.noise_std[2])
+            readings.frame_pos[i, c] = measured[POSITION + c] + normal(sensor, params.noise_std[0])
+        roll = measured[EULER] + normal(sensor, params.noise_std[2])
+        pitch = measured[EULER + 1] + normal(sensor, params.noise_std[2])
+        yaw = measured[EULER + 2] + normal(sensor, params.noise_std[2])
         w, x, y, z = quat_from_euler(roll, pitch, yaw)
         readings.frame_quat[i, 0] = w
         readings.frame_quat[i, 1] = x

@@ -1,0 +1,93 @@
+"""One contract for every box of the loop: ``step(params, state, signals) -> status``, the
+signals named, the status a LoopStatus that the loop acts on."""
+
+import inspect
+
+import numpy as np
+import pytest
+
+from tetherlift.contracts import STATUS_CONTROL_NONFINITE, STATUS_REPLAN
+from tetherlift.control.geometric import geometric_step
+from tetherlift.control.stack import FlightStack, smc_step
+from tetherlift.env.corrected import corrected_step
+from tetherlift.errors import SimulationDiverged
+from tetherlift.estimation.air_separation import separate_air
+from tetherlift.estimation.loss_monitor import watch_losses
+from tetherlift.estimation.state_estimator import estimate_states
+from tetherlift.loop import ClosedLoop
+from tetherlift.plan.decentralized import decentralized_step
+from tetherlift.plan.fixed import fixed_step
+from tetherlift.plan.planner import plan_step
+from tetherlift.plan.scripted import HoldPlanner, hold_step, scripted_step
+from tetherlift.scenarios.config import load_scenario
+from tetherlift.scenarios.mission import build_simulator
+from tetherlift.sim.kernel import step_kernel
+from tetherlift.sim.sensors import observe
+
+BOXES = [
+    observe,
+    estimate_states,
+    scripted_step,
+    hold_step,
+    plan_step,
+    fixed_step,
+    decentralized_step,
+    corrected_step,
+    smc_step,
+    geometric_step,
+    separate_air,
+    watch_losses,
+    step_kernel,
+]
+
+
+@pytest.mark.parametrize("box", BOXES, ids=lambda f: f.py_func.__name__)
+def test_every_box_takes_params_state_and_named_signals(box):
+    parameters = list(inspect.signature(box.py_func).parameters)
+    assert len(parameters) == 3
+    assert parameters[-1] == "signals"
+
+
+class _ReplanOnce(HoldPlanner):
+    """Holds, asking for a route on its fifth step (Python step: the loop's body in Python)."""
+
+    def __init__(self, context):
+        self.state = np.zeros(1, dtype=np.int64)  # steps taken
+        self.replans = []
+
+    @staticmethod
+    def step(params, state, signals):
+        state[0] += 1
+        return STATUS_REPLAN if state[0] == 5 else 0
+
+    def replan(self, observation):
+        self.replans.append(int(self.state[0]))
+
+
+def test_a_planners_replan_status_reaches_the_host_once_after_its_step():
+    sim = build_simulator(load_scenario("paper-sim-4uav"))
+    loop = ClosedLoop(sim, planner=_ReplanOnce)
+    loop.run(0.02)
+    assert loop.planner.replans == [5]
+
+
+class _FailsAtStep(FlightStack):
+    """The paper's stack, whose step reports its command non-finite from the 8th call."""
+
+    calls = 0
+
+    @staticmethod
+    def step(params, state, signals):
+        _FailsAtStep.calls += 1
+        if _FailsAtStep.calls >= 8:
+            return STATUS_CONTROL_NONFINITE
+        return smc_step(params, state, signals)
+
+
+def test_a_controllers_nonfinite_status_stops_the_loop_at_that_step():
+    sim = build_simulator(load_scenario("paper-sim-4uav"))
+    _FailsAtStep.calls = 0
+    loop = ClosedLoop(sim, controller=lambda context: _FailsAtStep.from_context(context))
+    with pytest.raises(SimulationDiverged, match="control command") as caught:
+        loop.run(0.05)
+    assert caught.value.step == 7  # seven steps flown, the eighth refused
