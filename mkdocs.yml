@@ -25,6 +25,8 @@ nav:
       - The built-in missions: results/builtins.md
       - Planners and controllers compared: results/compare.md
       - Faults and team classes: results/faults.md
+      - 1,000 random missions: results/random.md
+      - Field teams in wind: results/wind.md
       - Speed: results/speed.md
   - API reference:
       - reference/index.md

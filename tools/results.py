@@ -106,16 +106,38 @@ def compare() -> None:
     _page("compare", "Planners and controllers compared", [command], table, about)
 
 
+def _campaign_page(name: str, file: str, title: str, about: str) -> None:
+    """A page of a campaign file's report (the campaign resumes from ``results/NAME``)."""
+    out = (ROOT / "results" / name).relative_to(ROOT)
+    campaign = ["campaign", file, "--out", str(out)]
+    _run([*campaign, "--no-progress"])
+    report = ["report", str(out)]
+    body = _run(report).split("\n", 1)[1]  # the report's own title is this page's
+    _page(name, title, [campaign, report], body, about)
+
+
 def faults() -> None:
     """The fault campaign: every fault class in every team class."""
-    out = ROOT / "results" / "faults"
-    campaign = ["campaign", "examples/faults-campaign.yaml", "--out", str(out.relative_to(ROOT))]
-    _run([*campaign, "--no-progress"])
-    report = ["report", str(out.relative_to(ROOT))]
-    text = _run(report)
-    body = text.split("\n", 1)[1]  # the report's own title is this page's
     about = "Success per fault class and team class (a Wilson interval for each rate)."
-    _page("faults", "Faults and team classes", [campaign, report], body, about)
+    _campaign_page("faults", "examples/faults-campaign.yaml", "Faults and team classes", about)
+
+
+def random() -> None:
+    """1,000 generated missions without faults, every team class and layout."""
+    about = (
+        "1,000 generated missions without faults: success per team class and layout (a "
+        "Wilson interval for each rate)."
+    )
+    _campaign_page("random", "examples/random-campaign.yaml", "1,000 random missions", about)
+
+
+def wind() -> None:
+    """Field teams in gusty wind: the tension estimate and the final spread."""
+    about = (
+        "Random field teams with lab sensors in 5 m/s wind from a random heading with 1 m/s "
+        "gusts: what the air separation leaves of the tension estimate's error and the spread."
+    )
+    _campaign_page("wind", "examples/wind-campaign.yaml", "Field teams in wind", about)
 
 
 def speed() -> None:
@@ -142,7 +164,14 @@ def speed() -> None:
     _page("speed", "Speed", commands, "\n".join(lines), about)
 
 
-WRITERS = {"builtins": builtins, "compare": compare, "faults": faults, "speed": speed}
+WRITERS = {
+    "builtins": builtins,
+    "compare": compare,
+    "faults": faults,
+    "random": random,
+    "wind": wind,
+    "speed": speed,
+}
 
 
 def main() -> None:
