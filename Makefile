@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 
 $(BIN)/tetherlift: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet -e '.[test,learn,viz,docs]'
+	$(BIN)/python -m pip install --quiet -e '.[test,learn,viz,docs,vehicles]'
 	touch $@
 
 run: $(BIN)/tetherlift

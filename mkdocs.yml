@@ -19,6 +19,7 @@ nav:
       - The planner and the scenarios: planner.md
       - Your own planner or controller: plugins.md
       - Campaigns, faults and bad input: campaigns.md
+      - Vehicles over MAVLink: vehicles.md
       - Speed: speed.md
   - Results:
       - results/index.md
@@ -36,6 +37,7 @@ nav:
       - The loop and its contracts: reference/loop.md
       - Scenarios: reference/scenarios.md
       - Studies and analysis: reference/studies.md
+      - Vehicles over MAVLink: reference/vehicles.md
 markdown_extensions:
   - tables
   - admonition

@@ -30,6 +30,10 @@ TEAM_SIDE = [
     "vehicles.py",
     "rotations.py",
     "validation.py",
+    "mavlink/frames.py",
+    "mavlink/px4.py",
+    "mavlink/team_link.py",
+    "mavlink/bridge.py",
 ]
 
 

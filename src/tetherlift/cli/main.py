@@ -107,6 +107,33 @@ def _parser() -> argparse.ArgumentParser:
         default="127.0.0.1",
         help="the address the web viewer binds (--web; default 127.0.0.1, this machine only)",
     )
+    sitl = sub.add_parser(
+        "sitl", help="serve a scenario's simulator as MAVLink vehicles on UDP (PX4-like)"
+    )
+    sitl.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
+    sitl.add_argument(
+        "--base-port", type=int, default=14540, help="vehicle i listens on BASE_PORT + i - 1"
+    )
+    sitl.add_argument("--host", default="127.0.0.1", help="the address the vehicles listen on")
+    sitl.add_argument("--duration", type=float, default=None, help="seconds (default: forever)")
+    sitl.add_argument("--latency-ms", type=float, default=0.0, help="every message's delay")
+    sitl.add_argument("--jitter-ms", type=float, default=0.0, help="plus up to this much")
+    sitl.add_argument("--loss", type=float, default=0.0, help="share of messages lost")
+    fly = sub.add_parser(
+        "fly",
+        help="fly a scenario's team against MAVLink vehicles (PX4 offboard)",
+        parents=[code],
+    )
+    fly.add_argument("scenario", help="path to a scenario file, or a built-in scenario name")
+    fly.add_argument(
+        "--base-port", type=int, default=14540, help="vehicle i is at BASE_PORT + i - 1"
+    )
+    fly.add_argument("--host", default="127.0.0.1", help="the vehicles' address")
+    fly.add_argument("--rate", type=float, default=100.0, help="setpoints per second")
+    fly.add_argument(
+        "--duration", type=float, default=None, help="seconds of flight (default the mission's)"
+    )
+    fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
     export = sub.add_parser("export", help="write a run's log in another format")
     export.add_argument("run_dir", help="a run's output directory")
     export.add_argument("--csv", action="store_true", help="the log tables as CSV")
@@ -190,6 +217,24 @@ def _dispatch(args) -> int:
             from tetherlift.cli import replay
 
             return replay.run(args.run_dir, args.web, args.port, not args.no_open, args.host)
+        if args.command == "fly":
+            from tetherlift.cli import fly
+
+            return fly.run(
+                args.scenario, args.base_port, args.host, args.rate, args.duration, args.out
+            )
+        if args.command == "sitl":
+            from tetherlift.cli import sitl
+
+            return sitl.run(
+                args.scenario,
+                args.base_port,
+                args.host,
+                args.duration,
+                args.latency_ms * 1e-3,
+                args.jitter_ms * 1e-3,
+                args.loss,
+            )
         if args.command == "export":
             from tetherlift.cli import export
 

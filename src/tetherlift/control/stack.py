@@ -30,7 +30,7 @@ from tetherlift.control.gains import ControlGains, check_gains, gain_notices
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.position import position_law
 from tetherlift.errors import ConfigError
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
@@ -171,39 +171,67 @@ def smc_step(params, cs, signals):
     obs, ref = signals.obs, signals.ref
     if not inputs_finite(obs, ref):
         return STATUS_CONTROL_NONFINITE
-    n = obs.uav_pos.shape[0]
+    first = read_observer(params, cs, obs)
+    finite = True
+    for i in range(obs.uav_pos.shape[0]):
+        position_law(i, params, obs, ref, cs)
+        finite = attitude_stage(i, params, obs, cs, first) and finite
+    advance_observer(params, cs)
+    return 0 if finite else STATUS_CONTROL_NONFINITE
+
+
+@inline_kernel
+def advance_observer(params, cs):
+    """The tension observer's states advanced one step under the step's known forces."""
+    propagate_observer(
+        params.observer_l1,
+        params.observer_l2,
+        params.dt,
+        cs.known_force,
+        cs.tension_est,
+        cs.tension_rate_est,
+        cs.xi1,
+        cs.xi2,
+    )
+
+
+@inline_kernel
+def read_observer(params, cs, obs):
+    """The tension observer's estimates of this step into ``cs`` (started from the measured
+    velocities, the commands at hover, on the first call); whether this is the first."""
     l1, l2 = params.observer_l1, params.observer_l2
     first = not cs.started[0]
     if first:
         start_observer(l1, l2, params.mass, obs.uav_vel, cs.xi1, cs.xi2)
-        for i in range(n):
+        for i in range(obs.uav_pos.shape[0]):
             cs.thrust_cmd[i] = params.mass[i] * params.gravity
         cs.started[0] = True
     estimate_tension(
         l1, l2, params.mass, obs.uav_vel, cs.xi1, cs.xi2, cs.tension_est, cs.tension_rate_est
     )
-    finite = True
-    for i in range(n):
-        position_law(i, params, obs, ref, cs)
-        for c in range(3):
-            rate = cs.euler_rate_d[i, c]
-            if first:
-                cs.rate_filter[i, c] = rate
-            acc = (rate - cs.rate_filter[i, c]) / params.acc_filter_s
-            cs.euler_acc_d[i, c] = acc
-            cs.rate_filter[i, c] += params.dt * acc
-        attitude_law(i, params, obs, cs)
-        for c in range(3):
-            if cs.saturated[i, c]:
-                cs.saturation_steps[i, c] += 1
-            if not math.isfinite(cs.torque_cmd[i, c]):
-                finite = False
-        if not math.isfinite(cs.thrust_cmd[i]):
+    return first
+
+
+@inline_kernel
+def attitude_stage(i, params, obs, cs, first):
+    """UAV ``i``'s torques from the desired attitude and rates in ``cs``: the filtered
+    derivative of the rates, the attitude law (20), the saturation counters; whether its
+    commands are finite."""
+    for c in range(3):
+        rate = cs.euler_rate_d[i, c]
+        if first:
+            cs.rate_filter[i, c] = rate
+        acc = (rate - cs.rate_filter[i, c]) / params.acc_filter_s
+        cs.euler_acc_d[i, c] = acc
+        cs.rate_filter[i, c] += params.dt * acc
+    attitude_law(i, params, obs, cs)
+    finite = math.isfinite(cs.thrust_cmd[i])
+    for c in range(3):
+        if cs.saturated[i, c]:
+            cs.saturation_steps[i, c] += 1
+        if not math.isfinite(cs.torque_cmd[i, c]):
             finite = False
-    propagate_observer(
-        l1, l2, params.dt, cs.known_force, cs.tension_est, cs.tension_rate_est, cs.xi1, cs.xi2
-    )
-    return 0 if finite else STATUS_CONTROL_NONFINITE
+    return finite
 
 
 class FlightStack:

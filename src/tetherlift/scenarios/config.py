@@ -69,6 +69,7 @@ from tetherlift.scenarios.parts import (
 from tetherlift.scenarios.plugin_code import allow_code as allow_code_in
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.sim.params import check_mass_ratio
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
@@ -221,6 +222,18 @@ class Scenario(StrictModel):
     def airframe_array(self, name: str) -> np.ndarray:
         """A field of every UAV's airframe as an array, (n,) or (n, 3)."""
         return np.array([getattr(a, name) for a in self.airframes], dtype=float)
+
+    def team(self) -> UavTeam:
+        """The UAVs' own airframes (what the team knows of itself, and the simulator flies)."""
+        mass = self.airframe_array("mass")
+        return UavTeam.build(
+            len(self.uavs),
+            mass=mass,
+            inertia=self.airframe_array("inertia"),
+            body_radius=self.airframe_array("body_radius"),
+            thrust_max=self.airframe_array("thrust_to_weight") * mass * GRAVITY_M_S2,
+            torque_max=self.airframe_array("torque_max"),
+        )
 
     @property
     def log_steps(self) -> int:

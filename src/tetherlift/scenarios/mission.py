@@ -23,8 +23,7 @@ from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.scenarios.preflight import preflight_notices
-from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, UavTeam, Wind
-from tetherlift.vehicles import GRAVITY_M_S2
+from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, Wind
 
 CHUNK_S = 1.0
 
@@ -39,16 +38,7 @@ def control_gains(scenario: Scenario) -> ControlGains | None:
 
 def build_simulator(scenario: Scenario) -> Simulator:
     """The truth simulator of the scenario, at its start."""
-    n = len(scenario.uavs)
-    mass = scenario.airframe_array("mass")
-    team = UavTeam.build(
-        n,
-        mass=mass,
-        inertia=scenario.airframe_array("inertia"),
-        body_radius=scenario.airframe_array("body_radius"),
-        thrust_max=scenario.airframe_array("thrust_to_weight") * mass * GRAVITY_M_S2,
-        torque_max=scenario.airframe_array("torque_max"),
-    )
+    team = scenario.team()
     obstacles = [
         Cylinder.build(
             o.center,

@@ -1,0 +1,57 @@
+"""``tetherlift fly SCENARIO``: the scenario's team flown against MAVLink vehicles.
+
+Vehicle i (from 1) is reached at ``--host``:``--base-port + i - 1`` (as ``tetherlift sitl``
+serves them, and PX4's SITL numbers them). The bridge (:mod:`tetherlift.mavlink.bridge`)
+connects, checks, arms in offboard, flies for ``--duration`` seconds (default the
+scenario's) and then makes every vehicle hold and land; Ctrl+C or SIGTERM does the same at
+once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+from pathlib import Path
+
+from tetherlift.errors import ConfigError
+from tetherlift.outputs import OutputLock, owned_dir, write_text_atomic
+from tetherlift.scenarios.config import load_scenario
+
+
+def run(
+    scenario_name: str,
+    base_port: int = 14540,
+    host: str = "127.0.0.1",
+    rate_hz: float = 100.0,
+    duration_s: float | None = None,
+    out: str | None = None,
+) -> int:
+    """Fly; returns 0 once every vehicle was told to land."""
+    from tetherlift.mavlink.bridge import Bridge
+    from tetherlift.mavlink.team_link import TeamLink
+
+    if duration_s is not None and not duration_s > 0.0:
+        raise ConfigError(f"--duration: must be > 0 s, got {duration_s}")
+    scenario = load_scenario(scenario_name)
+    folder = owned_dir(Path(out) if out else Path("results") / f"{scenario.name}-fly")
+    interrupted = []
+
+    def interrupt(signum, frame) -> None:
+        interrupted.append(signum)
+
+    with OutputLock(folder):
+        link = TeamLink(len(scenario.uavs), base_port, host)
+        bridge = Bridge(scenario, link, rate_hz=rate_hz, duration_s=duration_s)
+        previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            bridge.run(stop=lambda: bool(interrupted))
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            link.close()
+            metrics = bridge.metrics()
+            write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    for event in metrics["events"]:
+        print(event)
+    print(f"tetherlift: wrote {folder / 'metrics.json'}")
+    return 0

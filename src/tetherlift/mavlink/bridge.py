@@ -1,0 +1,326 @@
+"""The team flown against MAVLink vehicles: ``tetherlift fly``.
+
+The team side of the simulated loop (the tension observer and the flight laws of the
+scenario's controller, the scenario's planner, both built as in a simulated run) runs at the
+setpoint rate on the vehicles' own telemetry (:class:`~tetherlift.mavlink.team_link.
+TeamLink`): each step it reads every vehicle's newest state, writes the reference (the start
+held for the scenario's ``hold``, then the planner's), runs the controller and sends each
+vehicle SET_ATTITUDE_TARGET: the controller's desired attitude and its thrust, normalised by
+the vehicle's full thrust (its airframe's thrust-to-weight).
+
+One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
+vehicle heard, healthy, its position and attitude flowing), pre-flight checks (every start
+inside the geofence), stream setpoints, offboard and arm (refused: every vehicle holds, then
+lands), fly, and finish. Safety is the bridge's own, not only the vehicles': a vehicle not
+heard for ``link_timeout_s``, a vehicle outside the geofence or faster than
+``max_speed_m_s``, Ctrl+C or SIGTERM (:meth:`Bridge.stop`) make every vehicle hold, then
+land; the desired tilt is clipped to ``max_tilt_rad``. :meth:`Bridge.run` paces the ticks
+to the wall clock; a test alternates ticks with a lock-stepped simulated fleet.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from tetherlift.contracts import (
+    ControllerSignals,
+    PlannerSignals,
+    make_command_arrays,
+    make_controller_report,
+    make_estimate_arrays,
+    make_observation_arrays,
+    make_planner_report,
+)
+from tetherlift.control.reference import hold_reference
+from tetherlift.errors import ConfigError
+from tetherlift.mavlink.frames import ThrustMap
+from tetherlift.mavlink.px4 import MainMode
+from tetherlift.mavlink.team_link import TeamLink
+from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
+from tetherlift.scenarios.kinds import build_or_config_error
+
+POSE_MESSAGES = (32, 31)  # LOCAL_POSITION_NED, ATTITUDE_QUATERNION: at the setpoint rate
+STREAM_BEFORE_S = 0.3  # s of setpoints before offboard is asked for (PX4 wants a stream)
+ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
+CONNECT_TIMEOUT_S = 10.0
+OFFBOARD = int(MainMode.OFFBOARD)
+
+
+class Phase(Enum):
+    CONNECTING = "connecting"
+    STREAMING = "streaming"
+    ARMING = "arming"
+    FLYING = "flying"
+    HOLDING = "holding"
+    DONE = "done"
+
+
+@dataclass(frozen=True)
+class Safety:
+    """The bridge's own limits (m, m/s, rad, s)."""
+
+    geofence_margin_m: float = 5.0  # around the box of the starts and the targets
+    max_speed_m_s: float = 5.0
+    max_tilt_rad: float = 0.6
+    link_timeout_s: float = 0.5
+    hold_s: float = 3.0  # a hold before the landing
+
+
+@dataclass
+class FlightRecord:
+    """What a flight leaves: events, control periods, tracking errors."""
+
+    events: list[str] = field(default_factory=list)
+    periods_s: list[float] = field(default_factory=list)
+    errors_m: list[float] = field(default_factory=list)
+    flying_s: float = 0.0
+
+
+class Bridge:
+    """A scenario's team flown against MAVLink vehicles (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : the validated scenario (its airframes, planner, controller, obstacles,
+        target, hold; its payload and cables are not read).
+    link : the :class:`TeamLink` to its vehicles.
+    rate_hz : setpoints per second (50-1000); the team's control step is its inverse.
+    safety : :class:`Safety`.
+    duration_s : how long the team flies once armed (default: the scenario's duration).
+    """
+
+    def __init__(
+        self,
+        scenario,
+        link: TeamLink,
+        rate_hz: float = 100.0,
+        safety: Safety | None = None,
+        duration_s: float | None = None,
+    ) -> None:
+        if not 50.0 <= rate_hz <= 1000.0:
+            raise ConfigError(f"--rate: must be in [50, 1000] Hz, got {rate_hz}")
+        if any(o.waypoints for o in scenario.obstacles):
+            raise ConfigError(
+                "obstacles: fly takes cylinders at a centre with a constant velocity; "
+                "cylinders on waypoints are not supported yet"
+            )
+        self.scenario = scenario
+        self.link = link
+        self.dt = 1.0 / rate_hz
+        self.safety = Safety() if safety is None else safety
+        self.duration_s = float(scenario.duration if duration_s is None else duration_s)
+        self.team = scenario.team()
+        self.thrust_maps = [ThrustMap(float(t)) for t in self.team.thrust_max]
+        n, m = self.team.n, len(scenario.obstacles)
+        self.obs = make_observation_arrays(n, m)
+        self.obs.target[:] = scenario.goal
+        self._centres = np.array([o.center for o in scenario.obstacles]).reshape(m, 2)
+        self.obs.obstacle_velocity[:] = np.array([o.velocity for o in scenario.obstacles]).reshape(
+            m, 2
+        )
+        self.obs.obstacle_radius[:] = [o.radius for o in scenario.obstacles]
+        self.record = FlightRecord()
+        self.phase = Phase.CONNECTING
+        self._clock0 = self._phase_since = link.clock()
+        self._last_tick: float | None = None
+        self._controller = self._planner = None
+        self._fly_start: float | None = None
+        self._fence: tuple[np.ndarray, np.ndarray] | None = None
+
+    # -- phases ------------------------------------------------------------------------------
+
+    @property
+    def done(self) -> bool:
+        return self.phase == Phase.DONE
+
+    def _enter(self, phase: Phase, why: str = "") -> None:
+        self.phase = phase
+        self._phase_since = self.link.clock()
+        self._event(phase.value + (f": {why}" if why else ""))
+
+    def _event(self, text: str) -> None:
+        self.record.events.append(f"{self.link.clock() - self._clock0:.3f} s: {text}")
+
+    def stop(self, why: str = "stopped") -> None:
+        """Every vehicle holds, then lands (Ctrl+C, SIGTERM, a safety limit)."""
+        if self.phase in (Phase.HOLDING, Phase.DONE):
+            return
+        for i in range(self.team.n):
+            self.link.hold(i)
+        self._enter(Phase.HOLDING, why)
+
+    def tick(self) -> None:
+        """One setpoint period of the bridge."""
+        link = self.link
+        now = link.clock()
+        if self._last_tick is not None and self.phase == Phase.FLYING:
+            self.record.periods_s.append(now - self._last_tick)
+        self._last_tick = now
+        link.poll()
+        since = now - self._phase_since
+        if self.phase == Phase.CONNECTING:
+            link.hello()
+            if self._connected():
+                self._preflight()
+            elif since > CONNECT_TIMEOUT_S:
+                raise ConfigError(f"fly: vehicles {self._missing()} did not answer")
+        elif self.phase == Phase.STREAMING:
+            self._fly_step(now, flying=False)
+            if since >= STREAM_BEFORE_S:
+                for i in range(self.team.n):
+                    link.set_mode(i, MainMode.OFFBOARD)
+                    link.arm(i)
+                self._enter(Phase.ARMING)
+        elif self.phase == Phase.ARMING:
+            self._fly_step(now, flying=False)
+            if all(v.armed and v.mode[0] == OFFBOARD for v in link.vehicles):
+                self._fly_start = now
+                self._enter(Phase.FLYING)
+            elif since > ARM_TIMEOUT_S:
+                refused = [i + 1 for i, v in enumerate(link.vehicles) if not v.armed]
+                self.stop(f"vehicles {refused} not armed in offboard")
+        elif self.phase == Phase.FLYING:
+            self._fly_step(now, flying=True)
+            self.record.flying_s = now - self._fly_start
+            self._watch(now)
+        elif self.phase == Phase.HOLDING and since >= self.safety.hold_s:
+            for i in range(self.team.n):
+                link.land(i)
+            self._enter(Phase.DONE, "landing")
+
+    def _connected(self) -> bool:
+        return not self._missing()
+
+    def _missing(self) -> list[int]:
+        return [
+            i + 1
+            for i, v in enumerate(self.link.vehicles)
+            if not (v.has_position and v.has_attitude and v.healthy)
+        ]
+
+    def _preflight(self) -> None:
+        """Checks before any vehicle is armed; builds the team's controller and planner from
+        where the vehicles are."""
+        self.link.observe(self.obs, 0.0)
+        start = self.obs.uav_pos.copy()
+        goal = np.array(self.scenario.goal)
+        corners = np.vstack([start, goal, *map(np.asarray, self.scenario.waypoints)])
+        margin = self.safety.geofence_margin_m
+        self._fence = (corners.min(axis=0) - margin, corners.max(axis=0) + margin)
+        context = ControllerContext(self.team, self.dt, start)
+        self._controller = build_or_config_error(self.scenario.controller, context, "controller")
+        route = np.array(self.scenario.waypoints, dtype=float).reshape(-1, 3)
+        plan = PlannerContext(self.team, start, self.dt, route)
+        self._planner = build_or_config_error(self.scenario.planner, plan, "planner")
+        n = self.team.n
+        self.ref = hold_reference(start, yaw=0.0)
+        self.ref.yaw[:] = self.obs.euler[:, 2]
+        self._hold = hold_reference(start.copy())
+        self._hold.yaw[:] = self.ref.yaw
+        est = plugin_buffer(self._controller, "estimates", lambda: make_estimate_arrays(n))
+        self._control = ControllerSignals(
+            self.obs,
+            self.ref,
+            est,
+            plugin_buffer(self._controller, "commands", lambda: make_command_arrays(n)),
+            plugin_buffer(self._controller, "report", lambda: make_controller_report(n)),
+        )
+        report = plugin_buffer(self._planner, "report", make_planner_report)
+        self._plan = PlannerSignals(self.obs, est, self.ref, report)
+        for message_id in POSE_MESSAGES:
+            self.link.request_rate(message_id, 1.0 / self.dt)
+        self._event("connected: every vehicle heard, healthy, its pose flowing")
+        self._enter(Phase.STREAMING)
+
+    def _fly_step(self, now: float, flying: bool) -> None:
+        """Observe, write the reference, control, send every vehicle its setpoint."""
+        t = 0.0 if self._fly_start is None else now - self._fly_start
+        self.link.observe(self.obs, t)
+        self.obs.obstacle_center[:] = self._centres + t * self.obs.obstacle_velocity
+        if flying and t >= self.scenario.hold:
+            if self._planner.step(self._planner.params, self._planner.state, self._plan) != 0:
+                self._planner.replan(self.obs)
+        else:
+            for name in ("pos", "vel", "acc", "jerk", "yaw"):
+                getattr(self.ref, name)[...] = getattr(self._hold, name)
+        controller = self._controller
+        status = controller.step(controller.params, controller.state, self._control)
+        if status != 0:
+            self.stop("the controller's inputs or commands are not finite")
+            return
+        cmd, report = self._control.cmd, self._control.report
+        tilt = self.safety.max_tilt_rad
+        for i in range(self.team.n):
+            roll, pitch, yaw = report.euler_d[i]
+            euler = (min(tilt, max(-tilt, roll)), min(tilt, max(-tilt, pitch)), yaw)
+            self.link.attitude(i, euler, float(self.thrust_maps[i].normalised(cmd.thrust[i])))
+        for i in range(self.team.n):
+            self.obs.thrust_cmd[i] = cmd.thrust[i]
+        if flying:
+            error = np.linalg.norm(self.obs.uav_pos - self.ref.pos, axis=1)
+            self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
+
+    def _watch(self, now: float) -> None:
+        """The bridge's limits while flying."""
+        silent = self.link.silent(self.safety.link_timeout_s)
+        if silent:
+            self.stop(f"link lost: vehicles {silent} not heard for {self.safety.link_timeout_s} s")
+            return
+        low, high = self._fence
+        outside = [
+            i + 1
+            for i in range(self.team.n)
+            if np.any(self.obs.uav_pos[i] < low) or np.any(self.obs.uav_pos[i] > high)
+        ]
+        if outside:
+            self.stop(f"geofence: vehicles {outside} outside it")
+            return
+        fast = [
+            i + 1
+            for i in range(self.team.n)
+            if np.linalg.norm(self.obs.uav_vel[i]) > self.safety.max_speed_m_s
+        ]
+        if fast:
+            self.stop(f"speed limit: vehicles {fast} faster than {self.safety.max_speed_m_s} m/s")
+            return
+        if self.record.flying_s >= self.duration_s:
+            self.stop("the mission's time is up")
+
+    def run(self, stop=None) -> FlightRecord:
+        """Tick in real time until done (``stop()`` true: every vehicle holds, then lands)."""
+        start = time.perf_counter()
+        k = 0
+        while not self.done:
+            if stop is not None and stop():
+                self.stop("interrupted")
+            self.tick()
+            k += 1
+            delay = start + k * self.dt - time.perf_counter()
+            if delay > 0.0:
+                time.sleep(delay)
+        return self.record
+
+    def metrics(self) -> dict:
+        """What ``metrics.json`` says of a flight: link health and tracking."""
+        periods = np.array(self.record.periods_s) * 1e3
+        errors = np.array(self.record.errors_m)
+        link = self.link.vehicles
+
+        def pct(q):
+            return float(np.percentile(periods, q)) if periods.size else None
+
+        return {
+            "vehicles": self.team.n,
+            "flying_s": self.record.flying_s,
+            "setpoint_rate_hz": 1.0 / self.dt,
+            "control_period_p50_ms": pct(50),
+            "control_period_p99_ms": pct(99),
+            "messages_received": [v.received for v in link],
+            "messages_lost": [v.lost for v in link],
+            "tracking_rms_m": float(np.sqrt(np.mean(errors * errors))) if errors.size else None,
+            "events": list(self.record.events),
+        }

@@ -1,0 +1,176 @@
+"""The team's side of the MAVLink links: what the vehicles say, in tetherlift's frames.
+
+:class:`TeamLink` opens one pymavlink link per vehicle (UDP, as a ground station: system
+255), keeps the newest telemetry of each (LOCAL_POSITION_NED, ATTITUDE_QUATERNION,
+HEARTBEAT, SYS_STATUS) and writes it into the team's
+:class:`~tetherlift.contracts.ObservationArrays` in ENU and FLU, with each vehicle's health:
+when it was last heard, whether it is armed and in which mode, how many of its messages
+were lost on the way (gaps in MAVLink's sequence numbers). It sends the team's commands:
+attitude setpoints with normalised thrust, arming, PX4 modes, landing.
+
+Nothing here knows the payload or the cables: the team reads only what its vehicles send.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tetherlift.contracts import ObservationArrays
+from tetherlift.errors import ConfigError
+from tetherlift.mavlink import frames
+from tetherlift.mavlink.px4 import AutoMode, MainMode, decode_custom_mode
+from tetherlift.rotations import euler_and_rates_from_quat, quat_from_euler
+
+GCS_SYSTEM = 255  # the team's own MAVLink system id (a ground station's)
+ARMED_FLAG = 128  # MAV_MODE_FLAG_SAFETY_ARMED
+SENSORS_NEEDED = 0b111  # SYS_STATUS: gyro, accelerometer, magnetometer present and healthy
+ATTITUDE_MASK = 0b111  # SET_ATTITUDE_TARGET: body rates ignored, attitude and thrust used
+
+
+@dataclass
+class VehicleState:
+    """The newest of what one vehicle said (tetherlift's frames), and its link's health."""
+
+    heard_s: float = -np.inf  # wall clock of the last message, s
+    pose_s: float = -np.inf  # of the last position and attitude, s
+    pos: np.ndarray = field(default_factory=lambda: np.zeros(3))  # m, ENU
+    vel: np.ndarray = field(default_factory=lambda: np.zeros(3))  # m/s, ENU
+    quat: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))  # FLU->ENU
+    body_rate: np.ndarray = field(default_factory=lambda: np.zeros(3))  # rad/s, FLU
+    armed: bool = False
+    mode: tuple[int, int] = (0, 0)  # PX4 (main, sub)
+    healthy: bool = False  # SYS_STATUS says its sensors are present and healthy
+    received: int = 0
+    lost: int = 0  # messages missing from MAVLink's sequence
+    last_seq: int | None = None
+    acks: dict[int, int] = field(default_factory=dict)  # command -> its last result
+    has_position: bool = False
+    has_attitude: bool = False
+
+
+class TeamLink:
+    """Links to n vehicles, vehicle i (from 1) at ``host:base_port + i - 1``, system i."""
+
+    def __init__(
+        self, n: int, base_port: int = 14540, host: str = "127.0.0.1", clock=time.monotonic
+    ) -> None:
+        os.environ.setdefault("MAVLINK20", "1")  # pymavlink's switch to MAVLink 2
+        try:
+            from pymavlink import mavutil
+        except ImportError as err:
+            raise ConfigError("fly: needs pymavlink (pip install 'tetherlift[vehicles]')") from err
+        if not 1 <= base_port <= 65535 - n:
+            raise ConfigError(f"base_port: must leave room for {n} ports, got {base_port}")
+        self.clock = clock
+        self.links = [
+            mavutil.mavlink_connection(
+                f"udpout:{host}:{base_port + i}", source_system=GCS_SYSTEM, dialect="common"
+            )
+            for i in range(n)
+        ]
+        self.vehicles = [VehicleState() for _ in range(n)]
+
+    @property
+    def n(self) -> int:
+        return len(self.links)
+
+    def close(self) -> None:
+        for link in self.links:
+            link.close()
+
+    # -- in ----------------------------------------------------------------------------------
+
+    def poll(self) -> None:
+        """Read every message that arrived."""
+        now = self.clock()
+        for link, vehicle in zip(self.links, self.vehicles, strict=True):
+            while (msg := link.recv_msg()) is not None:
+                self._take(vehicle, msg, now)
+
+    def _take(self, vehicle: VehicleState, msg, now: float) -> None:
+        kind = msg.get_type()
+        if kind == "BAD_DATA":
+            return
+        seq = msg.get_seq()
+        if vehicle.last_seq is not None:
+            vehicle.lost += (seq - vehicle.last_seq - 1) % 256
+        vehicle.last_seq = seq
+        vehicle.received += 1
+        vehicle.heard_s = now
+        if kind == "HEARTBEAT":
+            vehicle.armed = bool(msg.base_mode & ARMED_FLAG)
+            vehicle.mode = decode_custom_mode(msg.custom_mode)
+        elif kind == "SYS_STATUS":
+            needed = SENSORS_NEEDED
+            vehicle.healthy = (msg.onboard_control_sensors_health & needed) == needed
+        elif kind == "LOCAL_POSITION_NED":
+            vehicle.pos = frames.world_vector([msg.x, msg.y, msg.z])
+            vehicle.vel = frames.world_vector([msg.vx, msg.vy, msg.vz])
+            vehicle.has_position = True
+            vehicle.pose_s = now
+        elif kind == "ATTITUDE_QUATERNION":
+            vehicle.quat = frames.attitude([msg.q1, msg.q2, msg.q3, msg.q4])
+            vehicle.body_rate = frames.body_vector([msg.rollspeed, msg.pitchspeed, msg.yawspeed])
+            vehicle.has_attitude = True
+            vehicle.pose_s = now
+        elif kind == "COMMAND_ACK":
+            vehicle.acks[msg.command] = msg.result
+
+    def observe(self, obs: ObservationArrays, time_s: float) -> None:
+        """Write every vehicle's newest state into ``obs`` (ENU, FLU; Euler ZYX) at
+        ``time_s``."""
+        obs.time[0] = time_s
+        for i, vehicle in enumerate(self.vehicles):
+            obs.uav_pos[i] = vehicle.pos
+            obs.uav_vel[i] = vehicle.vel
+            angles = euler_and_rates_from_quat(*vehicle.quat, *vehicle.body_rate)
+            roll, pitch, yaw, dr, dp, dy = angles
+            obs.euler[i] = (roll, pitch, yaw)
+            obs.euler_rate[i] = (dr, dp, dy)
+            obs.body_rate[i] = vehicle.body_rate
+
+    def silent(self, timeout_s: float) -> list[int]:
+        """The vehicles (numbered from 1) not heard for ``timeout_s``."""
+        now = self.clock()
+        return [i + 1 for i, v in enumerate(self.vehicles) if now - v.heard_s > timeout_s]
+
+    # -- out ---------------------------------------------------------------------------------
+
+    def hello(self) -> None:
+        """A ground station's heartbeat to every vehicle (so that it answers)."""
+        for link in self.links:
+            link.mav.heartbeat_send(6, 8, 0, 0, 0)  # MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID
+
+    def request_rate(self, message_id: int, rate_hz: float) -> None:
+        """Ask every vehicle to send a message at ``rate_hz`` (SET_MESSAGE_INTERVAL)."""
+        for i in range(self.n):
+            self.command(i, 511, message_id, 1e6 / rate_hz)  # MAV_CMD_SET_MESSAGE_INTERVAL
+
+    def attitude(self, i: int, euler, normalised_thrust: float) -> None:
+        """Vehicle i's (from 0) attitude setpoint: Euler angles (ENU, FLU; rad) and thrust."""
+        q = frames.attitude(quat_from_euler(*euler))
+        self.links[i].mav.set_attitude_target_send(
+            0, i + 1, 1, ATTITUDE_MASK, q, 0.0, 0.0, 0.0, float(normalised_thrust)
+        )
+
+    def command(self, i: int, command: int, *params: float) -> None:
+        """A COMMAND_LONG to vehicle i (from 0)."""
+        values = [*params, *([0.0] * (7 - len(params)))]
+        self.vehicles[i].acks.pop(command, None)
+        self.links[i].mav.command_long_send(i + 1, 1, command, 0, *values)
+
+    def set_mode(self, i: int, main: MainMode, sub: int = 0) -> None:
+        self.command(i, 176, 1, int(main), int(sub))  # MAV_CMD_DO_SET_MODE, custom mode flag
+
+    def arm(self, i: int) -> None:
+        self.command(i, 400, 1)  # MAV_CMD_COMPONENT_ARM_DISARM
+
+    def hold(self, i: int) -> None:
+        self.set_mode(i, MainMode.AUTO, AutoMode.LOITER)
+
+    def land(self, i: int) -> None:
+        self.set_mode(i, MainMode.AUTO, AutoMode.LAND)

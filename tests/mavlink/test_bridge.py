@@ -1,0 +1,180 @@
+"""The team flown over MAVLink against the simulated fleet, lock-stepped: it connects, arms
+in offboard, flies the mission's start, and every vehicle holds and lands when a limit is
+hit, a link is lost, or the flight ends."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tetherlift.errors import ConfigError
+from tetherlift.mavlink.bridge import Bridge, Phase, Safety
+from tetherlift.mavlink.px4 import AutoMode, Flight, MainMode
+from tetherlift.mavlink.sitl import SimulatedFleet
+from tetherlift.mavlink.team_link import TeamLink
+from tetherlift.scenarios.config import load_scenario
+from tetherlift.scenarios.mission import build_simulator
+
+from .conftest import free_ports, sitl_process
+
+RATE_HZ = 100.0
+
+
+def _pair(scenario, fleet_size=None, **bridge):
+    n = len(scenario.uavs) if fleet_size is None else fleet_size
+    sim = build_simulator(scenario)
+    base = free_ports(n)
+    fleet = SimulatedFleet(sim, base_port=base)
+    if fleet_size is not None:  # fewer vehicles than the team has
+        for vehicle in fleet.vehicles[fleet_size:]:
+            vehicle.link.close()
+        fleet.vehicles = fleet.vehicles[:fleet_size]
+    link = TeamLink(len(scenario.uavs), base_port=base, clock=lambda: fleet.time_s)
+    return fleet, link, Bridge(scenario, link, rate_hz=RATE_HZ, **bridge)
+
+
+def _fly(fleet, bridge, seconds, until=None):
+    for _ in range(round(seconds * RATE_HZ)):
+        bridge.tick()
+        fleet.advance(1.0 / RATE_HZ)
+        if bridge.done or (until is not None and until()):
+            return
+
+
+def _events(bridge):
+    return [e.split(": ", 1)[1] for e in bridge.record.events]
+
+
+@pytest.fixture
+def scenario():
+    return load_scenario("paper-sim-4uav")
+
+
+def test_the_team_flies_towards_its_target_through_mavlink(scenario):
+    fleet, link, bridge = _pair(scenario, duration_s=6.0, safety=Safety(hold_s=0.5))
+    try:
+        start = fleet.sim.live_state.uav_pos.mean(axis=0)
+        _fly(fleet, bridge, 7.0, until=lambda: bridge.phase == Phase.HOLDING)
+        assert all(
+            v.commander.flight == Flight.OFFBOARD_ATTITUDE or v.commander.armed
+            for v in fleet.vehicles
+        )
+        moved = fleet.sim.live_state.uav_pos.mean(axis=0) - start
+        towards = np.array(scenario.goal) - start
+        assert moved @ towards / np.linalg.norm(towards) > 2.0  # m along the way to the target
+        errors = np.array(bridge.record.errors_m)  # each step's RMS over the team, m
+        assert errors.max() < 0.5  # the release from the stands, the cables' load taken up
+        settled = errors[-round(3.0 * RATE_HZ) :]
+        assert np.sqrt(np.mean(settled**2)) < 0.05  # the last 3 s
+        metrics = bridge.metrics()
+        assert metrics["messages_lost"] == [0, 0, 0, 0]
+        assert metrics["control_period_p50_ms"] == pytest.approx(1e3 / RATE_HZ)
+        _fly(fleet, bridge, 1.0)
+        assert bridge.done
+        assert _events(bridge)[-2:] == ["holding: the mission's time is up", "done: landing"]
+        assert all(
+            v.commander.main == MainMode.AUTO and v.commander.sub == AutoMode.LAND
+            for v in fleet.vehicles
+        )
+    finally:
+        fleet.close()
+        link.close()
+
+
+def test_a_vehicle_that_goes_silent_makes_the_whole_team_hold_then_land(scenario):
+    fleet, link, bridge = _pair(scenario, safety=Safety(hold_s=0.5))
+    try:
+        _fly(fleet, bridge, 3.0)
+        assert bridge.phase == Phase.FLYING
+        fleet.vehicles[2].link.write = lambda data: None  # vehicle 3's radio dies
+        _fly(fleet, bridge, 1.0, until=lambda: bridge.phase == Phase.HOLDING)
+        assert "holding: link lost: vehicles [3] not heard for 0.5 s" in _events(bridge)
+        for k, vehicle in enumerate(fleet.vehicles):
+            assert vehicle.commander.flight == Flight.HOLD, k
+    finally:
+        fleet.close()
+        link.close()
+
+
+def test_the_bridges_own_speed_limit_stops_the_flight(scenario):
+    fleet, link, bridge = _pair(scenario, safety=Safety(max_speed_m_s=0.3, hold_s=0.5))
+    try:
+        _fly(fleet, bridge, 20.0, until=lambda: bridge.phase == Phase.HOLDING)
+        assert any(e.startswith("holding: speed limit: vehicles") for e in _events(bridge))
+    finally:
+        fleet.close()
+        link.close()
+
+
+def test_a_vehicle_that_never_answers_is_named_before_anything_is_armed(scenario):
+    fleet, link, bridge = _pair(scenario, fleet_size=3)
+    try:
+        with pytest.raises(ConfigError, match=r"fly: vehicles \[4\] did not answer"):
+            _fly(fleet, bridge, 12.0)
+        assert not any(v.commander.armed for v in fleet.vehicles)
+    finally:
+        fleet.close()
+        link.close()
+
+
+def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
+    base = free_ports(4)
+    with sitl_process(base):
+        fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
+        fly += ["--base-port", str(base), "--duration", "2", "--out", str(tmp_path)]
+        done = subprocess.run(fly, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    events = [e.split(": ", 1)[1] for e in metrics["events"]]
+    assert events[-2:] == ["holding: the mission's time is up", "done: landing"]
+    assert "flying" in events and metrics["flying_s"] >= 2.0
+
+
+class _RecordingLink(TeamLink):
+    """A TeamLink over no network: vehicles that report standing at the scenario's start,
+    and every setpoint sent kept."""
+
+    def __init__(self, scenario):
+        from tetherlift.mavlink.team_link import VehicleState
+
+        self.clock = lambda: 0.0
+        self.links = [None] * len(scenario.uavs)
+        self.vehicles = [VehicleState() for _ in scenario.uavs]
+        for vehicle, start in zip(self.vehicles, scenario.uavs, strict=True):
+            vehicle.pos = np.array(start, dtype=float)
+            vehicle.has_position = vehicle.has_attitude = vehicle.healthy = True
+        self.sent = []
+
+    def poll(self):
+        pass
+
+    def hello(self):
+        pass
+
+    def command(self, i, command, *params):
+        pass
+
+    def attitude(self, i, euler, normalised_thrust):
+        self.sent.append((i, *euler, normalised_thrust))
+
+
+def test_the_bridge_reads_nothing_of_the_payload_or_the_cables(scenario):
+    other = scenario.model_copy(
+        update={
+            "payload": scenario.payload.model_copy(update={"mass": 2.5 * scenario.payload.mass}),
+            "cables": scenario.cables.model_copy(
+                update={"lengths": [1.3 * x for x in scenario.cables.lengths]}
+            ),
+        }
+    )
+    sent = []
+    for flown in (scenario, other):
+        link = _RecordingLink(flown)
+        bridge = Bridge(flown, link, rate_hz=RATE_HZ)
+        for _ in range(50):
+            bridge.tick()
+        sent.append(link.sent)
+    assert len(sent[0]) > 0
+    assert sent[0] == sent[1]
