@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 from tetherlift.errors import ConfigError
@@ -52,7 +53,7 @@ def scenario():
     return load_scenario("paper-sim-4uav")
 
 
-def test_the_team_flies_towards_its_target_through_mavlink(scenario):
+def test_the_team_flies_towards_its_target_through_mavlink(scenario, tmp_path):
     fleet, link, bridge = _pair(scenario, duration_s=6.0, safety=Safety(hold_s=0.5))
     try:
         start = fleet.sim.live_state.uav_pos.mean(axis=0)
@@ -70,6 +71,12 @@ def test_the_team_flies_towards_its_target_through_mavlink(scenario):
         assert np.sqrt(np.mean(settled**2)) < 0.05  # the last 3 s
         metrics = bridge.metrics()
         assert metrics["messages_lost"] == [0, 0, 0, 0]
+        assert len(bridge.log) == len(bridge.record.errors_m)  # every flown step logged
+        path = tmp_path / "fly_uavs.parquet"
+        bridge.log.write(path, scenario)
+        table = pq.read_table(path)
+        x = np.array(table.column("x")).reshape(4, -1)  # vehicle by vehicle
+        assert x[:, -1] == pytest.approx(bridge.obs.uav_pos[:, 0])
         assert metrics["control_period_p50_ms"] == pytest.approx(1e3 / RATE_HZ)
         _fly(fleet, bridge, 1.0)
         assert bridge.done
@@ -130,6 +137,10 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     events = [e.split(": ", 1)[1] for e in metrics["events"]]
     assert events[-2:] == ["holding: the mission's time is up", "done: landing"]
     assert "flying" in events and metrics["flying_s"] >= 2.0
+    table = pq.read_table(tmp_path / "fly_uavs.parquet")
+    assert table.num_rows % 4 == 0 and table.num_rows >= 4 * 2.0 * RATE_HZ * 0.9
+    assert table.schema.field("x").metadata[b"unit"] == b"m"
+    assert set(table.column("uav").to_pylist()) == {1, 2, 3, 4}
 
 
 class _RecordingLink(TeamLink):

@@ -53,24 +53,25 @@ class Column(NamedTuple):
     values: np.ndarray
 
 
-def _per_entity(
+def entity_columns(
     array: np.ndarray, names: tuple[str, ...], affix: str, unit: str, what: str
 ) -> list[Column]:
     """Columns of a (K, e, c) array in the long form, entity by entity (row j * K + k), one
     per component, named ``{prefix}{component}{suffix}`` for ``affix = "prefix*suffix"``."""
     prefix, _, suffix = affix.partition("*")
     return [
-        Column(f"{prefix}{name}{suffix}", unit, f"{what}, {name}", _long(array[..., c]))
+        Column(f"{prefix}{name}{suffix}", unit, f"{what}, {name}", long_values(array[..., c]))
         for c, name in enumerate(names)
     ]
 
 
-def _long(array: np.ndarray) -> np.ndarray:
+def long_values(array: np.ndarray) -> np.ndarray:
     """A (K, e) array as one column, entity by entity."""
     return np.ascontiguousarray(array.reshape(array.shape[0], -1).T).reshape(-1)
 
 
-def _keys(time: np.ndarray, entities: int, entity: str) -> list[Column]:
+def key_columns(time: np.ndarray, entities: int, entity: str) -> list[Column]:
+    """The key columns of a long table: ``sample``, ``time`` and the entity's number."""
     samples = len(time)
     sample = np.tile(np.arange(samples, dtype=np.int32), entities)
     columns = [
@@ -87,39 +88,41 @@ def uav_columns(log: RunLog) -> list[Column]:
     """The columns of ``log_uavs.parquet`` (see the module docstring)."""
     n = log.uav_pos.shape[1]
     return [
-        *_keys(log.time, n, "uav"),
-        *_per_entity(log.uav_pos, XYZ, "*", "m", "true position"),
-        *_per_entity(log.uav_vel, XYZ, "*_vel", "m/s", "true velocity"),
-        *_per_entity(log.pos_est, XYZ, "*_est", "m", "the team's estimated position"),
+        *key_columns(log.time, n, "uav"),
+        *entity_columns(log.uav_pos, XYZ, "*", "m", "true position"),
+        *entity_columns(log.uav_vel, XYZ, "*_vel", "m/s", "true velocity"),
+        *entity_columns(log.pos_est, XYZ, "*_est", "m", "the team's estimated position"),
         Column(
             "fix_age",
             "s",
             "since the state estimator last accepted a frame (to the millisecond)",
-            _long(np.round(log.fix_age, 3)),  # whole control steps: a few values, well packed
+            long_values(np.round(log.fix_age, 3)),  # whole control steps: a few values, well packed
         ),
         Column(
             "frames_rejected",
             "1",
             "motion-capture frames the state estimator's gate rejected so far",
-            _long(log.frames_rejected),
+            long_values(log.frames_rejected),
         ),
         Column(
             "loss_cause",
             "1",
             "why the team called the UAV lost: 0 it has not, 1 its cable stopped carrying, "
             "2 it stopped following its commands",
-            _long(log.loss_cause),
+            long_values(log.loss_cause),
         ),
-        *_per_entity(log.ref_pos, XYZ, "*_ref", "m", "desired position"),
-        *_per_entity(log.ref_vel, XYZ, "*_vel_ref", "m/s", "desired velocity"),
-        *_per_entity(log.euler, EULER, "*", "rad", "true attitude (ZYX Euler)"),
-        *_per_entity(log.euler_d, EULER, "*_ref", "rad", "desired attitude (ZYX Euler)"),
-        *_per_entity(log.tension, XYZ, "tension_*", "N", "true cable tension, payload to UAV"),
-        *_per_entity(log.tension_est, XYZ, "tension_est_*", "N", "the controller's estimate"),
-        Column("thrust", "N", "commanded collective thrust", _long(log.thrust)),
-        *_per_entity(log.torque, XYZ, "torque_*", "N m", "commanded torque, body frame"),
-        Column("taut", "1", "the cable is taut", _long(log.taut)),
-        Column("cable_cut", "1", "the cable has snapped or been released", _long(log.cable_cut)),
+        *entity_columns(log.ref_pos, XYZ, "*_ref", "m", "desired position"),
+        *entity_columns(log.ref_vel, XYZ, "*_vel_ref", "m/s", "desired velocity"),
+        *entity_columns(log.euler, EULER, "*", "rad", "true attitude (ZYX Euler)"),
+        *entity_columns(log.euler_d, EULER, "*_ref", "rad", "desired attitude (ZYX Euler)"),
+        *entity_columns(log.tension, XYZ, "tension_*", "N", "true cable tension, payload to UAV"),
+        *entity_columns(log.tension_est, XYZ, "tension_est_*", "N", "the controller's estimate"),
+        Column("thrust", "N", "commanded collective thrust", long_values(log.thrust)),
+        *entity_columns(log.torque, XYZ, "torque_*", "N m", "commanded torque, body frame"),
+        Column("taut", "1", "the cable is taut", long_values(log.taut)),
+        Column(
+            "cable_cut", "1", "the cable has snapped or been released", long_values(log.cable_cut)
+        ),
     ]
 
 
@@ -128,8 +131,8 @@ def obstacle_columns(log: RunLog, scenario: Scenario) -> list[Column]:
     m = log.obstacle_center.shape[1]
     radius = np.array([o.radius for o in scenario.obstacles], dtype=float)
     return [
-        *_keys(log.time, m, "obstacle"),
-        *_per_entity(log.obstacle_center, XYZ[:2], "*", "m", "observed centre"),
+        *key_columns(log.time, m, "obstacle"),
+        *entity_columns(log.obstacle_center, XYZ[:2], "*", "m", "observed centre"),
         Column("radius", "m", "cylinder radius", np.repeat(radius, len(log.time))),
     ]
 
@@ -138,10 +141,12 @@ def system_columns(log: RunLog, scenario: Scenario) -> list[Column]:
     """The columns of ``log.parquet``: one row per sample."""
     gamma = np.linalg.norm(log.tension, axis=2)
     cols = [
-        *_keys(log.time, 1, ""),
-        *_per_entity(log.payload_pos[:, None], XYZ, "payload_*", "m", "payload true position"),
-        *_per_entity(log.payload_vel[:, None], XYZ, "payload_*_vel", "m/s", "payload velocity"),
-        *_per_entity(log.payload_est[:, None], XYZ, "payload_*_est", "m", "the planner's estimate"),
+        *key_columns(log.time, 1, ""),
+        *entity_columns(log.payload_pos[:, None], XYZ, "payload_*", "m", "payload true position"),
+        *entity_columns(log.payload_vel[:, None], XYZ, "payload_*_vel", "m/s", "payload velocity"),
+        *entity_columns(
+            log.payload_est[:, None], XYZ, "payload_*_est", "m", "the planner's estimate"
+        ),
         Column(
             "payload_swing", "deg", "off the centroid's downward vertical", payload_swing_deg(log)
         ),
@@ -175,7 +180,9 @@ def rounded_float32(values: np.ndarray) -> np.ndarray:
     return np.where(finite, kept.view(np.float32), np.float32(values))
 
 
-def _table(columns: list[Column], rounded: bool, meta: dict[bytes, bytes]) -> pa.Table:
+def arrow_table(columns: list[Column], rounded: bool, meta: dict[bytes, bytes]) -> pa.Table:
+    """The columns as an Arrow table, each field's unit and description in its metadata
+    (``rounded``: floats but ``time`` as :func:`rounded_float32`)."""
     arrays, schema = [], []
     for col in columns:
         values = col.values
@@ -188,45 +195,57 @@ def _table(columns: list[Column], rounded: bool, meta: dict[bytes, bytes]) -> pa
     return pa.Table.from_arrays(arrays, schema=pa.schema(schema, metadata=meta))
 
 
-def log_tables(log: RunLog, scenario: Scenario) -> dict[str, pa.Table]:
-    """The three tables of the module docstring, keyed by file stem."""
+def table_metadata(scenario: Scenario) -> dict[bytes, bytes]:
+    """A log table's schema metadata: the scenario (YAML), the package version, the base of
+    the UAVs' and cylinders' numbers."""
     from tetherlift import __version__
 
-    meta = {
+    return {
         b"tetherlift.scenario": yaml.safe_dump(scenario.model_dump(mode="json")).encode(),
         b"tetherlift.version": __version__.encode(),
         b"tetherlift.index_base": b"1",
     }
+
+
+def log_tables(log: RunLog, scenario: Scenario) -> dict[str, pa.Table]:
+    """The three tables of the module docstring, keyed by file stem."""
+    meta = table_metadata(scenario)
     builders: dict[str, tuple[Callable[[], list[Column]], bool]] = {
         "log": (lambda: system_columns(log, scenario), False),
         "log_uavs": (lambda: uav_columns(log), True),
         "log_obstacles": (lambda: obstacle_columns(log, scenario), True),
     }
-    return {name: _table(build(), rounded, meta) for name, (build, rounded) in builders.items()}
+    return {
+        name: arrow_table(build(), rounded, meta) for name, (build, rounded) in builders.items()
+    }
 
 
 def write_log(out_dir: Path, log: RunLog, scenario: Scenario) -> list[Path]:
-    """Write the three tables into ``out_dir`` (zstd; floats byte-stream split, integers
-    delta coded: each entity's series is smooth); returns their paths."""
+    """Write the three tables into ``out_dir`` (:func:`write_table`); returns their paths."""
     paths = []
     for name, table in log_tables(log, scenario).items():
-        path = out_dir / f"{name}.parquet"
-        encoding = {
-            f.name: "BYTE_STREAM_SPLIT" if pa.types.is_floating(f.type) else "DELTA_BINARY_PACKED"
-            for f in table.schema
-            if pa.types.is_floating(f.type) or pa.types.is_integer(f.type)
-        }
-        with atomic_path(path) as temporary:
-            pq.write_table(
-                table,
-                temporary,
-                compression="zstd",
-                compression_level=6,
-                use_dictionary=False,
-                column_encoding=encoding,
-            )
-        paths.append(path)
+        paths.append(out_dir / f"{name}.parquet")
+        write_table(paths[-1], table)
     return paths
+
+
+def write_table(path: Path, table: pa.Table) -> None:
+    """One table into ``path``, atomically (zstd; floats byte-stream split, integers delta
+    coded: each entity's series is smooth)."""
+    encoding = {
+        f.name: "BYTE_STREAM_SPLIT" if pa.types.is_floating(f.type) else "DELTA_BINARY_PACKED"
+        for f in table.schema
+        if pa.types.is_floating(f.type) or pa.types.is_integer(f.type)
+    }
+    with atomic_path(path) as temporary:
+        pq.write_table(
+            table,
+            temporary,
+            compression="zstd",
+            compression_level=6,
+            use_dictionary=False,
+            column_encoding=encoding,
+        )
 
 
 def read_log(out_dir: Path) -> dict[str, pa.Table]:

@@ -4,7 +4,8 @@ Vehicle i (from 1) is reached at ``--host``:``--base-port + i - 1`` (as ``tether
 serves them, and PX4's SITL numbers them). The bridge (:mod:`tetherlift.mavlink.bridge`)
 connects, checks, arms in offboard, flies for ``--duration`` seconds (default the
 scenario's) and then makes every vehicle hold and land; Ctrl+C or SIGTERM does the same at
-once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking.
+once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking,
+``fly_uavs.parquet`` every step of the flight (:mod:`tetherlift.mavlink.flight_log`).
 """
 
 from __future__ import annotations
@@ -51,6 +52,8 @@ def run(
             link.close()
             metrics = bridge.metrics()
             write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+            if len(bridge.log):
+                bridge.log.write(folder / "fly_uavs.parquet", scenario)
     for event in metrics["events"]:
         print(event)
     print(f"tetherlift: wrote {folder / 'metrics.json'}")

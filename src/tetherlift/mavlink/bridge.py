@@ -15,7 +15,9 @@ lands), fly, and finish. Safety is the bridge's own, not only the vehicles': a v
 heard for ``link_timeout_s``, a vehicle outside the geofence or faster than
 ``max_speed_m_s``, Ctrl+C or SIGTERM (:meth:`Bridge.stop`) make every vehicle hold, then
 land; the desired tilt is clipped to ``max_tilt_rad``. :meth:`Bridge.run` paces the ticks
-to the wall clock; a test alternates ticks with a lock-stepped simulated fleet.
+to the wall clock; a test alternates ticks with a lock-stepped simulated fleet. Every step
+of the flight is kept in :attr:`Bridge.log` (:class:`~tetherlift.mavlink.flight_log.
+FlightLog`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from tetherlift.contracts import (
 )
 from tetherlift.control.reference import hold_reference
 from tetherlift.errors import ConfigError
+from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
 from tetherlift.mavlink.px4 import MainMode
 from tetherlift.mavlink.team_link import TeamLink
@@ -124,6 +127,7 @@ class Bridge:
         )
         self.obs.obstacle_radius[:] = [o.radius for o in scenario.obstacles]
         self.record = FlightRecord()
+        self.log = FlightLog()
         self.phase = Phase.CONNECTING
         self._clock0 = self._phase_since = link.clock()
         self._last_tick: float | None = None
@@ -254,15 +258,17 @@ class Bridge:
             return
         cmd, report = self._control.cmd, self._control.report
         tilt = self.safety.max_tilt_rad
+        thrusts = zip(self.thrust_maps, cmd.thrust, strict=True)
+        normalised = [float(thrust_map.normalised(t)) for thrust_map, t in thrusts]
         for i in range(self.team.n):
             roll, pitch, yaw = report.euler_d[i]
             euler = (min(tilt, max(-tilt, roll)), min(tilt, max(-tilt, pitch)), yaw)
-            self.link.attitude(i, euler, float(self.thrust_maps[i].normalised(cmd.thrust[i])))
-        for i in range(self.team.n):
-            self.obs.thrust_cmd[i] = cmd.thrust[i]
+            self.link.attitude(i, euler, normalised[i])
+        self.obs.thrust_cmd[:] = cmd.thrust
         if flying:
             error = np.linalg.norm(self.obs.uav_pos - self.ref.pos, axis=1)
             self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
+            self.log.append(t, self.obs, self.ref, self._control.est, cmd, report, normalised)
 
     def _watch(self, now: float) -> None:
         """The bridge's limits while flying."""

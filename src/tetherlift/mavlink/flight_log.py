@@ -1,0 +1,81 @@
+"""What the team saw and asked for in a flight over MAVLink: ``fly_uavs.parquet``.
+
+One row per setpoint step and vehicle (the long form of the run's ``log_uavs.parquet``, with
+the same keys ``sample``, ``time`` and ``uav`` from 1, and a unit and description on every
+field): each vehicle's state as it reported it (ENU, Euler ZYX), the reference, the
+controller's desired attitude, thrust and tension estimate (the cable plus the air), and
+the setpoint's normalised thrust. Only the team's side: a flight has no truth to log.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tetherlift.analysis.logfile import (
+    EULER,
+    XYZ,
+    Column,
+    arrow_table,
+    entity_columns,
+    key_columns,
+    long_values,
+    table_metadata,
+    write_table,
+)
+
+
+class FlightLog:
+    """Samples appended step by step (:meth:`append`), written as one table (:meth:`write`)."""
+
+    FIELDS = ("pos", "vel", "euler", "ref", "euler_d", "tension_est", "thrust", "normalised")
+
+    def __init__(self) -> None:
+        self.time: list[float] = []
+        self.rows: dict[str, list[np.ndarray]] = {name: [] for name in self.FIELDS}
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+    def append(self, time_s: float, obs, ref, est, cmd, report, normalised) -> None:
+        """One step: the observation, reference, estimates, commands and controller report
+        (the loop's signal buffers, copied) and each vehicle's normalised thrust."""
+        self.time.append(float(time_s))
+        values = (
+            obs.uav_pos,
+            obs.uav_vel,
+            obs.euler,
+            ref.pos,
+            report.euler_d,
+            est.tension,
+            cmd.thrust,
+            normalised,
+        )
+        for name, value in zip(self.FIELDS, values, strict=True):
+            self.rows[name].append(np.array(value, dtype=float))
+
+    def write(self, path: Path, scenario) -> None:
+        """``fly_uavs.parquet`` (or ``path``) of the flight, atomically."""
+        time = np.array(self.time)
+        a = {name: np.array(rows) for name, rows in self.rows.items()}
+        n = a["pos"].shape[1]
+        columns = [
+            *key_columns(time, n, "uav"),
+            *entity_columns(a["pos"], XYZ, "*", "m", "position, as the vehicle reported it"),
+            *entity_columns(a["vel"], XYZ, "*_vel", "m/s", "velocity, as reported"),
+            *entity_columns(a["euler"], EULER, "*", "rad", "attitude, as reported (ZYX Euler)"),
+            *entity_columns(a["ref"], XYZ, "*_ref", "m", "the reference"),
+            *entity_columns(a["euler_d"], EULER, "*_d", "rad", "the desired attitude"),
+            *entity_columns(
+                a["tension_est"], XYZ, "tension_est_*", "N", "the controller's estimate"
+            ),
+            Column("thrust", "N", "the controller's collective thrust", long_values(a["thrust"])),
+            Column(
+                "thrust_setpoint",
+                "1",
+                "the setpoint's normalised thrust",
+                long_values(a["normalised"]),
+            ),
+        ]
+        write_table(Path(path), arrow_table(columns, False, table_metadata(scenario)))
