@@ -145,12 +145,13 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
 
 class _RecordingLink(TeamLink):
     """A TeamLink over no network: vehicles that report standing at the scenario's start,
-    and every setpoint sent kept."""
+    every setpoint sent kept; its clock moves a setpoint period a tick."""
 
     def __init__(self, scenario):
         from tetherlift.mavlink.team_link import VehicleState
 
-        self.clock = lambda: 0.0
+        self.ticks = 0
+        self.clock = lambda: self.ticks / RATE_HZ
         self.links = [None] * len(scenario.uavs)
         self.vehicles = [VehicleState() for _ in scenario.uavs]
         for vehicle, start in zip(self.vehicles, scenario.uavs, strict=True):
@@ -159,7 +160,7 @@ class _RecordingLink(TeamLink):
         self.sent = []
 
     def poll(self):
-        pass
+        self.ticks += 1
 
     def hello(self):
         pass
@@ -189,3 +190,13 @@ def test_the_bridge_reads_nothing_of_the_payload_or_the_cables(scenario):
         sent.append(link.sent)
     assert len(sent[0]) > 0
     assert sent[0] == sent[1]
+
+
+def test_a_vehicle_that_is_not_at_rest_is_named_and_nothing_is_armed(scenario):
+    link = _RecordingLink(scenario)
+    link.vehicles[1].vel = np.array([0.0, 0.5, 0.0])  # vehicle 2 drifts
+    bridge = Bridge(scenario, link, rate_hz=RATE_HZ)
+    with pytest.raises(ConfigError, match=r"fly: vehicles \[2\] never settled at rest"):
+        for _ in range(round(12.0 * RATE_HZ)):
+            bridge.tick()
+    assert link.sent == [] and bridge.phase == Phase.CONNECTING

@@ -9,15 +9,15 @@ vehicle SET_ATTITUDE_TARGET: the controller's desired attitude and its thrust, n
 the vehicle's full thrust (its airframe's thrust-to-weight).
 
 One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
-vehicle heard, healthy, its position and attitude flowing), pre-flight checks (every start
-inside the geofence), stream setpoints, offboard and arm (refused: every vehicle holds, then
-lands), fly, and finish. Safety is the bridge's own, not only the vehicles': a vehicle not
-heard for ``link_timeout_s``, a vehicle outside the geofence or faster than
-``max_speed_m_s``, Ctrl+C or SIGTERM (:meth:`Bridge.stop`) make every vehicle hold, then
-land; the desired tilt is clipped to ``max_tilt_rad``. :meth:`Bridge.run` paces the ticks
-to the wall clock; a test alternates ticks with a lock-stepped simulated fleet. Every step
-of the flight is kept in :attr:`Bridge.log` (:class:`~tetherlift.mavlink.flight_log.
-FlightLog`).
+vehicle heard, healthy, its position and attitude flowing, its estimates settled: still and
+level), pre-flight checks (the geofence around the starts and the targets), stream
+setpoints, offboard and arm (refused: every vehicle holds, then lands), fly, and finish.
+Safety is the bridge's own, not only the vehicles': a vehicle not heard for
+``link_timeout_s``, a vehicle outside the geofence or faster than ``max_speed_m_s``, Ctrl+C
+or SIGTERM (:meth:`Bridge.stop`) make every vehicle hold, then land; the desired tilt is
+clipped to ``max_tilt_rad``. :meth:`Bridge.run` paces the ticks to the wall clock; a test
+alternates ticks with a lock-stepped simulated fleet. Every step of the flight is kept in
+:attr:`Bridge.log` (:class:`~tetherlift.mavlink.flight_log.FlightLog`).
 """
 
 from __future__ import annotations
@@ -50,6 +50,8 @@ POSE_MESSAGES = (32, 31)  # LOCAL_POSITION_NED, ATTITUDE_QUATERNION: at the setp
 STREAM_BEFORE_S = 0.3  # s of setpoints before offboard is asked for (PX4 wants a stream)
 ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
 CONNECT_TIMEOUT_S = 10.0
+SETTLED_SPEED_M_S = 0.2  # a vehicle reporting itself faster than this is not at rest
+SETTLED_TILT_RAD = 0.2  # nor one tilted more than this
 OFFBOARD = int(MainMode.OFFBOARD)
 
 
@@ -168,10 +170,15 @@ class Bridge:
         since = now - self._phase_since
         if self.phase == Phase.CONNECTING:
             link.hello()
-            if self._connected():
+            if not self._missing() and not self._moving():
                 self._preflight()
-            elif since > CONNECT_TIMEOUT_S:
+            elif since > CONNECT_TIMEOUT_S and self._missing():
                 raise ConfigError(f"fly: vehicles {self._missing()} did not answer")
+            elif since > CONNECT_TIMEOUT_S:
+                raise ConfigError(
+                    f"fly: vehicles {self._moving()} never settled at rest before arming "
+                    f"(faster than {SETTLED_SPEED_M_S} m/s or tilted over {SETTLED_TILT_RAD} rad)"
+                )
         elif self.phase == Phase.STREAMING:
             self._fly_step(now, flying=False)
             if since >= STREAM_BEFORE_S:
@@ -196,8 +203,16 @@ class Bridge:
                 link.land(i)
             self._enter(Phase.DONE, "landing")
 
-    def _connected(self) -> bool:
-        return not self._missing()
+    def _moving(self) -> list[int]:
+        """The vehicles whose estimates have not settled at rest (to be armed, every one must
+        report itself still and level)."""
+        moving = []
+        for i, v in enumerate(self.link.vehicles):
+            _, x, y, _ = v.quat
+            tilt = 2.0 * np.arcsin(min(1.0, float(np.hypot(x, y))))  # from the body's z up
+            if np.linalg.norm(v.vel) > SETTLED_SPEED_M_S or tilt > SETTLED_TILT_RAD:
+                moving.append(i + 1)
+        return moving
 
     def _missing(self) -> list[int]:
         return [
