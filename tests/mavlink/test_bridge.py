@@ -200,3 +200,26 @@ def test_a_vehicle_that_is_not_at_rest_is_named_and_nothing_is_armed(scenario):
         for _ in range(round(12.0 * RATE_HZ)):
             bridge.tick()
     assert link.sent == [] and bridge.phase == Phase.CONNECTING
+
+
+def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics(tmp_path):
+    import signal
+    import time
+
+    base = free_ports(4)
+    with sitl_process(base):
+        fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
+        fly += ["--base-port", str(base), "--duration", "60", "--out", str(tmp_path)]
+        pilot = subprocess.Popen(fly, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            time.sleep(6.0)  # connected, armed and flying by now
+            pilot.send_signal(signal.SIGTERM)
+            _, err = pilot.communicate(timeout=60)
+        finally:
+            pilot.kill()
+    assert pilot.returncode == 0, err
+    events = [
+        e.split(": ", 1)[1] for e in json.loads((tmp_path / "metrics.json").read_text())["events"]
+    ]
+    assert "flying" in events
+    assert events[-2:] == ["holding: interrupted", "done: landing"]
