@@ -9,8 +9,8 @@ from pymavlink.dialects.v20 import common as mav
 
 from tetherlift.errors import ConfigError
 from tetherlift.mavlink import frames
-from tetherlift.mavlink.px4 import AutoMode, MainMode, decode_custom_mode
-from tetherlift.mavlink.sitl import LinkQuality, SimulatedFleet
+from tetherlift.mavlink.px4 import AutoMode, Flight, MainMode, decode_custom_mode
+from tetherlift.mavlink.sitl import LAND_SPEED_M_S, LinkQuality, SimulatedFleet
 from tetherlift.rotations import quat_from_euler
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_simulator
@@ -184,3 +184,18 @@ def test_the_sitl_command_serves_the_fleet_and_prints_each_vehicles_events():
         assert "vehicle 2: " in server.stdout.readline()
         server.terminate()  # SIGTERM: the fleet stops, the command returns 0
         assert server.wait(timeout=10) == 0
+
+
+def test_land_descends_at_the_landing_speed_whatever_arrives_meanwhile(fleet, station):
+    q = frames.attitude(quat_from_euler(0.0, 0.0, 0.0))
+    _stream(fleet, station, 0.2, q, 0.3)
+    station.command(mav.MAV_CMD_DO_SET_MODE, 1, MainMode.OFFBOARD)
+    station.command(mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    _stream(fleet, station, 0.5, q, 0.35)
+    station.command(mav.MAV_CMD_NAV_LAND)
+    station.advance(fleet, SETPOINT_S)
+    ref = fleet.setpoints.ref
+    before = ref.pos[0, 2]
+    _stream(fleet, station, 1.0, q, 0.35)  # setpoints still arriving: they do not count
+    assert fleet.vehicles[0].commander.flight == Flight.LAND
+    assert before - ref.pos[0, 2] == pytest.approx(1.0 * LAND_SPEED_M_S, rel=0.02)

@@ -260,6 +260,10 @@ class SimulatedFleet:
             before = commander.flight
             commander.tick(now, self.landed(i))
             self._apply_flight(i, before, commander.flight)
+            if commander.flight == Flight.LAND:  # the reference descends over this tick
+                ref = self.setpoints.ref
+                ref.pos[i, 2] -= LAND_SPEED_M_S * steps * self.sim.dt
+                ref.vel[i] = (0.0, 0.0, -LAND_SPEED_M_S)
         st = self.sim.live_state
         self._last_vel[:] = st.uav_vel
         self._last_time = now
@@ -284,10 +288,6 @@ class SimulatedFleet:
         """The commander changed what vehicle i flies: set its body and its reference."""
         self.setpoints.flight[i] = int(after)
         if after == before:
-            if after == Flight.LAND:  # descend from where it is
-                ref = self.setpoints.ref
-                ref.pos[i, 2] -= LAND_SPEED_M_S * self._steps_per_tick * self.sim.dt  # a tick
-                ref.vel[i] = (0.0, 0.0, -LAND_SPEED_M_S)
             return
         st = self.sim.live_state
         if after == Flight.DISARMED:
