@@ -123,7 +123,8 @@ class PlannerState(NamedTuple):
     stalls: np.ndarray  # (1,) int64, stalls noticed
     replan: np.ndarray  # (1,) bool, a stall asks for a route (see plan.routing)
     soft: np.ndarray  # (n + 1,) scratch of the footprint's support function
-    scratch: np.ndarray  # (6,) scratch: the gradient's centroid part and the current goal
+    goal: np.ndarray  # (3,) m, the point flown to now (a waypoint, or the target)
+    centroid_grad: np.ndarray  # (3,) scratch: the gradient's centroid part
     cost: np.ndarray  # (5,) J1 (N^2, estimated tensions), J2 and its spacing, obstacle and
     # target parts (m^2/s)
 
@@ -162,7 +163,8 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
         stalls=np.zeros(1, dtype=np.int64),
         replan=np.zeros(1, dtype=np.bool_),
         soft=f(n + 1),
-        scratch=f(6),
+        goal=f(3),
+        centroid_grad=f(3),
         cost=f(len(PLANNER_COST_TERMS)),
     )
 
@@ -271,7 +273,6 @@ def plan_step(pp, ps, signals):
     """
     obs, ref = signals.obs, signals.ref
     tension_est, tension_rate_est = signals.est.tension, signals.est.tension_rate
-    scratch = ps.scratch
     n = ps.pos.shape[0]
     if not ps.started[0]:
         for i in range(n):
@@ -289,7 +290,7 @@ def plan_step(pp, ps, signals):
                 ps.grad_prev[i, a] = ps.grad[i, a]
         _filter_tensions(pp, tension_est, tension_rate_est, ps, first, period)
         _update_payload_offset(pp, obs, ps)
-        goal = scratch[3:]
+        goal = ps.goal
         current_goal(ps, obs.target, goal)
         watch_progress(pp, ps, goal)
         current_goal(ps, obs.target, goal)
@@ -302,7 +303,7 @@ def plan_step(pp, ps, signals):
             goal,
             ps.payload_offset,
             ps.grad,
-            scratch[:3],
+            ps.centroid_grad,
             ps.soft,
             ps.cost[COST_J2_PARTS:],
         )
