@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -77,6 +78,13 @@ def test_the_team_flies_towards_its_target_through_mavlink(scenario, tmp_path):
         table = pq.read_table(path)
         x = np.array(table.column("x")).reshape(4, -1)  # vehicle by vehicle
         assert x[:, -1] == pytest.approx(bridge.obs.uav_pos[:, 0])
+        figure = bridge.log.figure(scenario)
+        plan, track = figure.axes
+        drawn = [line.get_xdata() for line in plan.get_lines()[:8:2]]  # each vehicle's track
+        assert np.array_equal(np.array(drawn), x)
+        assert track.get_ylabel() == "tracking error [m]" and len(track.get_lines()) == 4
+        assert len(plan.get_legend().get_texts()) <= 10
+        plt.close(figure)
         assert metrics["control_period_p50_ms"] == pytest.approx(1e3 / RATE_HZ)
         _fly(fleet, bridge, 1.0)
         assert bridge.done
@@ -137,6 +145,7 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     events = [e.split(": ", 1)[1] for e in metrics["events"]]
     assert events[-2:] == ["holding: the mission's time is up", "done: landing"]
     assert "flying" in events and metrics["flying_s"] >= 2.0
+    assert (tmp_path / "fly_tracks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = pq.read_table(tmp_path / "fly_uavs.parquet")
     assert table.num_rows % 4 == 0 and table.num_rows >= 4 * 2.0 * RATE_HZ * 0.9
     assert table.schema.field("x").metadata[b"unit"] == b"m"

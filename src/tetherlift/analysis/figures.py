@@ -41,7 +41,8 @@ MAX_LINES = 10  # one line per pair or cable up to this many, then the team's sp
 MAX_POINTS = 2000  # time samples drawn per series at most
 
 
-def _save(fig: Figure, path: Path) -> None:
+def save_figure(fig: Figure, path: Path) -> None:
+    """Write ``fig`` to ``path`` (tight, 120 dpi), atomically, and close it."""
     fig.tight_layout()
     with atomic_path(path) as temporary:
         fig.savefig(temporary, dpi=120)
@@ -109,7 +110,7 @@ def _drawn_rows(log: RunLog, keep: np.ndarray | None = None) -> np.ndarray:
 ENVELOPE = [0, 10, 50, 90, 100]  # percentiles drawn: extremes, band, median
 
 
-def _envelope(ax, t: np.ndarray, spread: np.ndarray, colour, label: str, ls: str = "-") -> None:
+def envelope(ax, t: np.ndarray, spread: np.ndarray, colour, label: str, ls: str = "-") -> None:
     """A team's spread over time, ``spread`` (5, K) the ENVELOPE percentiles: median,
     10-90 % band, extremes."""
     low, p10, median, p90, high = spread
@@ -134,9 +135,9 @@ def plot_distances(log: RunLog, scenario: Scenario) -> Figure:
         title = "UAV distances d_ij (solid) and desired d_ij^d (dashed)"
     else:
         actual = pair_distance_percentiles(uav, ENVELOPE)
-        _envelope(ax, t, actual, "tab:blue", "d_ij")
+        envelope(ax, t, actual, "tab:blue", "d_ij")
         desired = pair_distance_percentiles(ref, ENVELOPE)
-        _envelope(ax, t, desired, "tab:orange", "d_ij^d", ls="--")
+        envelope(ax, t, desired, "tab:orange", "d_ij^d", ls="--")
         ax.plot(t, actual[0], color="crimson", lw=1.0, label="closest pair")
         touch = 2.0 * scenario.airframe_array("body_radius").min()
         ax.axhline(touch, color="k", lw=0.8, ls=":", label="the smallest bodies touch")
@@ -164,8 +165,8 @@ def plot_tensions(log: RunLog, scenario: Scenario) -> Figure:
             ax.plot(t, estimate[:, i], color=colours[i], lw=0.8, ls="--")
         title = "Cable tensions: true (solid) and estimated (dashed)"
     else:
-        _envelope(ax, t, np.percentile(true, ENVELOPE, axis=1), "tab:blue", "true")
-        _envelope(
+        envelope(ax, t, np.percentile(true, ENVELOPE, axis=1), "tab:blue", "true")
+        envelope(
             ax, t, np.percentile(estimate, ENVELOPE, axis=1), "tab:orange", "estimated", ls="--"
         )
         title = f"Tensions of the {n} cables: true (solid) and estimated (dashed)"
@@ -220,6 +221,6 @@ def write_figures(log: RunLog, scenario: Scenario, out_dir: Path) -> list[Path]:
     paths = []
     for name, plot in FIGURES.items():
         path = out_dir / name
-        _save(plot(log, scenario), path)
+        save_figure(plot(log, scenario), path)
         paths.append(path)
     return paths

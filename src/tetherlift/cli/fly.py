@@ -5,7 +5,8 @@ serves them, and PX4's SITL numbers them). The bridge (:mod:`tetherlift.mavlink.
 connects, checks, arms in offboard, flies for ``--duration`` seconds (default the
 scenario's) and then makes every vehicle hold and land; Ctrl+C or SIGTERM does the same at
 once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking,
-``fly_uavs.parquet`` every step of the flight (:mod:`tetherlift.mavlink.flight_log`).
+``fly_uavs.parquet`` every step of the flight and ``fly_tracks.png`` its figure
+(:mod:`tetherlift.mavlink.flight_log`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import json
 import signal
 from pathlib import Path
 
+from tetherlift.analysis.figures import save_figure
 from tetherlift.errors import ConfigError
 from tetherlift.outputs import OutputLock, owned_dir, write_text_atomic
 from tetherlift.scenarios.config import load_scenario
@@ -26,6 +28,7 @@ def run(
     rate_hz: float = 100.0,
     duration_s: float | None = None,
     out: str | None = None,
+    figures: bool = True,
 ) -> int:
     """Fly; returns 0 once every vehicle was told to land."""
     from tetherlift.mavlink.bridge import Bridge
@@ -54,6 +57,8 @@ def run(
             write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
             if len(bridge.log):
                 bridge.log.write(folder / "fly_uavs.parquet", scenario)
+            if len(bridge.log) and figures:
+                save_figure(bridge.log.figure(scenario), folder / "fly_tracks.png")
     for event in metrics["events"]:
         print(event)
     print(f"tetherlift: wrote {folder / 'metrics.json'}")

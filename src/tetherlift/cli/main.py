@@ -134,6 +134,7 @@ def _parser() -> argparse.ArgumentParser:
         "--duration", type=float, default=None, help="seconds of flight (default the mission's)"
     )
     fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
+    fly.add_argument("--no-figures", action="store_true", help="skip fly_tracks.png")
     export = sub.add_parser("export", help="write a run's log in another format")
     export.add_argument("run_dir", help="a run's output directory")
     export.add_argument("--csv", action="store_true", help="the log tables as CSV")
@@ -221,7 +222,13 @@ def _dispatch(args) -> int:
             from tetherlift.cli import fly
 
             return fly.run(
-                args.scenario, args.base_port, args.host, args.rate, args.duration, args.out
+                args.scenario,
+                args.base_port,
+                args.host,
+                args.rate,
+                args.duration,
+                args.out,
+                figures=not args.no_figures,
             )
         if args.command == "sitl":
             from tetherlift.cli import sitl

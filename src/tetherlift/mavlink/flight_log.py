@@ -1,18 +1,26 @@
-"""What the team saw and asked for in a flight over MAVLink: ``fly_uavs.parquet``.
+"""What the team saw and asked for in a flight over MAVLink: ``fly_uavs.parquet`` and
+``fly_tracks.png``.
 
 One row per setpoint step and vehicle (the long form of the run's ``log_uavs.parquet``, with
 the same keys ``sample``, ``time`` and ``uav`` from 1, and a unit and description on every
 field): each vehicle's state as it reported it (ENU, Euler ZYX), the reference, the
 controller's desired attitude, thrust and tension estimate (the cable plus the air), and
 the setpoint's normalised thrust. Only the team's side: a flight has no truth to log.
+
+:meth:`FlightLog.figure` draws the flight: the plan view of every vehicle's reported track
+and its reference with the cylinders and the target, and the tracking error over time
+(one line per vehicle up to ten, then the team's spread).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
+from tetherlift.analysis.figures import ENVELOPE, MAX_LINES, envelope
 from tetherlift.analysis.logfile import (
     EULER,
     XYZ,
@@ -79,3 +87,33 @@ class FlightLog:
             ),
         ]
         write_table(Path(path), arrow_table(columns, False, table_metadata(scenario)))
+
+    def figure(self, scenario) -> Figure:
+        """The flight's plan view and tracking error (see the module docstring)."""
+        time = np.array(self.time)
+        pos, ref = np.array(self.rows["pos"]), np.array(self.rows["ref"])
+        n = pos.shape[1]
+        fig, (plan, track) = plt.subplots(1, 2, figsize=(12, 5))
+        for i in range(n):
+            label = "reported track" if i == 0 else None
+            plan.plot(pos[:, i, 0], pos[:, i, 1], lw=1.0, color=f"C{i % 10}", label=label)
+            label = "reference" if i == 0 else None
+            plan.plot(ref[:, i, 0], ref[:, i, 1], lw=0.8, ls="--", color="0.4", label=label)
+        for k, o in enumerate(scenario.obstacles):
+            circle = plt.Circle(o.center, o.radius, color="0.6", alpha=0.5)
+            circle.set_label("cylinder (at the start)" if k == 0 else None)
+            plan.add_patch(circle)
+        goal = scenario.goal
+        plan.plot(goal[0], goal[1], "k*", ms=12, label="target")
+        plan.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="the flight, plan view")
+        plan.legend(loc="best", fontsize=8)
+        error = np.linalg.norm(pos - ref, axis=2)  # (K, n) m
+        if n <= MAX_LINES:
+            for i in range(n):
+                track.plot(time, error[:, i], lw=1.0, color=f"C{i % 10}", label=f"UAV {i + 1}")
+        else:
+            spread = np.percentile(error, ENVELOPE, axis=1)
+            envelope(track, time, spread, "C0", "the team")
+        track.set(xlabel="time [s]", ylabel="tracking error [m]", title="off the reference")
+        track.legend(loc="best", fontsize=8)
+        return fig
