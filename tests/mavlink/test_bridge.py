@@ -158,7 +158,9 @@ class _RecordingLink(TeamLink):
 
     def __init__(self, scenario):
         from tetherlift.mavlink.team_link import VehicleState
+        from tetherlift.mavlink.wire import load_pymavlink
 
+        _, self._mav = load_pymavlink("test")  # its numbers; no link is opened
         self.ticks = 0
         self.clock = lambda: self.ticks / RATE_HZ
         self.links = [None] * len(scenario.uavs)

@@ -45,7 +45,6 @@ from tetherlift.sim.sensors import observe
 
 FLIGHT_ATTITUDE = int(Flight.OFFBOARD_ATTITUDE)
 FLIGHT_DISARMED = int(Flight.DISARMED)
-STATUS_AUTOPILOT_NONFINITE = STATUS_CONTROL_NONFINITE
 
 
 class Setpoints(NamedTuple):
@@ -79,7 +78,7 @@ def autopilot_step(params, cs, signals):
     ControlParams and ControlState); returns 0, or CONTROL_NONFINITE."""
     obs, sp = signals.obs, signals.setpoints
     if not inputs_finite(obs, sp.ref):
-        return STATUS_AUTOPILOT_NONFINITE
+        return STATUS_CONTROL_NONFINITE
     first = read_observer(params, cs, obs)
     finite = True
     for i in range(obs.uav_pos.shape[0]):
@@ -104,7 +103,7 @@ def autopilot_step(params, cs, signals):
             for c in range(3):
                 cs.torque_cmd[i, c] = 0.0
     advance_observer(params, cs)
-    return 0 if finite else STATUS_AUTOPILOT_NONFINITE
+    return 0 if finite else STATUS_CONTROL_NONFINITE
 
 
 @kernel

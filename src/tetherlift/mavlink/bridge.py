@@ -22,7 +22,6 @@ alternates ticks with a lock-stepped simulated fleet. Every step of the flight i
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -43,10 +42,10 @@ from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
 from tetherlift.mavlink.px4 import MainMode
 from tetherlift.mavlink.team_link import TeamLink
+from tetherlift.mavlink.wire import run_paced
 from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
 from tetherlift.scenarios.kinds import build_or_config_error
 
-POSE_MESSAGES = (32, 31)  # LOCAL_POSITION_NED, ATTITUDE_QUATERNION: at the setpoint rate
 STREAM_BEFORE_S = 0.3  # s of setpoints before offboard is asked for (PX4 wants a stream)
 ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
 CONNECT_TIMEOUT_S = 10.0
@@ -250,8 +249,7 @@ class Bridge:
         )
         report = plugin_buffer(self._planner, "report", make_planner_report)
         self._plan = PlannerSignals(self.obs, est, self.ref, report)
-        for message_id in POSE_MESSAGES:
-            self.link.request_rate(message_id, 1.0 / self.dt)
+        self.link.request_pose_rate(1.0 / self.dt)  # at the setpoint rate
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
 
@@ -313,16 +311,13 @@ class Bridge:
 
     def run(self, stop=None) -> FlightRecord:
         """Tick in real time until done (``stop()`` true: every vehicle holds, then lands)."""
-        start = time.perf_counter()
-        k = 0
-        while not self.done:
+
+        def going() -> bool:
             if stop is not None and stop():
                 self.stop("interrupted")
-            self.tick()
-            k += 1
-            delay = start + k * self.dt - time.perf_counter()
-            if delay > 0.0:
-                time.sleep(delay)
+            return not self.done
+
+        run_paced(self.tick, self.dt, going)
         return self.record
 
     def metrics(self) -> dict:

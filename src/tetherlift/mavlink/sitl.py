@@ -25,9 +25,7 @@ flies on its own thrust. Links can be given latency, jitter and loss, both ways.
 from __future__ import annotations
 
 import math
-import os
 import socket
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +36,7 @@ from tetherlift.errors import ConfigError
 from tetherlift.mavlink import frames
 from tetherlift.mavlink.autopilot import fleet_signals, fly_vehicles, make_setpoints
 from tetherlift.mavlink.px4 import FORCE_DISARM, AutoMode, Flight, MainMode, OffboardVehicle
+from tetherlift.mavlink.wire import check_ports, load_pymavlink, run_paced
 from tetherlift.plugins import ControllerContext
 from tetherlift.rotations import euler_from_quat, quat_from_euler
 from tetherlift.sim.sensors import MotionCapture
@@ -60,16 +59,6 @@ MAV_RESULT_ACCEPTED, MAV_RESULT_DENIED, MAV_RESULT_UNSUPPORTED = 0, 2, 3
 # The vehicles' own attitude loop: PX4's attitude gains (MC_ROLL_P, MC_PITCH_P, MC_YAW_P, 1/s)
 # as C_a, its rate loop's bandwidth as R_a; the position loop as the paper's.
 AUTOPILOT_GAINS = ControlGains(attitude_c=(6.5, 6.5, 2.8), attitude_r=(20.0, 20.0, 10.0))
-
-
-def _mavlink():
-    os.environ.setdefault("MAVLINK20", "1")  # pymavlink's switch to MAVLink 2, as PX4 speaks
-    try:
-        from pymavlink import mavutil
-        from pymavlink.dialects.v20 import common
-    except ImportError as err:  # an optional extra
-        raise ConfigError("sitl: needs pymavlink (pip install 'tetherlift[vehicles]')") from err
-    return mavutil, common
 
 
 def _claim(host: str, port: int) -> None:
@@ -147,9 +136,8 @@ class SimulatedFleet:
         hold_s: float = 5.0,
         seed: int = 0,
     ) -> None:
-        mavutil, self._mav = _mavlink()
-        if not 1 <= base_port <= 65535 - sim.n:
-            raise ConfigError(f"base_port: must leave room for {sim.n} ports, got {base_port}")
+        mavutil, self._mav = load_pymavlink("sitl")
+        check_ports(base_port, sim.n)
         self.sim = sim
         self.quality = LinkQuality() if quality is None else quality
         self.floor_height_m = float(floor_height_m)
@@ -236,14 +224,15 @@ class SimulatedFleet:
     def serve(self, seconds: float | None = None, stop=None) -> None:
         """Run in real time for ``seconds`` (or until ``stop()`` is true, or forever)."""
         tick_s = self._steps_per_tick * self.sim.dt
-        start = time.perf_counter()
-        k = 0
-        while (seconds is None or k * tick_s < seconds) and not (stop is not None and stop()):
-            self._tick()
-            k += 1
-            delay = start + k * tick_s - time.perf_counter()
-            if delay > 0.0:
-                time.sleep(delay)
+        ticks = [0]
+
+        def going() -> bool:
+            if seconds is not None and ticks[0] * tick_s >= seconds:
+                return False
+            ticks[0] += 1
+            return not (stop is not None and stop())
+
+        run_paced(self._tick, tick_s, going)
 
     def close(self) -> None:
         """Close every link."""

@@ -13,16 +13,15 @@ Nothing here knows the payload or the cables: the team reads only what its vehic
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from tetherlift.contracts import ObservationArrays
-from tetherlift.errors import ConfigError
 from tetherlift.mavlink import frames
 from tetherlift.mavlink.px4 import AutoMode, MainMode, decode_custom_mode
+from tetherlift.mavlink.wire import check_ports, load_pymavlink
 from tetherlift.rotations import euler_and_rates_from_quat, quat_from_euler
 
 GCS_SYSTEM = 255  # the team's own MAVLink system id (a ground station's)
@@ -58,13 +57,8 @@ class TeamLink:
     def __init__(
         self, n: int, base_port: int = 14540, host: str = "127.0.0.1", clock=time.monotonic
     ) -> None:
-        os.environ.setdefault("MAVLINK20", "1")  # pymavlink's switch to MAVLink 2
-        try:
-            from pymavlink import mavutil
-        except ImportError as err:
-            raise ConfigError("fly: needs pymavlink (pip install 'tetherlift[vehicles]')") from err
-        if not 1 <= base_port <= 65535 - n:
-            raise ConfigError(f"base_port: must leave room for {n} ports, got {base_port}")
+        mavutil, self._mav = load_pymavlink("fly")
+        check_ports(base_port, n)
         self.clock = clock
         self.links = [
             mavutil.mavlink_connection(
@@ -142,13 +136,18 @@ class TeamLink:
 
     def hello(self) -> None:
         """A ground station's heartbeat to every vehicle (so that it answers)."""
+        m = self._mav
         for link in self.links:
-            link.mav.heartbeat_send(6, 8, 0, 0, 0)  # MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID
+            link.mav.heartbeat_send(m.MAV_TYPE_GCS, m.MAV_AUTOPILOT_INVALID, 0, 0, 0)
 
-    def request_rate(self, message_id: int, rate_hz: float) -> None:
-        """Ask every vehicle to send a message at ``rate_hz`` (SET_MESSAGE_INTERVAL)."""
+    def request_pose_rate(self, rate_hz: float) -> None:
+        """Ask every vehicle for its position and attitude (LOCAL_POSITION_NED,
+        ATTITUDE_QUATERNION) at ``rate_hz`` (SET_MESSAGE_INTERVAL)."""
+        m = self._mav
+        pose = (m.MAVLINK_MSG_ID_LOCAL_POSITION_NED, m.MAVLINK_MSG_ID_ATTITUDE_QUATERNION)
         for i in range(self.n):
-            self.command(i, 511, message_id, 1e6 / rate_hz)  # MAV_CMD_SET_MESSAGE_INTERVAL
+            for message_id in pose:
+                self.command(i, m.MAV_CMD_SET_MESSAGE_INTERVAL, message_id, 1e6 / rate_hz)
 
     def attitude(self, i: int, euler, normalised_thrust: float) -> None:
         """Vehicle i's (from 0) attitude setpoint: Euler angles (ENU, FLU; rad) and thrust."""
@@ -164,10 +163,12 @@ class TeamLink:
         self.links[i].mav.command_long_send(i + 1, 1, command, 0, *values)
 
     def set_mode(self, i: int, main: MainMode, sub: int = 0) -> None:
-        self.command(i, 176, 1, int(main), int(sub))  # MAV_CMD_DO_SET_MODE, custom mode flag
+        m = self._mav
+        custom = m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+        self.command(i, m.MAV_CMD_DO_SET_MODE, custom, int(main), int(sub))
 
     def arm(self, i: int) -> None:
-        self.command(i, 400, 1)  # MAV_CMD_COMPONENT_ARM_DISARM
+        self.command(i, self._mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
 
     def hold(self, i: int) -> None:
         self.set_mode(i, MainMode.AUTO, AutoMode.LOITER)
