@@ -135,7 +135,7 @@ def test_mcap_file_reads_back_with_the_log_in_it(flown, tmp_path):
                 jsonschema.validate(json.loads(message.data), json.loads(schema.data))
                 checked.add(channel.topic)
     assert len(messages["/system"]) == len(log.time)
-    assert len(messages["/scene"]) == len(scene_rows(log))
+    assert len(messages["/scene"]) == len(scene_rows(log.time))
     k = len(log.time) // 2
     uavs = json.loads(messages["/uavs"][k].data)
     assert messages["/uavs"][k].log_time == round(log.time[k] * 1e9)
@@ -173,7 +173,7 @@ def test_rerun_recording_has_every_entity_and_the_logged_positions(flown, tmp_pa
     xyz = np.concatenate(
         [np.array(b.column("Transform3D:translation").to_pylist())[:, 0] for b in moving]
     )
-    rows = scene_rows(log)
+    rows = scene_rows(log.time)
     assert np.allclose(seconds, log.time[rows])
     assert np.allclose(xyz, log.uav_pos[rows, 2], rtol=1e-6, atol=1e-5)  # stored as float32
 

@@ -46,7 +46,7 @@ def _fly(fleet, bridge, seconds, until=None):
 
 
 def _events(bridge):
-    return [e.split(": ", 1)[1] for e in bridge.record.events]
+    return [text for _, text in bridge.record.events]
 
 
 @pytest.fixture
@@ -138,7 +138,7 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     base = free_ports(4)
     with sitl_process(base):
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
-        fly += ["--base-port", str(base), "--duration", "2", "--out", str(tmp_path)]
+        fly += ["--base-port", str(base), "--duration", "2", "--out", str(tmp_path), "--mcap"]
         done = subprocess.run(fly, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
@@ -150,6 +150,38 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     assert table.num_rows % 4 == 0 and table.num_rows >= 4 * 2.0 * RATE_HZ * 0.9
     assert table.schema.field("x").metadata[b"unit"] == b"m"
     assert set(table.column("uav").to_pylist()) == {1, 2, 3, 4}
+    _check_flight_mcap(tmp_path / "fly.mcap", table, metrics)
+
+
+def _check_flight_mcap(path, table, metrics):
+    """fly.mcap holds every flown step, the same positions as fly_uavs.parquet, a scene per
+    drawn step and every event of metrics.json, each channel valid against its schema."""
+    import jsonschema
+    from mcap.reader import make_reader
+
+    messages = {}
+    with open(path, "rb") as stream:
+        for schema, channel, message in make_reader(stream).iter_messages(log_time_order=True):
+            data = json.loads(message.data)
+            jsonschema.validate(data, json.loads(schema.data))
+            messages.setdefault(channel.topic, []).append((message.log_time, data))
+    uavs = messages["/uavs"]
+    assert len(uavs) == table.num_rows // 4
+    x = np.array(table.column("x")).reshape(4, -1)  # vehicle by vehicle
+    last = uavs[-1][1]["uavs"]
+    assert [u["position_m"]["x"] for u in last] == pytest.approx(x[:, -1], rel=0, abs=0)
+    times = [t for t, _ in uavs]
+    assert times == sorted(times)
+    flight_s = np.array(table.column("time")).reshape(4, -1)[0]
+    assert (times[-1] - times[0]) * 1e-9 == pytest.approx(flight_s[-1] - flight_s[0], abs=1e-6)
+    events = [m["message"] for _, m in messages["/events"]]
+    assert events == [e.split(": ", 1)[1] for e in metrics["events"]]
+    armed = next(t for t, m in messages["/events"] if m["message"] == "flying")
+    assert abs(times[0] - armed) < 0.05e9  # the first flown step follows the arming
+    scene = messages["/scene"][-1][1]
+    ids = {e["id"] for e in scene["entities"]}
+    assert {"uav1", "uav4", "ref1", "tension_est4", "obstacle1", "target"} <= ids
+    assert not any(i.startswith(("payload", "cable")) for i in ids)  # the team has neither
 
 
 class _RecordingLink(TeamLink):

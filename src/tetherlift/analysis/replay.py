@@ -62,7 +62,7 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
     rr = require_rerun()
     rec = rr.RecordingStream("tetherlift", recording_id=scenario.name)
     rec.save(str(path), default_blueprint=_blueprint())
-    rows = scene_rows(log)
+    rows = scene_rows(log.time)
     t = log.time[rows]
     time_column = [rr.TimeColumn("time", duration=t)]
     n = log.uav_pos.shape[1]

@@ -5,17 +5,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from tetherlift.runlog import RunLog
-
 SCENE_HZ = 30.0  # 3D frames per simulated second at most
 
 
-def scene_rows(log: RunLog) -> np.ndarray:
-    """The logged samples drawn in 3D: at most SCENE_HZ per second, the last one included."""
-    if len(log.time) < 2:
-        return np.arange(len(log.time))
-    step = max(1, round(1.0 / (SCENE_HZ * float(log.time[1] - log.time[0]))))
-    return np.unique(np.append(np.arange(0, len(log.time), step), len(log.time) - 1))
+def scene_rows(time_s) -> np.ndarray:
+    """The samples at ``time_s`` (s, increasing) drawn in 3D: at most about SCENE_HZ per
+    second at their median spacing (a run's fixed step, a flight's setpoint period), the
+    last one included."""
+    time_s = np.asarray(time_s, dtype=float)
+    if len(time_s) < 2:
+        return np.arange(len(time_s))
+    step = max(1, round(1.0 / (SCENE_HZ * float(np.median(np.diff(time_s))))))
+    return np.unique(np.append(np.arange(0, len(time_s), step), len(time_s) - 1))
 
 
 def tension_rgba(gamma, highest_N: float) -> np.ndarray:

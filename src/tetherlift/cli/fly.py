@@ -6,7 +6,8 @@ connects, checks, arms in offboard, flies for ``--duration`` seconds (default th
 scenario's) and then makes every vehicle hold and land; Ctrl+C or SIGTERM does the same at
 once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking,
 ``fly_uavs.parquet`` every step of the flight and ``fly_tracks.png`` its figure
-(:mod:`tetherlift.mavlink.flight_log`).
+(:mod:`tetherlift.mavlink.flight_log`), ``--mcap`` also ``fly.mcap`` for Foxglove
+(:mod:`tetherlift.mavlink.flight_mcap`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def run(
     duration_s: float | None = None,
     out: str | None = None,
     figures: bool = True,
+    mcap: bool = False,
 ) -> int:
     """Fly; returns 0 once every vehicle was told to land."""
     from tetherlift.mavlink.bridge import Bridge
@@ -59,6 +61,10 @@ def run(
                 bridge.log.write(folder / "fly_uavs.parquet", scenario)
             if len(bridge.log) and figures:
                 save_figure(bridge.log.figure(scenario), folder / "fly_tracks.png")
+            if mcap:
+                from tetherlift.mavlink.flight_mcap import write_flight_mcap
+
+                write_flight_mcap(folder / "fly.mcap", bridge.log, bridge.record, scenario)
     for event in metrics["events"]:
         print(event)
     print(f"tetherlift: wrote {folder / 'metrics.json'}")

@@ -135,6 +135,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
     fly.add_argument("--no-figures", action="store_true", help="skip fly_tracks.png")
+    fly.add_argument("--mcap", action="store_true", help="also write fly.mcap (Foxglove)")
     export = sub.add_parser("export", help="write a run's log in another format")
     export.add_argument("run_dir", help="a run's output directory")
     export.add_argument("--csv", action="store_true", help="the log tables as CSV")
@@ -229,6 +230,7 @@ def _dispatch(args) -> int:
                 args.duration,
                 args.out,
                 figures=not args.no_figures,
+                mcap=args.mcap,
             )
         if args.command == "sitl":
             from tetherlift.cli import sitl

@@ -76,12 +76,14 @@ class Safety:
 
 @dataclass
 class FlightRecord:
-    """What a flight leaves: events, control periods, tracking errors."""
+    """What a flight leaves: events (s since the bridge started, what happened), control
+    periods, tracking errors, and when the flight began (s since the bridge started)."""
 
-    events: list[str] = field(default_factory=list)
+    events: list[tuple[float, str]] = field(default_factory=list)
     periods_s: list[float] = field(default_factory=list)
     errors_m: list[float] = field(default_factory=list)
     flying_s: float = 0.0
+    armed_at_s: float | None = None
 
 
 class Bridge:
@@ -148,7 +150,7 @@ class Bridge:
         self._event(phase.value + (f": {why}" if why else ""))
 
     def _event(self, text: str) -> None:
-        self.record.events.append(f"{self.link.clock() - self._clock0:.3f} s: {text}")
+        self.record.events.append((self.link.clock() - self._clock0, text))
 
     def stop(self, why: str = "stopped") -> None:
         """Every vehicle holds, then lands (Ctrl+C, SIGTERM, a safety limit)."""
@@ -189,6 +191,7 @@ class Bridge:
             self._fly_step(now, flying=False)
             if all(v.armed and v.mode[0] == OFFBOARD for v in link.vehicles):
                 self._fly_start = now
+                self.record.armed_at_s = now - self._clock0
                 self._enter(Phase.FLYING)
             elif since > ARM_TIMEOUT_S:
                 refused = [i + 1 for i, v in enumerate(link.vehicles) if not v.armed]
@@ -338,5 +341,5 @@ class Bridge:
             "messages_received": [v.received for v in link],
             "messages_lost": [v.lost for v in link],
             "tracking_rms_m": float(np.sqrt(np.mean(errors * errors))) if errors.size else None,
-            "events": list(self.record.events),
+            "events": [f"{t:.3f} s: {text}" for t, text in self.record.events],
         }
