@@ -98,6 +98,37 @@ def test_the_team_flies_towards_its_target_through_mavlink(scenario, tmp_path):
         link.close()
 
 
+def test_position_setpoints_fly_the_vehicles_own_loops_and_the_reported_thrust_finds_tensions(
+    scenario,
+):
+    """With position setpoints no controller of the team's flies the vehicles: the planner's
+    tension estimates come from the thrust they report, and match the cables' true tensions
+    (the simulator's, read here only to check) while the team flies its route."""
+    fleet, link, bridge = _pair(
+        scenario, duration_s=6.0, safety=Safety(hold_s=0.5), setpoints="position"
+    )
+    try:
+        start = fleet.sim.live_state.uav_pos.mean(axis=0)
+        _fly(fleet, bridge, 4.0)
+        assert bridge.phase == Phase.FLYING
+        assert all(v.commander.flight == Flight.OFFBOARD_POSITION for v in fleet.vehicles)
+        true = fleet.sim.live_state.tension  # (n, 3) N, payload towards each UAV
+        error = np.linalg.norm(bridge._plan.est.tension - true, axis=1)
+        assert error.max() < 0.02 * np.linalg.norm(true, axis=1).min()
+        _fly(fleet, bridge, 3.0, until=lambda: bridge.phase == Phase.HOLDING)
+        moved = fleet.sim.live_state.uav_pos.mean(axis=0) - start
+        towards = np.array(scenario.goal) - start
+        assert moved @ towards / np.linalg.norm(towards) > 2.0  # m along the way
+        settled = np.array(bridge.record.errors_m)[-round(3.0 * RATE_HZ) :]
+        assert np.sqrt(np.mean(settled**2)) < 0.05  # m, the vehicles' loops on the reference
+        thrust = np.array(bridge.log.rows["thrust"])[-1]  # N, as the vehicles reported it
+        weights = fleet.sim.team.mass * 9.81
+        assert np.all(thrust > weights)  # each carries its share of the payload
+    finally:
+        fleet.close()
+        link.close()
+
+
 def test_a_vehicle_that_goes_silent_makes_the_whole_team_hold_then_land(scenario):
     fleet, link, bridge = _pair(scenario, safety=Safety(hold_s=0.5))
     try:

@@ -2,12 +2,13 @@
 
 Vehicle i (from 1) is reached at ``--host``:``--base-port + i - 1`` (as ``tetherlift sitl``
 serves them, and PX4's SITL numbers them). The bridge (:mod:`tetherlift.mavlink.bridge`)
-connects, checks, arms in offboard, flies for ``--duration`` seconds (default the
-scenario's) and then makes every vehicle hold and land; Ctrl+C or SIGTERM does the same at
-once. ``metrics.json`` in ``--out`` gives the events, the link's health and the tracking,
-``fly_uavs.parquet`` every step of the flight and ``fly_tracks.png`` its figure
-(:mod:`tetherlift.mavlink.flight_log`), ``--mcap`` also ``fly.mcap`` for Foxglove
-(:mod:`tetherlift.mavlink.flight_mcap`).
+connects, checks, arms in offboard, flies (``--setpoints``: attitude setpoints from the
+team's own laws, or position setpoints for the vehicles' own position loops) for
+``--duration`` seconds (default the scenario's) and then makes every vehicle hold and
+land; Ctrl+C or SIGTERM does the same at once. ``metrics.json`` in ``--out`` gives the
+events, the link's health and the tracking, ``fly_uavs.parquet`` every step of the flight
+and ``fly_tracks.png`` its figure (:mod:`tetherlift.mavlink.flight_log`), ``--mcap`` also
+``fly.mcap`` for Foxglove (:mod:`tetherlift.mavlink.flight_mcap`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ def run(
     out: str | None = None,
     figures: bool = True,
     mcap: bool = False,
+    setpoints: str = "attitude",
 ) -> int:
     """Fly; returns 0 once every vehicle was told to land."""
     from tetherlift.mavlink.bridge import Bridge
@@ -47,7 +49,7 @@ def run(
 
     with OutputLock(folder):
         link = TeamLink(len(scenario.uavs), base_port, host)
-        bridge = Bridge(scenario, link, rate_hz=rate_hz, duration_s=duration_s)
+        bridge = Bridge(scenario, link, rate_hz=rate_hz, duration_s=duration_s, setpoints=setpoints)
         previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             bridge.run(stop=lambda: bool(interrupted))

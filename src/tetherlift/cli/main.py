@@ -136,6 +136,13 @@ def _parser() -> argparse.ArgumentParser:
     fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
     fly.add_argument("--no-figures", action="store_true", help="skip fly_tracks.png")
     fly.add_argument("--mcap", action="store_true", help="also write fly.mcap (Foxglove)")
+    fly.add_argument(
+        "--setpoints",
+        choices=("attitude", "position"),
+        default="attitude",
+        help="attitude: the team's own laws fly the vehicles (SET_ATTITUDE_TARGET); position: "
+        "their autopilots' position loops do (SET_POSITION_TARGET_LOCAL_NED)",
+    )
     export = sub.add_parser("export", help="write a run's log in another format")
     export.add_argument("run_dir", help="a run's output directory")
     export.add_argument("--csv", action="store_true", help="the log tables as CSV")
@@ -190,6 +197,7 @@ def _dispatch(args) -> int:
                 settings=args.settings,
                 rerun=args.rerun,
                 mcap=args.mcap,
+                setpoints=args.setpoints,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -231,6 +239,7 @@ def _dispatch(args) -> int:
                 args.out,
                 figures=not args.no_figures,
                 mcap=args.mcap,
+                setpoints=args.setpoints,
             )
         if args.command == "sitl":
             from tetherlift.cli import sitl

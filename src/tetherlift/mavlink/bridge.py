@@ -4,9 +4,18 @@ The team side of the simulated loop (the tension observer and the flight laws of
 scenario's controller, the scenario's planner, both built as in a simulated run) runs at the
 setpoint rate on the vehicles' own telemetry (:class:`~tetherlift.mavlink.team_link.
 TeamLink`): each step it reads every vehicle's newest state, writes the reference (the start
-held for the scenario's ``hold``, then the planner's), runs the controller and sends each
-vehicle SET_ATTITUDE_TARGET: the controller's desired attitude and its thrust, normalised by
-the vehicle's full thrust (its airframe's thrust-to-weight).
+held for the scenario's ``hold``, then the planner's) and sends each vehicle its setpoint,
+one of two kinds:
+
+* ``attitude`` (the paper's own position laws): the controller runs on the telemetry and
+  each vehicle gets SET_ATTITUDE_TARGET, the controller's desired attitude and its thrust,
+  normalised by the vehicle's full thrust (its airframe's thrust-to-weight);
+* ``position`` (for autopilots that keep their own position loop): each vehicle gets
+  SET_POSITION_TARGET_LOCAL_NED, the reference's position, velocity and acceleration as
+  feed-forward (its horizontal part limited to the tilt limit's ``g tan(tilt)``); the
+  tension estimates the planner needs come from the observer on the thrust each vehicle
+  reports (:mod:`tetherlift.mavlink.reported_observer`), as no controller of the team's
+  flies it.
 
 One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
 vehicle heard, healthy, its position and attitude flowing, its estimates settled: still and
@@ -41,10 +50,13 @@ from tetherlift.errors import ConfigError
 from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
 from tetherlift.mavlink.px4 import MainMode
+from tetherlift.mavlink.reported_observer import ReportedForceObserver
 from tetherlift.mavlink.team_link import TeamLink
 from tetherlift.mavlink.wire import run_paced
 from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
+from tetherlift.rotations import euler_from_quat
 from tetherlift.scenarios.kinds import build_or_config_error
+from tetherlift.vehicles import GRAVITY_M_S2
 
 STREAM_BEFORE_S = 0.3  # s of setpoints before offboard is asked for (PX4 wants a stream)
 ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
@@ -52,6 +64,7 @@ CONNECT_TIMEOUT_S = 10.0
 SETTLED_SPEED_M_S = 0.2  # a vehicle reporting itself faster than this is not at rest
 SETTLED_TILT_RAD = 0.2  # nor one tilted more than this
 OFFBOARD = int(MainMode.OFFBOARD)
+SETPOINT_KINDS = ("attitude", "position")
 
 
 class Phase(Enum):
@@ -97,6 +110,7 @@ class Bridge:
     rate_hz : setpoints per second (50-1000); the team's control step is its inverse.
     safety : :class:`Safety`.
     duration_s : how long the team flies once armed (default: the scenario's duration).
+    setpoints : ``attitude`` or ``position`` (see the module docstring).
     """
 
     def __init__(
@@ -106,9 +120,13 @@ class Bridge:
         rate_hz: float = 100.0,
         safety: Safety | None = None,
         duration_s: float | None = None,
+        setpoints: str = "attitude",
     ) -> None:
         if not 50.0 <= rate_hz <= 1000.0:
             raise ConfigError(f"--rate: must be in [50, 1000] Hz, got {rate_hz}")
+        if setpoints not in SETPOINT_KINDS:
+            raise ConfigError(f"--setpoints: one of {', '.join(SETPOINT_KINDS)}, got {setpoints}")
+        self.position_setpoints = setpoints == "position"
         if any(o.waypoints for o in scenario.obstacles):
             raise ConfigError(
                 "obstacles: fly takes cylinders at a centre with a constant velocity; "
@@ -134,7 +152,7 @@ class Bridge:
         self.phase = Phase.CONNECTING
         self._clock0 = self._phase_since = link.clock()
         self._last_tick: float | None = None
-        self._controller = self._planner = None
+        self._controller = self._planner = self._observer = None
         self._fly_start: float | None = None
         self._fence: tuple[np.ndarray, np.ndarray] | None = None
 
@@ -221,6 +239,7 @@ class Bridge:
             i + 1
             for i, v in enumerate(self.link.vehicles)
             if not (v.has_position and v.has_attitude and v.healthy)
+            or (self.position_setpoints and not v.has_target)  # its thrust is needed
         ]
 
     def _preflight(self) -> None:
@@ -232,8 +251,6 @@ class Bridge:
         corners = np.vstack([start, goal, *map(np.asarray, self.scenario.waypoints)])
         margin = self.safety.geofence_margin_m
         self._fence = (corners.min(axis=0) - margin, corners.max(axis=0) + margin)
-        context = ControllerContext(self.team, self.dt, start)
-        self._controller = build_or_config_error(self.scenario.controller, context, "controller")
         route = np.array(self.scenario.waypoints, dtype=float).reshape(-1, 3)
         plan = PlannerContext(self.team, start, self.dt, route)
         self._planner = build_or_config_error(self.scenario.planner, plan, "planner")
@@ -242,36 +259,71 @@ class Bridge:
         self.ref.yaw[:] = self.obs.euler[:, 2]
         self._hold = hold_reference(start.copy())
         self._hold.yaw[:] = self.ref.yaw
-        est = plugin_buffer(self._controller, "estimates", lambda: make_estimate_arrays(n))
-        self._control = ControllerSignals(
-            self.obs,
-            self.ref,
-            est,
-            plugin_buffer(self._controller, "commands", lambda: make_command_arrays(n)),
-            plugin_buffer(self._controller, "report", lambda: make_controller_report(n)),
-        )
+        if self.position_setpoints:
+            spec = self.scenario.controller  # its observer gains, if it has them
+            self._observer = ReportedForceObserver(
+                self.team,
+                self.dt,
+                getattr(spec, "observer_l1_per_s", None),
+                getattr(spec, "observer_l2_per_s2", None),
+            )
+            est = self._observer.est
+        else:
+            context = ControllerContext(self.team, self.dt, start)
+            spec = self.scenario.controller
+            self._controller = build_or_config_error(spec, context, "controller")
+            est = plugin_buffer(self._controller, "estimates", lambda: make_estimate_arrays(n))
+            self._control = ControllerSignals(
+                self.obs,
+                self.ref,
+                est,
+                plugin_buffer(self._controller, "commands", lambda: make_command_arrays(n)),
+                plugin_buffer(self._controller, "report", lambda: make_controller_report(n)),
+            )
         report = plugin_buffer(self._planner, "report", make_planner_report)
         self._plan = PlannerSignals(self.obs, est, self.ref, report)
-        self.link.request_pose_rate(1.0 / self.dt)  # at the setpoint rate
+        self.link.request_pose_rate(1.0 / self.dt, thrust=self.position_setpoints)
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
 
     def _fly_step(self, now: float, flying: bool) -> None:
-        """Observe, write the reference, control, send every vehicle its setpoint."""
+        """Observe, write the reference, send every vehicle its setpoint."""
         t = 0.0 if self._fly_start is None else now - self._fly_start
         self.link.observe(self.obs, t)
         self.obs.obstacle_center[:] = self._centres + t * self.obs.obstacle_velocity
+        if self.position_setpoints and flying:  # the estimates of the vehicles' own thrust
+            self._observer.step(self.obs, self._reported_thrust())
         if flying and t >= self.scenario.hold:
             if self._planner.step(self._planner.params, self._planner.state, self._plan) != 0:
                 self._planner.replan(self.obs)
         else:
             for name in ("pos", "vel", "acc", "jerk", "yaw"):
                 getattr(self.ref, name)[...] = getattr(self._hold, name)
+        sent = self._send_position() if self.position_setpoints else self._send_attitude()
+        if sent is None:
+            return
+        thrust, euler_d, normalised = sent
+        self.obs.thrust_cmd[:] = thrust
+        if flying:
+            error = np.linalg.norm(self.obs.uav_pos - self.ref.pos, axis=1)
+            self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
+            tension = self._plan.est.tension
+            self.log.append(t, self.obs, self.ref, tension, thrust, euler_d, normalised)
+
+    def _reported_thrust(self) -> np.ndarray:
+        """(n,) N: the thrust each vehicle says its loops ask for (ATTITUDE_TARGET)."""
+        pairs = zip(self.thrust_maps, self.link.vehicles, strict=True)
+        return np.array([float(m.newtons(v.thrust_setpoint)) for m, v in pairs])
+
+    def _send_attitude(self):
+        """The controller's step, each vehicle's attitude setpoint sent (its tilt clipped);
+        (thrust N, desired attitude rad, normalised thrust), or None when the controller
+        failed (the team then holds)."""
         controller = self._controller
         status = controller.step(controller.params, controller.state, self._control)
         if status != 0:
             self.stop("the controller's inputs or commands are not finite")
-            return
+            return None
         cmd, report = self._control.cmd, self._control.report
         tilt = self.safety.max_tilt_rad
         thrusts = zip(self.thrust_maps, cmd.thrust, strict=True)
@@ -280,11 +332,24 @@ class Bridge:
             roll, pitch, yaw = report.euler_d[i]
             euler = (min(tilt, max(-tilt, roll)), min(tilt, max(-tilt, pitch)), yaw)
             self.link.attitude(i, euler, normalised[i])
-        self.obs.thrust_cmd[:] = cmd.thrust
-        if flying:
-            error = np.linalg.norm(self.obs.uav_pos - self.ref.pos, axis=1)
-            self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
-            self.log.append(t, self.obs, self.ref, self._control.est, cmd, report, normalised)
+        return cmd.thrust, report.euler_d, normalised
+
+    def _send_position(self):
+        """Each vehicle's position setpoint sent, the acceleration feed-forward's horizontal
+        part within ``g tan(max_tilt)``; (the reported thrust N, the reported attitude target
+        rad, its normalised thrust)."""
+        ref = self.ref
+        horizontal_max = GRAVITY_M_S2 * np.tan(self.safety.max_tilt_rad)
+        euler_d = np.zeros((self.team.n, 3))
+        for i, vehicle in enumerate(self.link.vehicles):
+            acc = ref.acc[i].copy()
+            horizontal = float(np.hypot(acc[0], acc[1]))
+            if horizontal > horizontal_max:
+                acc[:2] *= horizontal_max / horizontal
+            self.link.position(i, ref.pos[i], ref.vel[i], acc, float(ref.yaw[i]))
+            euler_d[i] = euler_from_quat(*vehicle.attitude_target)
+        normalised = [v.thrust_setpoint for v in self.link.vehicles]
+        return self._reported_thrust(), euler_d, normalised
 
     def _watch(self, now: float) -> None:
         """The bridge's limits while flying."""

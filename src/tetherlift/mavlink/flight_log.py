@@ -3,9 +3,10 @@
 
 One row per setpoint step and vehicle (the long form of the run's ``log_uavs.parquet``, with
 the same keys ``sample``, ``time`` and ``uav`` from 1, and a unit and description on every
-field): each vehicle's state as it reported it (ENU, Euler ZYX), the reference, the
-controller's desired attitude, thrust and tension estimate (the cable plus the air), and
-the setpoint's normalised thrust. Only the team's side: a flight has no truth to log.
+field): each vehicle's state as it reported it (ENU, Euler ZYX), the reference, the desired
+attitude and the thrust (the controller's with attitude setpoints; what the vehicle reported
+its own loops asked for with position setpoints), the team's tension estimate (the cable
+plus the air), and the normalised thrust. Only the team's side: a flight has no truth to log.
 
 :meth:`FlightLog.figure` draws the flight: the plan view of every vehicle's reported track
 and its reference with the cylinders and the target, and the tracking error over time
@@ -46,18 +47,20 @@ class FlightLog:
     def __len__(self) -> int:
         return len(self.time)
 
-    def append(self, time_s: float, obs, ref, est, cmd, report, normalised) -> None:
-        """One step: the observation, reference, estimates, commands and controller report
-        (the loop's signal buffers, copied) and each vehicle's normalised thrust."""
+    def append(self, time_s: float, obs, ref, tension_est, thrust_n, euler_d, normalised) -> None:
+        """One step (copied): the observation and the reference (the loop's buffers), the
+        tension estimates (n, 3) N, each vehicle's thrust (n,) N and desired attitude (n, 3)
+        rad (the controller's, or what the vehicle reported its own loops asked for), and
+        its setpoint's normalised thrust (n,)."""
         self.time.append(float(time_s))
         values = (
             obs.uav_pos,
             obs.uav_vel,
             obs.euler,
             ref.pos,
-            report.euler_d,
-            est.tension,
-            cmd.thrust,
+            euler_d,
+            tension_est,
+            thrust_n,
             normalised,
         )
         for name, value in zip(self.FIELDS, values, strict=True):
@@ -76,9 +79,14 @@ class FlightLog:
             *entity_columns(a["ref"], XYZ, "*_ref", "m", "the reference"),
             *entity_columns(a["euler_d"], EULER, "*_d", "rad", "the desired attitude"),
             *entity_columns(
-                a["tension_est"], XYZ, "tension_est_*", "N", "the controller's estimate"
+                a["tension_est"], XYZ, "tension_est_*", "N", "the team's tension estimate"
             ),
-            Column("thrust", "N", "the controller's collective thrust", long_values(a["thrust"])),
+            Column(
+                "thrust",
+                "N",
+                "the collective thrust (commanded, or reported)",
+                long_values(a["thrust"]),
+            ),
             Column(
                 "thrust_setpoint",
                 "1",

@@ -8,8 +8,9 @@ truth simulator, payload and cables included.
 
 It sends, in NED and FRD: HEARTBEAT (armed state and PX4 custom mode) and SYS_STATUS at
 1 Hz, EXTENDED_SYS_STATE (landed state) at 5 Hz, ATTITUDE, ATTITUDE_QUATERNION,
-LOCAL_POSITION_NED, ODOMETRY (pose in NED, velocity in FRD, as PX4) and HIGHRES_IMU at 50 Hz
-(SET_MESSAGE_INTERVAL changes a rate), and COMMAND_ACK for every command. It takes
+LOCAL_POSITION_NED, ODOMETRY (pose in NED, velocity in FRD, as PX4), HIGHRES_IMU and
+ATTITUDE_TARGET (the attitude and normalised thrust its own loops ask for, as PX4 streams it)
+at 50 Hz (SET_MESSAGE_INTERVAL changes a rate), and COMMAND_ACK for every command. It takes
 COMMAND_LONG and COMMAND_INT (arm/disarm, DO_SET_MODE, NAV_LAND,
 SET_MESSAGE_INTERVAL, REQUEST_MESSAGE), SET_ATTITUDE_TARGET (quaternion and normalised
 thrust) and SET_POSITION_TARGET_LOCAL_NED (position, velocity, acceleration, yaw).
@@ -54,6 +55,7 @@ DEFAULT_RATES_HZ = {
     "LOCAL_POSITION_NED": 50.0,
     "ODOMETRY": 50.0,
     "HIGHRES_IMU": 50.0,
+    "ATTITUDE_TARGET": 50.0,
 }
 MAV_RESULT_ACCEPTED, MAV_RESULT_DENIED, MAV_RESULT_UNSUPPORTED = 0, 2, 3
 # The vehicles' own attitude loop: PX4's attitude gains (MC_ROLL_P, MC_PITCH_P, MC_YAW_P, 1/s)
@@ -460,6 +462,19 @@ class SimulatedFleet:
                 int(now * 1e6), *accel, *rates, 0.0, 0.0, 0.0, 1013.25, 0.0, 0.0, 20.0, 0x3F
             )
             self._send(vehicle, now, msg)
+        if self._due(vehicle, "ATTITUDE_TARGET", now):
+            self._send(vehicle, now, self._attitude_target(i, vehicle, boot_ms))
+
+    def _attitude_target(self, i: int, vehicle: _Vehicle, boot_ms: int):
+        """What vehicle i's own loops ask for (as PX4 streams it): the attitude setpoint
+        (NED, FRD) and the thrust, normalised by its full thrust."""
+        cs = self._autopilot[1]
+        q = frames.attitude(quat_from_euler(*cs.euler_d[i]))
+        thrust = float(vehicle.thrust_map.normalised(cs.thrust_cmd[i]))
+        ignore_rates = 0b111
+        return vehicle.link.mav.attitude_target_encode(
+            boot_ms, ignore_rates, q, 0.0, 0.0, 0.0, thrust
+        )
 
     def _autopilot_version(self, vehicle: _Vehicle):
         m = self._mav

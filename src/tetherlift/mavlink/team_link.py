@@ -2,11 +2,12 @@
 
 :class:`TeamLink` opens one pymavlink link per vehicle (UDP, as a ground station: system
 255), keeps the newest telemetry of each (LOCAL_POSITION_NED, ATTITUDE_QUATERNION,
-HEARTBEAT, SYS_STATUS) and writes it into the team's
+ATTITUDE_TARGET, HEARTBEAT, SYS_STATUS) and writes it into the team's
 :class:`~tetherlift.contracts.ObservationArrays` in ENU and FLU, with each vehicle's health:
 when it was last heard, whether it is armed and in which mode, how many of its messages
 were lost on the way (gaps in MAVLink's sequence numbers). It sends the team's commands:
-attitude setpoints with normalised thrust, arming, PX4 modes, landing.
+attitude setpoints with normalised thrust, position setpoints with velocity and
+acceleration feed-forward, arming, PX4 modes, landing.
 
 Nothing here knows the payload or the cables: the team reads only what its vehicles send.
 """
@@ -28,6 +29,7 @@ GCS_SYSTEM = 255  # the team's own MAVLink system id (a ground station's)
 ARMED_FLAG = 128  # MAV_MODE_FLAG_SAFETY_ARMED
 SENSORS_NEEDED = 0b111  # SYS_STATUS: gyro, accelerometer, magnetometer present and healthy
 ATTITUDE_MASK = 0b111  # SET_ATTITUDE_TARGET: body rates ignored, attitude and thrust used
+POSITION_MASK = 0b100000000000  # SET_POSITION_TARGET_LOCAL_NED: yaw rate ignored, the rest used
 
 
 @dataclass
@@ -49,6 +51,10 @@ class VehicleState:
     acks: dict[int, int] = field(default_factory=dict)  # command -> its last result
     has_position: bool = False
     has_attitude: bool = False
+    # ATTITUDE_TARGET: what the vehicle's own loops ask for (FLU->ENU) and its thrust (0-1)
+    attitude_target: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+    thrust_setpoint: float = 0.0
+    has_target: bool = False
 
 
 class TeamLink:
@@ -111,6 +117,10 @@ class TeamLink:
             vehicle.body_rate = frames.body_vector([msg.rollspeed, msg.pitchspeed, msg.yawspeed])
             vehicle.has_attitude = True
             vehicle.pose_s = now
+        elif kind == "ATTITUDE_TARGET":
+            vehicle.attitude_target = frames.attitude(msg.q)
+            vehicle.thrust_setpoint = float(msg.thrust)
+            vehicle.has_target = True
         elif kind == "COMMAND_ACK":
             vehicle.acks[msg.command] = msg.result
 
@@ -140,11 +150,14 @@ class TeamLink:
         for link in self.links:
             link.mav.heartbeat_send(m.MAV_TYPE_GCS, m.MAV_AUTOPILOT_INVALID, 0, 0, 0)
 
-    def request_pose_rate(self, rate_hz: float) -> None:
+    def request_pose_rate(self, rate_hz: float, thrust: bool = False) -> None:
         """Ask every vehicle for its position and attitude (LOCAL_POSITION_NED,
-        ATTITUDE_QUATERNION) at ``rate_hz`` (SET_MESSAGE_INTERVAL)."""
+        ATTITUDE_QUATERNION), and with ``thrust`` for what its own loops ask for
+        (ATTITUDE_TARGET), at ``rate_hz`` (SET_MESSAGE_INTERVAL)."""
         m = self._mav
-        pose = (m.MAVLINK_MSG_ID_LOCAL_POSITION_NED, m.MAVLINK_MSG_ID_ATTITUDE_QUATERNION)
+        pose = [m.MAVLINK_MSG_ID_LOCAL_POSITION_NED, m.MAVLINK_MSG_ID_ATTITUDE_QUATERNION]
+        if thrust:
+            pose.append(m.MAVLINK_MSG_ID_ATTITUDE_TARGET)
         for i in range(self.n):
             for message_id in pose:
                 self.command(i, m.MAV_CMD_SET_MESSAGE_INTERVAL, message_id, 1e6 / rate_hz)
@@ -154,6 +167,23 @@ class TeamLink:
         q = frames.attitude(quat_from_euler(*euler))
         self.links[i].mav.set_attitude_target_send(
             0, i + 1, 1, ATTITUDE_MASK, q, 0.0, 0.0, 0.0, float(normalised_thrust)
+        )
+
+    def position(self, i: int, pos, vel, acc, yaw_rad: float) -> None:
+        """Vehicle i's (from 0) position setpoint: position (m), velocity (m/s) and
+        acceleration feed-forward (m/s^2), all ENU, and heading (rad, ENU), in NED."""
+        p, v, a = (frames.world_vector(x) for x in (pos, vel, acc))
+        self.links[i].mav.set_position_target_local_ned_send(
+            0,
+            i + 1,
+            1,
+            self._mav.MAV_FRAME_LOCAL_NED,
+            POSITION_MASK,
+            *p,
+            *v,
+            *a,
+            frames.yaw(yaw_rad),
+            0.0,
         )
 
     def command(self, i: int, command: int, *params: float) -> None:

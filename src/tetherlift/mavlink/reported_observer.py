@@ -1,0 +1,78 @@
+"""The tension observer (15) on what position-controlled vehicles report, for
+``tetherlift fly --setpoints position``.
+
+A vehicle that keeps its own position loop chooses its own thrust: the team's controller
+does not fly it, so the observer cannot take a controller's command as the known force.
+It takes what each vehicle says its loops ask for instead, ATTITUDE_TARGET's normalised
+thrust in newtons by the vehicle's thrust map, along the body's z axis of its reported
+attitude, less its weight (``f R e3 - m g e3``, world ENU, N), with the velocity it reports.
+What that force does not explain is the cable's pull (and the air's), as in the simulated
+loop. It reads nothing but the vehicles' telemetry and the team's own airframes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tetherlift.contracts import EstimateArrays, ObservationArrays, make_estimate_arrays
+from tetherlift.control.gains import ControlGains
+from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
+from tetherlift.rotations import thrust_direction_from_euler
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
+
+
+class ReportedForceObserver:
+    """Every vehicle's tension estimate from its reported thrust, attitude and velocity.
+
+    Parameters
+    ----------
+    team : the vehicles' airframes (their masses, kg).
+    dt : s between two :meth:`step` calls (the setpoint period).
+    l1_per_s, l2_per_s2 : (3,) the observer's gains (the scenario's controller's, or the
+        paper's defaults).
+    """
+
+    def __init__(self, team: UavTeam, dt: float, l1_per_s=None, l2_per_s2=None) -> None:
+        defaults = ControlGains()
+        self.l1 = np.array(defaults.observer_l1_per_s if l1_per_s is None else l1_per_s, float)
+        self.l2 = np.array(defaults.observer_l2_per_s2 if l2_per_s2 is None else l2_per_s2, float)
+        self.mass = np.asarray(team.mass, dtype=float)
+        self.dt = float(dt)
+        n = team.n
+        self.est: EstimateArrays = make_estimate_arrays(n)
+        self.xi1, self.xi2 = np.zeros((n, 3)), np.zeros((n, 3))
+        self.known_force = np.zeros((n, 3))
+        self.started = False
+
+    def step(self, obs: ObservationArrays, thrust_n: np.ndarray) -> EstimateArrays:
+        """This step's estimates (the first call starts them at 0 from the velocities), then
+        the observer advanced under the vehicles' reported thrusts ``thrust_n`` (n,) N."""
+        if not self.started:
+            start_observer(self.l1, self.l2, self.mass, obs.uav_vel, self.xi1, self.xi2)
+            self.started = True
+        est = self.est
+        estimate_tension(
+            self.l1,
+            self.l2,
+            self.mass,
+            obs.uav_vel,
+            self.xi1,
+            self.xi2,
+            est.tension,
+            est.tension_rate,
+        )
+        for i in range(self.mass.shape[0]):
+            direction = thrust_direction_from_euler(*obs.euler[i])
+            self.known_force[i] = float(thrust_n[i]) * np.array(direction)
+            self.known_force[i, 2] -= self.mass[i] * GRAVITY_M_S2
+        propagate_observer(
+            self.l1,
+            self.l2,
+            self.dt,
+            self.known_force,
+            est.tension,
+            est.tension_rate,
+            self.xi1,
+            self.xi2,
+        )
+        return est
