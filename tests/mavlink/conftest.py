@@ -90,11 +90,11 @@ def station(fleet):
 
 
 @contextmanager
-def sitl_process(base_port: int, duration_s: float = 60.0):
-    """``tetherlift sitl paper-sim-4uav`` serving on ``base_port`` in another process (its
-    first line read: it serves), ended with SIGTERM."""
+def sitl_process(base_port: int, duration_s: float = 60.0, *options: str):
+    """``tetherlift sitl paper-sim-4uav`` (with ``options``) serving on ``base_port`` in
+    another process (its first line read: it serves), ended with SIGTERM."""
     command = [sys.executable, "-m", "tetherlift", "sitl", "paper-sim-4uav"]
-    command += ["--base-port", str(base_port), "--duration", str(duration_s)]
+    command += ["--base-port", str(base_port), "--duration", str(duration_s), *options]
     server = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
     try:
         assert "4 vehicles on udp" in server.stdout.readline()

@@ -24,16 +24,18 @@ from .conftest import free_ports, sitl_process
 RATE_HZ = 100.0
 
 
-def _pair(scenario, fleet_size=None, **bridge):
+def _pair(scenario, fleet_size=None, vision_timeout_s=None, **bridge):
     n = len(scenario.uavs) if fleet_size is None else fleet_size
     sim = build_simulator(scenario)
     base = free_ports(n)
-    fleet = SimulatedFleet(sim, base_port=base)
+    fleet = SimulatedFleet(sim, base_port=base, vision_timeout_s=vision_timeout_s)
     if fleet_size is not None:  # fewer vehicles than the team has
         for vehicle in fleet.vehicles[fleet_size:]:
             vehicle.link.close()
         fleet.vehicles = fleet.vehicles[:fleet_size]
     link = TeamLink(len(scenario.uavs), base_port=base, clock=lambda: fleet.time_s)
+    if callable(bridge.get("mocap")):  # built on the fleet
+        bridge["mocap"] = bridge["mocap"](fleet)
     return fleet, link, Bridge(scenario, link, rate_hz=RATE_HZ, **bridge)
 
 
@@ -58,7 +60,7 @@ def test_the_team_flies_towards_its_target_through_mavlink(scenario, tmp_path):
     fleet, link, bridge = _pair(scenario, duration_s=6.0, safety=Safety(hold_s=0.5))
     try:
         start = fleet.sim.live_state.uav_pos.mean(axis=0)
-        _fly(fleet, bridge, 7.0, until=lambda: bridge.phase == Phase.HOLDING)
+        _fly(fleet, bridge, 8.0, until=lambda: bridge.phase == Phase.HOLDING)
         assert all(
             v.commander.flight == Flight.OFFBOARD_ATTITUDE or v.commander.armed
             for v in fleet.vehicles
@@ -266,6 +268,20 @@ def test_the_bridge_reads_nothing_of_the_payload_or_the_cables(scenario):
     assert sent[0] == sent[1]
 
 
+def test_attitude_setpoints_thrust_is_calibrated_from_each_vehicles_hover_thrust(scenario):
+    """At rest, before the cables pull, the controller asks each vehicle for its weight: the
+    normalised thrust sent is then its hover thrust, whatever it was calibrated from."""
+    hovers = [0.3, 0.45, 0.6, 0.5]
+    link = _RecordingLink(scenario)
+    bridge = Bridge(scenario, link, rate_hz=RATE_HZ, hover_thrust=hovers)
+    while not link.sent:
+        bridge.tick()
+    first = sorted(link.sent[-4:])  # (vehicle, roll, pitch, yaw, thrust), the first setpoints
+    assert [thrust for *_, thrust in first] == pytest.approx(hovers, rel=1e-9)
+    with pytest.raises(ConfigError, match=r"one per vehicle \(4\), got 2"):
+        Bridge(scenario, _RecordingLink(scenario), rate_hz=RATE_HZ, hover_thrust=[0.4, 0.5])
+
+
 def test_a_vehicle_that_is_not_at_rest_is_named_and_nothing_is_armed(scenario):
     link = _RecordingLink(scenario)
     link.vehicles[1].vel = np.array([0.0, 0.5, 0.0])  # vehicle 2 drifts
@@ -277,16 +293,23 @@ def test_a_vehicle_that_is_not_at_rest_is_named_and_nothing_is_armed(scenario):
 
 
 def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics(tmp_path):
+    import select
     import signal
     import time
 
     base = free_ports(4)
-    with sitl_process(base):
+    with sitl_process(base) as server:
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
         fly += ["--base-port", str(base), "--duration", "60", "--out", str(tmp_path)]
         pilot = subprocess.Popen(fly, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            time.sleep(6.0)  # connected, armed and flying by now
+            armed, deadline = 0, time.monotonic() + 90.0
+            while armed < 4 and time.monotonic() < deadline:  # the fleet prints its events
+                ready, _, _ = select.select([server.stdout], [], [], 1.0)
+                if ready:
+                    armed += server.stdout.readline().rstrip().endswith(": armed")
+            assert armed == 4, "the fleet was never armed"
+            time.sleep(1.0)  # flying
             pilot.send_signal(signal.SIGTERM)
             _, err = pilot.communicate(timeout=60)
         finally:

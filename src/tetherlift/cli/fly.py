@@ -8,7 +8,9 @@ team's own laws, or position setpoints for the vehicles' own position loops) for
 land; Ctrl+C or SIGTERM does the same at once. ``metrics.json`` in ``--out`` gives the
 events, the link's health and the tracking, ``fly_uavs.parquet`` every step of the flight
 and ``fly_tracks.png`` its figure (:mod:`tetherlift.mavlink.flight_log`), ``--mcap`` also
-``fly.mcap`` for Foxglove (:mod:`tetherlift.mavlink.flight_mcap`).
+``fly.mcap`` for Foxglove (:mod:`tetherlift.mavlink.flight_mcap`). ``--mocap`` forwards a
+motion-capture system's rigid bodies to the vehicles as external vision
+(:mod:`tetherlift.mavlink.mocap`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,10 @@ def run(
     figures: bool = True,
     mcap: bool = False,
     setpoints: str = "attitude",
+    mocap: str | None = None,
+    mocap_options: list[str] = (),
+    mocap_bodies: str | None = None,
+    hover_thrust: str | None = None,
 ) -> int:
     """Fly; returns 0 once every vehicle was told to land."""
     from tetherlift.mavlink.bridge import Bridge
@@ -40,6 +46,19 @@ def run(
 
     if duration_s is not None and not duration_s > 0.0:
         raise ConfigError(f"--duration: must be > 0 s, got {duration_s}")
+    options = {}
+    for option in mocap_options:
+        key, sep, value = option.partition("=")
+        if not (sep and key):
+            raise ConfigError(f"--mocap-option: KEY=VALUE, got {option!r}")
+        options[key] = value
+    bodies = None if mocap_bodies is None else [b.strip() for b in mocap_bodies.split(",")]
+    hover = None
+    if hover_thrust is not None:
+        try:
+            hover = [float(h) for h in hover_thrust.split(",")]
+        except ValueError:
+            raise ConfigError(f"--hover-thrust: numbers in (0, 1), got {hover_thrust!r}") from None
     scenario = load_scenario(scenario_name)
     folder = owned_dir(Path(out) if out else Path("results") / f"{scenario.name}-fly")
     interrupted = []
@@ -49,7 +68,27 @@ def run(
 
     with OutputLock(folder):
         link = TeamLink(len(scenario.uavs), base_port, host)
-        bridge = Bridge(scenario, link, rate_hz=rate_hz, duration_s=duration_s, setpoints=setpoints)
+        system = None
+        if mocap is not None:
+            from tetherlift.mavlink.mocap import MotionCaptureSystem
+
+            system = MotionCaptureSystem(mocap, options, clock=link.clock)
+        try:
+            bridge = Bridge(
+                scenario,
+                link,
+                rate_hz=rate_hz,
+                duration_s=duration_s,
+                setpoints=setpoints,
+                mocap=system,
+                mocap_bodies=bodies,
+                hover_thrust=hover if hover is None or len(hover) > 1 else hover[0],
+            )
+        except ConfigError:
+            link.close()
+            if system is not None:
+                system.close()
+            raise
         previous = {s: signal.signal(s, interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
             bridge.run(stop=lambda: bool(interrupted))
@@ -57,6 +96,8 @@ def run(
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             link.close()
+            if system is not None:
+                system.close()
             metrics = bridge.metrics()
             write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
             if len(bridge.log):

@@ -119,6 +119,13 @@ def _parser() -> argparse.ArgumentParser:
     sitl.add_argument("--latency-ms", type=float, default=0.0, help="every message's delay")
     sitl.add_argument("--jitter-ms", type=float, default=0.0, help="plus up to this much")
     sitl.add_argument("--loss", type=float, default=0.0, help="share of messages lost")
+    sitl.add_argument(
+        "--vision-timeout",
+        type=float,
+        default=None,
+        help="vehicles have a position only while external vision arrived within this many "
+        "seconds (as PX4 indoors); default: they have their own",
+    )
     fly = sub.add_parser(
         "fly",
         help="fly a scenario's team against MAVLink vehicles (PX4 offboard)",
@@ -136,6 +143,31 @@ def _parser() -> argparse.ArgumentParser:
     fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
     fly.add_argument("--no-figures", action="store_true", help="skip fly_tracks.png")
     fly.add_argument("--mcap", action="store_true", help="also write fly.mcap (Foxglove)")
+    fly.add_argument(
+        "--hover-thrust",
+        default=None,
+        help="normalised hover thrust without the payload (PX4's MPC_THR_HOVER), one for all "
+        "or one per vehicle comma-separated: calibrates attitude setpoints' thrust",
+    )
+    fly.add_argument(
+        "--mocap",
+        default=None,
+        metavar="SYSTEM",
+        help="forward motion capture to the vehicles as external vision: vicon, optitrack, "
+        "qualisys, vrpn, nokov, mock, ... (libmotioncapture)",
+    )
+    fly.add_argument(
+        "--mocap-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="the motion-capture system's connection option (hostname=..., repeatable)",
+    )
+    fly.add_argument(
+        "--mocap-bodies",
+        default=None,
+        help="each vehicle's rigid body, comma-separated (default uav1,uav2,...)",
+    )
     fly.add_argument(
         "--setpoints",
         choices=("attitude", "position"),
@@ -198,6 +230,10 @@ def _dispatch(args) -> int:
                 rerun=args.rerun,
                 mcap=args.mcap,
                 setpoints=args.setpoints,
+                mocap=args.mocap,
+                mocap_options=args.mocap_option,
+                mocap_bodies=args.mocap_bodies,
+                hover_thrust=args.hover_thrust,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -240,6 +276,10 @@ def _dispatch(args) -> int:
                 figures=not args.no_figures,
                 mcap=args.mcap,
                 setpoints=args.setpoints,
+                mocap=args.mocap,
+                mocap_options=args.mocap_option,
+                mocap_bodies=args.mocap_bodies,
+                hover_thrust=args.hover_thrust,
             )
         if args.command == "sitl":
             from tetherlift.cli import sitl
@@ -252,6 +292,7 @@ def _dispatch(args) -> int:
                 args.latency_ms * 1e-3,
                 args.jitter_ms * 1e-3,
                 args.loss,
+                args.vision_timeout,
             )
         if args.command == "export":
             from tetherlift.cli import export

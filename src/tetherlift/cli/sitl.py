@@ -1,7 +1,8 @@
 """``tetherlift sitl SCENARIO``: the scenario's truth simulator served as n MAVLink vehicles.
 
 Vehicle i (from 1) is system i on UDP ``--host``:``--base-port + i - 1`` and behaves as a PX4
-vehicle in offboard (:mod:`tetherlift.mavlink.sitl`). It runs in real time until
+vehicle in offboard (:mod:`tetherlift.mavlink.sitl`); with ``--vision-timeout`` it has a
+position only while external vision arrives. It runs in real time until
 ``--duration`` seconds have passed, or until Ctrl+C or SIGTERM; the commanders' events
 (arming, modes, failsafes) are printed as they happen, one line each.
 """
@@ -27,6 +28,7 @@ def run(
     latency_s: float = 0.0,
     jitter_s: float = 0.0,
     loss: float = 0.0,
+    vision_timeout_s: float | None = None,
 ) -> int:
     """Serve the fleet; returns 0 when the duration ends or it is interrupted."""
     from tetherlift.mavlink.sitl import LinkQuality, SimulatedFleet
@@ -37,7 +39,12 @@ def run(
     floor = 0.0 if scenario.ground is None else scenario.ground.height
     quality = LinkQuality(latency_s=latency_s, jitter_s=jitter_s, loss=loss)
     fleet = SimulatedFleet(
-        build_simulator(scenario), base_port, host, quality, floor_height_m=floor
+        build_simulator(scenario),
+        base_port,
+        host,
+        quality,
+        floor_height_m=floor,
+        vision_timeout_s=vision_timeout_s,
     )
     fleet.advance(fleet.sim.dt)  # compiled (or loaded) before the clock starts
     last = [len(v.commander.events) for v in fleet.vehicles]

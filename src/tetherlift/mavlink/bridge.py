@@ -17,6 +17,11 @@ one of two kinds:
   reports (:mod:`tetherlift.mavlink.reported_observer`), as no controller of the team's
   flies it.
 
+Given a motion-capture system (:mod:`tetherlift.mavlink.mocap`), the bridge forwards each
+vehicle's rigid body to it as external vision every tick a new pose has come (ODOMETRY, as
+PX4 labs do with EKF2 fusing it); a body never seen is named before anything is armed, and
+one not seen for ``link_timeout_s`` in flight makes the team hold, then land.
+
 One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
 vehicle heard, healthy, its position and attitude flowing, its estimates settled: still and
 level), pre-flight checks (the geofence around the starts and the targets), stream
@@ -31,6 +36,7 @@ alternates ticks with a lock-stepped simulated fleet. Every step of the flight i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -58,7 +64,7 @@ from tetherlift.rotations import euler_from_quat
 from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.vehicles import GRAVITY_M_S2
 
-STREAM_BEFORE_S = 0.3  # s of setpoints before offboard is asked for (PX4 wants a stream)
+STREAM_BEFORE_S = 1.2  # s of setpoints before offboard is asked for (PX4 1.14+ wants 1 s)
 ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
 CONNECT_TIMEOUT_S = 10.0
 SETTLED_SPEED_M_S = 0.2  # a vehicle reporting itself faster than this is not at rest
@@ -111,6 +117,11 @@ class Bridge:
     safety : :class:`Safety`.
     duration_s : how long the team flies once armed (default: the scenario's duration).
     setpoints : ``attitude`` or ``position`` (see the module docstring).
+    mocap : a motion-capture system (``latest(name)``), or None.
+    mocap_bodies : each vehicle's rigid body in it (default ``uav1``, ``uav2``, ...).
+    hover_thrust : each vehicle's normalised hover thrust without the payload (PX4's
+        ``MPC_THR_HOVER``; one for all, or one per vehicle): its thrust map is calibrated
+        from it; default: full thrust is the airframe's thrust-to-weight times its weight.
     """
 
     def __init__(
@@ -121,12 +132,22 @@ class Bridge:
         safety: Safety | None = None,
         duration_s: float | None = None,
         setpoints: str = "attitude",
+        mocap=None,
+        mocap_bodies: list[str] | None = None,
+        hover_thrust: float | list[float] | None = None,
     ) -> None:
         if not 50.0 <= rate_hz <= 1000.0:
             raise ConfigError(f"--rate: must be in [50, 1000] Hz, got {rate_hz}")
         if setpoints not in SETPOINT_KINDS:
             raise ConfigError(f"--setpoints: one of {', '.join(SETPOINT_KINDS)}, got {setpoints}")
         self.position_setpoints = setpoints == "position"
+        n = len(scenario.uavs)
+        bodies = [f"uav{i + 1}" for i in range(n)] if mocap_bodies is None else mocap_bodies
+        if len(bodies) != n:
+            raise ConfigError(f"--mocap-bodies: one per vehicle ({n}), got {len(bodies)}")
+        self.mocap, self.mocap_bodies = mocap, list(bodies)
+        self.forwarded = [0] * n  # motion-capture poses forwarded, per vehicle
+        self._forwarded_s = [None] * n
         if any(o.waypoints for o in scenario.obstacles):
             raise ConfigError(
                 "obstacles: fly takes cylinders at a centre with a constant velocity; "
@@ -138,7 +159,7 @@ class Bridge:
         self.safety = Safety() if safety is None else safety
         self.duration_s = float(scenario.duration if duration_s is None else duration_s)
         self.team = scenario.team()
-        self.thrust_maps = [ThrustMap(float(t)) for t in self.team.thrust_max]
+        self.thrust_maps = self._thrust_maps(hover_thrust)
         n, m = self.team.n, len(scenario.obstacles)
         self.obs = make_observation_arrays(n, m)
         self.obs.target[:] = scenario.goal
@@ -155,6 +176,19 @@ class Bridge:
         self._controller = self._planner = self._observer = None
         self._fly_start: float | None = None
         self._fence: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _thrust_maps(self, hover_thrust) -> list[ThrustMap]:
+        """Each vehicle's thrust map: from its hover thrust, or from its airframe."""
+        if hover_thrust is None:
+            return [ThrustMap(float(t)) for t in self.team.thrust_max]
+        hover = np.atleast_1d(np.asarray(hover_thrust, dtype=float))
+        if hover.size not in (1, self.team.n):
+            raise ConfigError(
+                f"--hover-thrust: one value, or one per vehicle ({self.team.n}), got {hover.size}"
+            )
+        hover = np.broadcast_to(hover, (self.team.n,))
+        weights = self.team.mass * GRAVITY_M_S2
+        return [ThrustMap.from_hover(w, h) for w, h in zip(weights, hover, strict=True)]
 
     # -- phases ------------------------------------------------------------------------------
 
@@ -186,11 +220,15 @@ class Bridge:
             self.record.periods_s.append(now - self._last_tick)
         self._last_tick = now
         link.poll()
+        self._forward_mocap()
         since = now - self._phase_since
         if self.phase == Phase.CONNECTING:
             link.hello()
-            if not self._missing() and not self._moving():
+            if not self._missing() and not self._moving() and not self._unseen(now):
                 self._preflight()
+            elif since > CONNECT_TIMEOUT_S and self._unseen(now):
+                bodies = [self.mocap_bodies[i - 1] for i in self._unseen(now)]
+                raise ConfigError(f"fly: motion capture never saw the rigid bodies {bodies}")
             elif since > CONNECT_TIMEOUT_S and self._missing():
                 raise ConfigError(f"fly: vehicles {self._missing()} did not answer")
             elif since > CONNECT_TIMEOUT_S:
@@ -222,6 +260,25 @@ class Bridge:
             for i in range(self.team.n):
                 link.land(i)
             self._enter(Phase.DONE, "landing")
+
+    def _forward_mocap(self) -> None:
+        """Every new motion-capture pose to its vehicle, as external vision."""
+        if self.mocap is None:
+            return
+        for i, name in enumerate(self.mocap_bodies):
+            pose = self.mocap.latest(name)
+            if pose is not None and pose.time_s != self._forwarded_s[i]:
+                self.link.vision(i, pose.time_s, pose.pos, pose.quat)
+                self._forwarded_s[i] = pose.time_s
+                self.forwarded[i] += 1
+
+    def _unseen(self, now: float, within_s: float = math.inf) -> list[int]:
+        """The vehicles (from 1) whose rigid body motion capture has not seen within
+        ``within_s`` (never, by default); none without motion capture."""
+        if self.mocap is None:
+            return []
+        seen = self._forwarded_s
+        return [i + 1 for i, t in enumerate(seen) if t is None or now - t > within_s]
 
     def _moving(self) -> list[int]:
         """The vehicles whose estimates have not settled at rest (to be armed, every one must
@@ -353,9 +410,14 @@ class Bridge:
 
     def _watch(self, now: float) -> None:
         """The bridge's limits while flying."""
-        silent = self.link.silent(self.safety.link_timeout_s)
+        timeout = self.safety.link_timeout_s
+        silent = self.link.silent(timeout)
         if silent:
-            self.stop(f"link lost: vehicles {silent} not heard for {self.safety.link_timeout_s} s")
+            self.stop(f"link lost: vehicles {silent} not heard for {timeout} s")
+            return
+        unseen = self._unseen(now, timeout)
+        if unseen:
+            self.stop(f"motion capture lost: vehicles {unseen} not seen for {timeout} s")
             return
         low, high = self._fence
         outside = [
@@ -405,6 +467,7 @@ class Bridge:
             "control_period_p99_ms": pct(99),
             "messages_received": [v.received for v in link],
             "messages_lost": [v.lost for v in link],
+            "mocap_poses_forwarded": list(self.forwarded) if self.mocap is not None else None,
             "tracking_rms_m": float(np.sqrt(np.mean(errors * errors))) if errors.size else None,
             "events": [f"{t:.3f} s: {text}" for t, text in self.record.events],
         }

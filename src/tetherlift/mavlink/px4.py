@@ -10,7 +10,10 @@ get right (PX4's commander, offboard and failsafe logic):
 * in OFFBOARD, setpoints that stop for ``stream_timeout_s`` trigger the failsafe: HOLD
   (AUTO_LOITER, the position where it happened) for ``hold_s``, then LAND (AUTO_LAND); a
   landed vehicle disarms;
-* disarming in the air is refused unless forced (param2 = 21196, PX4's magic number).
+* disarming in the air is refused unless forced (param2 = 21196, PX4's magic number);
+* without a valid local position estimate (the fleet's ``vision_timeout_s``: no external
+  vision lately) arming and the modes that hold a position are refused, and an armed vehicle
+  that loses it lands.
 
 Time is the caller's (simulated or wall clock, s); nothing here does I/O.
 """
@@ -85,6 +88,7 @@ class OffboardVehicle:
     last_setpoint_s: float = -1e9
     setpoint_kind: Flight = Flight.OFFBOARD_ATTITUDE
     failsafe_since_s: float | None = None
+    position_valid: bool = True  # its local position estimate (see position_estimate)
     events: list[str] = field(default_factory=list)
 
     def streaming(self, now_s: float) -> bool:
@@ -101,6 +105,9 @@ class OffboardVehicle:
     def arm(self, now_s: float, arm: bool, force: bool = False, landed: bool = True) -> bool:
         """Arm or disarm; False when refused."""
         if arm:
+            if not self.position_valid:
+                self.events.append(f"{now_s:.3f} s: arming refused, no position estimate")
+                return False
             if not self.streaming(now_s):
                 self.events.append(f"{now_s:.3f} s: arming refused, no setpoint stream")
                 return False
@@ -126,6 +133,12 @@ class OffboardVehicle:
                 self.flight = self.setpoint_kind
             self.events.append(f"{now_s:.3f} s: offboard")
             return True
+        needs_position = main == MainMode.POSCTL or (
+            main == MainMode.AUTO and sub == AutoMode.LOITER
+        )
+        if needs_position and not self.position_valid:
+            self.events.append(f"{now_s:.3f} s: mode {main}/{sub} refused, no position estimate")
+            return False
         if main == MainMode.AUTO and sub in (AutoMode.LOITER, AutoMode.LAND):
             self.main, self.sub = MainMode.AUTO, int(sub)
             if self.armed:
@@ -139,6 +152,16 @@ class OffboardVehicle:
             return True
         self.events.append(f"{now_s:.3f} s: mode {main}/{sub} not supported")
         return False
+
+    def position_estimate(self, now_s: float, valid: bool) -> None:
+        """Whether its local position estimate is valid now; an armed vehicle that loses it
+        lands (PX4's position-loss failsafe)."""
+        lost = self.position_valid and not valid
+        self.position_valid = valid
+        if lost and self.armed and self.flight != Flight.LAND:
+            self.main, self.sub = MainMode.AUTO, int(AutoMode.LAND)
+            self.flight = Flight.LAND
+            self.events.append(f"{now_s:.3f} s: position estimate lost, land")
 
     def tick(self, now_s: float, landed: bool) -> None:
         """Advance the failsafe to ``now_s``: lost stream in offboard -> HOLD, then LAND after

@@ -15,6 +15,13 @@ COMMAND_LONG and COMMAND_INT (arm/disarm, DO_SET_MODE, NAV_LAND,
 SET_MESSAGE_INTERVAL, REQUEST_MESSAGE), SET_ATTITUDE_TARGET (quaternion and normalised
 thrust) and SET_POSITION_TARGET_LOCAL_NED (position, velocity, acceleration, yaw).
 
+With ``vision_timeout_s`` a vehicle has a local position estimate only while external
+vision arrives (ODOMETRY in MAV_FRAME_LOCAL_FRD from a vision or motion-capture estimator,
+or VISION_POSITION_ESTIMATE), as a PX4 vehicle indoors with EKF2 fusing it and nothing
+else: until the first fix it sends no position and refuses to arm, and a fix older than
+``vision_timeout_s`` makes it land. Its estimate is still its true state; how far the last
+fix was from it is kept (``vision_error_m``), which tells a wrong frame at once.
+
 A disarmed vehicle stands still where it is (on its stand, or held by hand: the fleet holds
 it kinematically), so a team can be armed in the air one vehicle at a time; once armed it
 flies on its own thrust. Links can be given latency, jitter and loss, both ways.
@@ -107,6 +114,8 @@ class _Vehicle:
     thrust_map: frames.ThrustMap
     intervals_s: dict[str, float]
     last_sent_s: dict[str, float] = field(default_factory=dict)
+    vision_s: float = -math.inf  # when the last external-vision fix arrived, s
+    vision_error_m: float = math.nan  # its distance from the true position, m
     inbox: list = field(default_factory=list)  # (arrival s, message)
     outbox: list = field(default_factory=list)  # (arrival s, bytes)
     heard: bool = False
@@ -124,6 +133,8 @@ class SimulatedFleet:
     quality : :class:`LinkQuality` of every link.
     floor_height_m : m, where a landing vehicle touches down (default 0).
     stream_timeout_s, hold_s : the commander's setpoint timeout and failsafe hold, s.
+    vision_timeout_s : s, if given every vehicle needs external vision within this long to
+        have a position estimate (see the module docstring); None: it has its own.
     seed : of the links' losses and jitter.
     """
 
@@ -137,8 +148,12 @@ class SimulatedFleet:
         stream_timeout_s: float = 0.5,
         hold_s: float = 5.0,
         seed: int = 0,
+        vision_timeout_s: float | None = None,
     ) -> None:
         mavutil, self._mav = load_pymavlink("sitl")
+        if vision_timeout_s is not None and not vision_timeout_s > 0.0:
+            raise ConfigError(f"vision_timeout: must be > 0 s, got {vision_timeout_s}")
+        self.vision_timeout_s = vision_timeout_s
         check_ports(base_port, sim.n)
         self.sim = sim
         self.quality = LinkQuality() if quality is None else quality
@@ -175,7 +190,11 @@ class SimulatedFleet:
             self.vehicles.append(
                 _Vehicle(
                     link=link,
-                    commander=OffboardVehicle(stream_timeout_s=stream_timeout_s, hold_s=hold_s),
+                    commander=OffboardVehicle(
+                        stream_timeout_s=stream_timeout_s,
+                        hold_s=hold_s,
+                        position_valid=vision_timeout_s is None,
+                    ),
                     thrust_map=frames.ThrustMap(float(sim.team.thrust_max[i])),
                     intervals_s={k: 1.0 / v for k, v in DEFAULT_RATES_HZ.items()},
                 )
@@ -249,6 +268,9 @@ class SimulatedFleet:
             self._receive(i, vehicle, now)
             commander = vehicle.commander
             before = commander.flight
+            if self.vision_timeout_s is not None:
+                fresh = now - vehicle.vision_s <= self.vision_timeout_s
+                commander.position_estimate(now, fresh)
             commander.tick(now, self.landed(i))
             self._apply_flight(i, before, commander.flight)
             if commander.flight == Flight.LAND:  # the reference descends over this tick
@@ -341,9 +363,26 @@ class SimulatedFleet:
             before = commander.flight
             commander.setpoint(now, Flight.OFFBOARD_POSITION)
             self._apply_flight(i, before, commander.flight)
+        elif kind == "ODOMETRY" and msg.frame_id == self._mav.MAV_FRAME_LOCAL_FRD:
+            if msg.estimator_type in self._vision_estimators:
+                self._vision(i, vehicle, now, [msg.x, msg.y, msg.z])
+        elif kind == "VISION_POSITION_ESTIMATE":
+            self._vision(i, vehicle, now, [msg.x, msg.y, msg.z])
         elif kind in ("COMMAND_LONG", "COMMAND_INT"):  # COMMAND_INT's x, y, z are unused here
             result = self._command(i, vehicle, msg, now)
             self._send(vehicle, now, vehicle.link.mav.command_ack_encode(msg.command, result))
+
+    @property
+    def _vision_estimators(self) -> tuple[int, int]:
+        return self._mav.MAV_ESTIMATOR_TYPE_VISION, self._mav.MAV_ESTIMATOR_TYPE_MOCAP
+
+    def _vision(self, i: int, vehicle: _Vehicle, now: float, ned) -> None:
+        """An external-vision fix of vehicle i at ``ned`` (m, the vehicle's local NED)."""
+        if not np.all(np.isfinite(ned)):
+            return
+        vehicle.vision_s = now
+        true = self.sim.live_state.uav_pos[i]
+        vehicle.vision_error_m = float(np.linalg.norm(frames.world_vector(ned) - true))
 
     def _command(self, i: int, vehicle: _Vehicle, msg, now: float) -> int:
         """A COMMAND_LONG's or COMMAND_INT's result (a parameter not given is NaN, read as
@@ -435,11 +474,12 @@ class SimulatedFleet:
         if self._due(vehicle, "ATTITUDE", now):
             roll, pitch, yaw = euler_from_quat(*q)
             self._send(vehicle, now, mav.attitude_encode(boot_ms, roll, pitch, yaw, *rates))
-        if self._due(vehicle, "LOCAL_POSITION_NED", now):
+        located = commander.position_valid  # no estimate: no position to send
+        if located and self._due(vehicle, "LOCAL_POSITION_NED", now):
             p = frames.world_vector(st.uav_pos[i])
             v = frames.world_vector(st.uav_vel[i])
             self._send(vehicle, now, mav.local_position_ned_encode(boot_ms, *p, *v))
-        if self._due(vehicle, "ODOMETRY", now):  # as PX4: pose in NED, velocity in FRD
+        if located and self._due(vehicle, "ODOMETRY", now):  # pose in NED, velocity in FRD
             p = frames.world_vector(st.uav_pos[i])
             v = frames.body_vector(st.rotation[i].T @ st.uav_vel[i])
             msg = mav.odometry_encode(

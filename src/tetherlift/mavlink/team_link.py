@@ -7,7 +7,8 @@ ATTITUDE_TARGET, HEARTBEAT, SYS_STATUS) and writes it into the team's
 when it was last heard, whether it is armed and in which mode, how many of its messages
 were lost on the way (gaps in MAVLink's sequence numbers). It sends the team's commands:
 attitude setpoints with normalised thrust, position setpoints with velocity and
-acceleration feed-forward, arming, PX4 modes, landing.
+acceleration feed-forward, motion capture forwarded as external vision, arming, PX4 modes,
+landing.
 
 Nothing here knows the payload or the cables: the team reads only what its vehicles send.
 """
@@ -184,6 +185,27 @@ class TeamLink:
             *a,
             frames.yaw(yaw_rad),
             0.0,
+        )
+
+    def vision(self, i: int, time_s: float, pos, quat) -> None:
+        """Vehicle i's (from 0) pose from motion capture, forwarded as external vision:
+        ODOMETRY in MAV_FRAME_LOCAL_FRD (the same turn to NED as every setpoint) and
+        MAV_FRAME_BODY_FRD, from a motion-capture estimator, velocity and covariances
+        unknown (NaN). ``pos`` m world, ``quat`` body (FLU) to world, ``time_s`` its time."""
+        m = self._mav
+        unknown = [np.nan] * 3
+        self.links[i].mav.odometry_send(
+            int(time_s * 1e6),
+            m.MAV_FRAME_LOCAL_FRD,
+            m.MAV_FRAME_BODY_FRD,
+            *frames.world_vector(pos),
+            frames.attitude(quat),
+            *unknown,
+            *unknown,
+            [np.nan] * 21,
+            [np.nan] * 21,
+            0,
+            m.MAV_ESTIMATOR_TYPE_MOCAP,
         )
 
     def command(self, i: int, command: int, *params: float) -> None:
