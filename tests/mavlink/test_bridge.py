@@ -88,9 +88,13 @@ def test_the_team_flies_towards_its_target_through_mavlink(scenario, tmp_path):
         assert len(plan.get_legend().get_texts()) <= 10
         plt.close(figure)
         assert metrics["control_period_p50_ms"] == pytest.approx(1e3 / RATE_HZ)
-        _fly(fleet, bridge, 1.0)
+        _fly(fleet, bridge, 2.5)  # the landing confirmed by each heartbeat (1 Hz)
         assert bridge.done
-        assert _events(bridge)[-2:] == ["holding: the mission's time is up", "done: landing"]
+        assert _events(bridge)[-3:] == [
+            "holding: the mission's time is up",
+            "landing",
+            "done: every vehicle landing",
+        ]
         assert all(
             v.commander.main == MainMode.AUTO and v.commander.sub == AutoMode.LAND
             for v in fleet.vehicles
@@ -131,6 +135,31 @@ def test_position_setpoints_fly_the_vehicles_own_loops_and_the_reported_thrust_f
         link.close()
 
 
+def test_cylinders_on_waypoints_are_where_their_waypoints_put_them_on_the_flights_clock(
+    scenario,
+):
+    """The mission's clock starts when the team is armed: a cylinder from (20, 10) at 0 s to
+    (20, 30) at 10 s is told to the planner halfway between them 5 s into the flight."""
+    from tetherlift.scenarios.parts import ObstacleSpec
+
+    moving = ObstacleSpec(radius=1.0, waypoints=[(20.0, 10.0), (20.0, 30.0)], times=[0.0, 10.0])
+    flown = scenario.model_copy(update={"obstacles": [*scenario.obstacles, moving]})
+    fleet, link, bridge = _pair(flown, duration_s=20.0, safety=Safety(hold_s=0.5))
+    try:
+        _fly(fleet, bridge, 3.0)
+        assert bridge.phase == Phase.FLYING
+        t = bridge.obs.time[0]  # s since arming
+        assert 0.5 < t < 3.0
+        centre = np.array([20.0, 10.0]) + (np.array([20.0, 30.0]) - [20.0, 10.0]) * t / 10.0
+        assert bridge.obs.obstacle_center[-1] == pytest.approx(centre, abs=1e-9)
+        assert bridge.obs.obstacle_velocity[-1] == pytest.approx([0.0, 2.0], abs=1e-9)
+        figure = bridge.log.figure(flown)  # drawn where each cylinder starts
+        plt.close(figure)
+    finally:
+        fleet.close()
+        link.close()
+
+
 def test_a_vehicle_that_goes_silent_makes_the_whole_team_hold_then_land(scenario):
     fleet, link, bridge = _pair(scenario, safety=Safety(hold_s=0.5))
     try:
@@ -141,6 +170,11 @@ def test_a_vehicle_that_goes_silent_makes_the_whole_team_hold_then_land(scenario
         assert "holding: link lost: vehicles [3] not heard for 0.5 s" in _events(bridge)
         for k, vehicle in enumerate(fleet.vehicles):
             assert vehicle.commander.flight == Flight.HOLD, k
+        _fly(fleet, bridge, 5.0)  # the hold, then the landing asked until confirmed
+        assert bridge.done
+        assert _events(bridge)[-1] == "done: vehicles [3] never confirmed the landing"
+        for k, vehicle in enumerate(fleet.vehicles):  # vehicle 3 still hears the team
+            assert vehicle.commander.flight == Flight.LAND, k
     finally:
         fleet.close()
         link.close()
@@ -176,7 +210,11 @@ def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     assert done.returncode == 0, done.stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     events = [e.split(": ", 1)[1] for e in metrics["events"]]
-    assert events[-2:] == ["holding: the mission's time is up", "done: landing"]
+    assert events[-3:] == [
+        "holding: the mission's time is up",
+        "landing",
+        "done: every vehicle landing",
+    ]
     assert "flying" in events and metrics["flying_s"] >= 2.0
     assert (tmp_path / "fly_tracks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = pq.read_table(tmp_path / "fly_uavs.parquet")
@@ -301,6 +339,7 @@ def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics
     with sitl_process(base) as server:
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
         fly += ["--base-port", str(base), "--duration", "60", "--out", str(tmp_path)]
+        fly += ["--link-timeout", "2"]  # two busy processes on a small machine may stall
         pilot = subprocess.Popen(fly, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             armed, deadline = 0, time.monotonic() + 90.0
@@ -319,4 +358,4 @@ def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics
         e.split(": ", 1)[1] for e in json.loads((tmp_path / "metrics.json").read_text())["events"]
     ]
     assert "flying" in events
-    assert events[-2:] == ["holding: interrupted", "done: landing"]
+    assert events[-3:] == ["holding: interrupted", "landing", "done: every vehicle landing"]

@@ -146,5 +146,5 @@ def test_tetherlift_fly_forwards_a_motion_capture_system_to_vehicles_that_need_i
     assert done.returncode == 0, done.stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     events = [e.split(": ", 1)[1] for e in metrics["events"]]
-    assert "flying" in events and events[-1] == "done: landing"
+    assert "flying" in events and events[-1] == "done: every vehicle landing"
     assert min(metrics["mocap_poses_forwarded"]) > 50  # the mock's 100 Hz, over seconds

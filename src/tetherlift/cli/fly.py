@@ -39,13 +39,16 @@ def run(
     mocap_options: list[str] = (),
     mocap_bodies: str | None = None,
     hover_thrust: str | None = None,
+    link_timeout_s: float = 0.5,
 ) -> int:
     """Fly; returns 0 once every vehicle was told to land."""
-    from tetherlift.mavlink.bridge import Bridge
+    from tetherlift.mavlink.bridge import Bridge, Safety
     from tetherlift.mavlink.team_link import TeamLink
 
     if duration_s is not None and not duration_s > 0.0:
         raise ConfigError(f"--duration: must be > 0 s, got {duration_s}")
+    if not link_timeout_s > 0.0:
+        raise ConfigError(f"--link-timeout: must be > 0 s, got {link_timeout_s}")
     options = {}
     for option in mocap_options:
         key, sep, value = option.partition("=")
@@ -83,6 +86,7 @@ def run(
                 mocap=system,
                 mocap_bodies=bodies,
                 hover_thrust=hover if hover is None or len(hover) > 1 else hover[0],
+                safety=Safety(link_timeout_s=link_timeout_s),
             )
         except ConfigError:
             link.close()

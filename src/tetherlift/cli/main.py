@@ -138,6 +138,13 @@ def _parser() -> argparse.ArgumentParser:
     fly.add_argument("--host", default="127.0.0.1", help="the vehicles' address")
     fly.add_argument("--rate", type=float, default=100.0, help="setpoints per second")
     fly.add_argument(
+        "--link-timeout",
+        type=float,
+        default=0.5,
+        help="seconds a vehicle (or its rigid body) may go unheard in flight before the team "
+        "holds, then lands",
+    )
+    fly.add_argument(
         "--duration", type=float, default=None, help="seconds of flight (default the mission's)"
     )
     fly.add_argument("--out", default=None, help="output directory (default results/NAME-fly)")
@@ -234,6 +241,7 @@ def _dispatch(args) -> int:
                 mocap_options=args.mocap_option,
                 mocap_bodies=args.mocap_bodies,
                 hover_thrust=args.hover_thrust,
+                link_timeout_s=args.link_timeout,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -280,6 +288,7 @@ def _dispatch(args) -> int:
                 mocap_options=args.mocap_option,
                 mocap_bodies=args.mocap_bodies,
                 hover_thrust=args.hover_thrust,
+                link_timeout_s=args.link_timeout,
             )
         if args.command == "sitl":
             from tetherlift.cli import sitl

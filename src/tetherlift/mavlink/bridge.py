@@ -3,8 +3,9 @@
 The team side of the simulated loop (the tension observer and the flight laws of the
 scenario's controller, the scenario's planner, both built as in a simulated run) runs at the
 setpoint rate on the vehicles' own telemetry (:class:`~tetherlift.mavlink.team_link.
-TeamLink`): each step it reads every vehicle's newest state, writes the reference (the start
-held for the scenario's ``hold``, then the planner's) and sends each vehicle its setpoint,
+TeamLink`): each step it reads every vehicle's newest state, writes the reference (the
+scenario's take-off into its polygon from where the vehicles stand and its hold, or the
+start held for the scenario's ``hold``; then the planner's) and sends each vehicle its setpoint,
 one of two kinds:
 
 * ``attitude`` (the paper's own position laws): the controller runs on the telemetry and
@@ -25,7 +26,10 @@ one not seen for ``link_timeout_s`` in flight makes the team hold, then land.
 One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
 vehicle heard, healthy, its position and attitude flowing, its estimates settled: still and
 level), pre-flight checks (the geofence around the starts and the targets), stream
-setpoints, offboard and arm (refused: every vehicle holds, then lands), fly, and finish.
+setpoints, offboard and arm (refused: every vehicle holds, then lands), fly, hold, land,
+and finish once every vehicle reports itself landing. A mode or arming command that a
+vehicle's heartbeat does not confirm is sent again every ``COMMAND_RETRY_S``, as a lossy
+link needs.
 Safety is the bridge's own, not only the vehicles': a vehicle not heard for
 ``link_timeout_s``, a vehicle outside the geofence or faster than ``max_speed_m_s``, Ctrl+C
 or SIGTERM (:meth:`Bridge.stop`) make every vehicle hold, then land; the desired tilt is
@@ -51,25 +55,31 @@ from tetherlift.contracts import (
     make_observation_arrays,
     make_planner_report,
 )
+from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
 from tetherlift.errors import ConfigError
 from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
-from tetherlift.mavlink.px4 import MainMode
+from tetherlift.mavlink.px4 import AutoMode, MainMode
 from tetherlift.mavlink.reported_observer import ReportedForceObserver
 from tetherlift.mavlink.team_link import TeamLink
 from tetherlift.mavlink.wire import run_paced
 from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
 from tetherlift.rotations import euler_from_quat
 from tetherlift.scenarios.kinds import build_or_config_error
+from tetherlift.scenarios.mission import plan_start_s, scenario_cylinders, takeoff_reference
+from tetherlift.sim.obstacles import obstacle_centers, obstacle_velocities
+from tetherlift.sim.params import CylinderTracks
 from tetherlift.vehicles import GRAVITY_M_S2
 
 STREAM_BEFORE_S = 1.2  # s of setpoints before offboard is asked for (PX4 1.14+ wants 1 s)
 ARM_TIMEOUT_S = 3.0  # s for every vehicle to be armed in offboard
 CONNECT_TIMEOUT_S = 10.0
+COMMAND_RETRY_S = 0.25  # s between two sends of a mode or arming command not yet confirmed
+LAND_CONFIRM_S = 3.0  # s for every vehicle to report itself landing, or disarmed
 SETTLED_SPEED_M_S = 0.2  # a vehicle reporting itself faster than this is not at rest
 SETTLED_TILT_RAD = 0.2  # nor one tilted more than this
-OFFBOARD = int(MainMode.OFFBOARD)
+OFFBOARD, AUTO = int(MainMode.OFFBOARD), int(MainMode.AUTO)
 SETPOINT_KINDS = ("attitude", "position")
 
 
@@ -79,6 +89,7 @@ class Phase(Enum):
     ARMING = "arming"
     FLYING = "flying"
     HOLDING = "holding"
+    LANDING = "landing"
     DONE = "done"
 
 
@@ -148,11 +159,6 @@ class Bridge:
         self.mocap, self.mocap_bodies = mocap, list(bodies)
         self.forwarded = [0] * n  # motion-capture poses forwarded, per vehicle
         self._forwarded_s = [None] * n
-        if any(o.waypoints for o in scenario.obstacles):
-            raise ConfigError(
-                "obstacles: fly takes cylinders at a centre with a constant velocity; "
-                "cylinders on waypoints are not supported yet"
-            )
         self.scenario = scenario
         self.link = link
         self.dt = 1.0 / rate_hz
@@ -163,10 +169,7 @@ class Bridge:
         n, m = self.team.n, len(scenario.obstacles)
         self.obs = make_observation_arrays(n, m)
         self.obs.target[:] = scenario.goal
-        self._centres = np.array([o.center for o in scenario.obstacles]).reshape(m, 2)
-        self.obs.obstacle_velocity[:] = np.array([o.velocity for o in scenario.obstacles]).reshape(
-            m, 2
-        )
+        self._tracks = CylinderTracks.of(scenario_cylinders(scenario))
         self.obs.obstacle_radius[:] = [o.radius for o in scenario.obstacles]
         self.record = FlightRecord()
         self.log = FlightLog()
@@ -176,6 +179,7 @@ class Bridge:
         self._controller = self._planner = self._observer = None
         self._fly_start: float | None = None
         self._fence: tuple[np.ndarray, np.ndarray] | None = None
+        self._last_command_s = -math.inf
 
     def _thrust_maps(self, hover_thrust) -> list[ThrustMap]:
         """Each vehicle's thrust map: from its hover thrust, or from its airframe."""
@@ -206,11 +210,39 @@ class Bridge:
 
     def stop(self, why: str = "stopped") -> None:
         """Every vehicle holds, then lands (Ctrl+C, SIGTERM, a safety limit)."""
-        if self.phase in (Phase.HOLDING, Phase.DONE):
+        if self.phase in (Phase.HOLDING, Phase.LANDING, Phase.DONE):
             return
-        for i in range(self.team.n):
-            self.link.hold(i)
         self._enter(Phase.HOLDING, why)
+        self._insist(self.link.clock(), force=True)
+
+    def _unconfirmed(self) -> list[int]:
+        """The vehicles (from 0) whose heartbeat does not yet show what this phase asked:
+        armed in offboard (arming), holding or landing (holding), landing or disarmed
+        (landing)."""
+        loiter, land = (AUTO, int(AutoMode.LOITER)), (AUTO, int(AutoMode.LAND))
+        wanted = {
+            Phase.ARMING: lambda v: v.armed and v.mode[0] == OFFBOARD,
+            Phase.HOLDING: lambda v: not v.armed or v.mode in (loiter, land),
+            Phase.LANDING: lambda v: not v.armed or v.mode == land,
+        }[self.phase]
+        return [i for i, v in enumerate(self.link.vehicles) if not wanted(v)]
+
+    def _insist(self, now: float, force: bool = False) -> None:
+        """Send this phase's command again to every vehicle that has not confirmed it, every
+        COMMAND_RETRY_S (a command or its answer can be lost on the way)."""
+        if not force and now - self._last_command_s < COMMAND_RETRY_S:
+            return
+        self._last_command_s = now
+        for i in self._unconfirmed():
+            if self.phase == Phase.ARMING:
+                if self.link.vehicles[i].mode[0] != OFFBOARD:
+                    self.link.set_mode(i, MainMode.OFFBOARD)
+                if not self.link.vehicles[i].armed:
+                    self.link.arm(i)
+            elif self.phase == Phase.HOLDING:
+                self.link.hold(i)
+            else:
+                self.link.land(i)
 
     def tick(self) -> None:
         """One setpoint period of the bridge."""
@@ -239,27 +271,37 @@ class Bridge:
         elif self.phase == Phase.STREAMING:
             self._fly_step(now, flying=False)
             if since >= STREAM_BEFORE_S:
-                for i in range(self.team.n):
-                    link.set_mode(i, MainMode.OFFBOARD)
-                    link.arm(i)
                 self._enter(Phase.ARMING)
+                self._insist(now, force=True)
         elif self.phase == Phase.ARMING:
             self._fly_step(now, flying=False)
-            if all(v.armed and v.mode[0] == OFFBOARD for v in link.vehicles):
+            refused = self._unconfirmed()
+            if not refused:
                 self._fly_start = now
                 self.record.armed_at_s = now - self._clock0
                 self._enter(Phase.FLYING)
             elif since > ARM_TIMEOUT_S:
-                refused = [i + 1 for i, v in enumerate(link.vehicles) if not v.armed]
-                self.stop(f"vehicles {refused} not armed in offboard")
+                self.stop(f"vehicles {[i + 1 for i in refused]} not armed in offboard")
+            else:
+                self._insist(now)
         elif self.phase == Phase.FLYING:
             self._fly_step(now, flying=True)
             self.record.flying_s = now - self._fly_start
             self._watch(now)
         elif self.phase == Phase.HOLDING and since >= self.safety.hold_s:
-            for i in range(self.team.n):
-                link.land(i)
-            self._enter(Phase.DONE, "landing")
+            self._enter(Phase.LANDING)
+            self._insist(now, force=True)
+        elif self.phase == Phase.HOLDING:
+            self._insist(now)
+        elif self.phase == Phase.LANDING:
+            unconfirmed = self._unconfirmed()
+            if not unconfirmed:
+                self._enter(Phase.DONE, "every vehicle landing")
+            elif since > LAND_CONFIRM_S:
+                never = [i + 1 for i in unconfirmed]
+                self._enter(Phase.DONE, f"vehicles {never} never confirmed the landing")
+            else:
+                self._insist(now)
 
     def _forward_mocap(self) -> None:
         """Every new motion-capture pose to its vehicle, as external vision."""
@@ -309,7 +351,10 @@ class Bridge:
         margin = self.safety.geofence_margin_m
         self._fence = (corners.min(axis=0) - margin, corners.max(axis=0) + margin)
         route = np.array(self.scenario.waypoints, dtype=float).reshape(-1, 3)
-        plan = PlannerContext(self.team, start, self.dt, route)
+        self._takeoff = takeoff_reference(self.scenario, start)
+        self._plan_start_s = plan_start_s(self.scenario)
+        self._delta = np.zeros_like(start) if self._takeoff is None else self._takeoff.delta(start)
+        plan = PlannerContext(self.team, start + self._delta, self.dt, route)
         self._planner = build_or_config_error(self.scenario.planner, plan, "planner")
         n = self.team.n
         self.ref = hold_reference(start, yaw=0.0)
@@ -317,13 +362,8 @@ class Bridge:
         self._hold = hold_reference(start.copy())
         self._hold.yaw[:] = self.ref.yaw
         if self.position_setpoints:
-            spec = self.scenario.controller  # its observer gains, if it has them
-            self._observer = ReportedForceObserver(
-                self.team,
-                self.dt,
-                getattr(spec, "observer_l1_per_s", None),
-                getattr(spec, "observer_l2_per_s2", None),
-            )
+            gains = self._observer_gains().for_team(start)
+            self._observer = ReportedForceObserver(self.team, self.dt, gains)
             est = self._observer.est
         else:
             context = ControllerContext(self.team, self.dt, start)
@@ -343,19 +383,28 @@ class Bridge:
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
 
+    def _observer_gains(self) -> ControlGains:
+        """The tension observer's gains of the scenario's controller, if it has them (the
+        paper's stack, the geometric controller), else the paper's."""
+        spec = self.scenario.controller
+        names = ("observer_l1_per_s", "observer_l2_per_s2")
+        if all(hasattr(spec, name) for name in names):
+            return ControlGains(**{name: tuple(getattr(spec, name)) for name in names})
+        return ControlGains()
+
     def _fly_step(self, now: float, flying: bool) -> None:
         """Observe, write the reference, send every vehicle its setpoint."""
         t = 0.0 if self._fly_start is None else now - self._fly_start
         self.link.observe(self.obs, t)
-        self.obs.obstacle_center[:] = self._centres + t * self.obs.obstacle_velocity
+        obstacle_centers(t, *self._tracks, self.obs.obstacle_center)  # where they are told
+        obstacle_velocities(t, *self._tracks, self.obs.obstacle_velocity)  # to be, flight time
         if self.position_setpoints and flying:  # the estimates of the vehicles' own thrust
             self._observer.step(self.obs, self._reported_thrust())
-        if flying and t >= self.scenario.hold:
+        if flying and t >= self._plan_start_s:
             if self._planner.step(self._planner.params, self._planner.state, self._plan) != 0:
                 self._planner.replan(self.obs)
         else:
-            for name in ("pos", "vel", "acc", "jerk", "yaw"):
-                getattr(self.ref, name)[...] = getattr(self._hold, name)
+            self._scripted(t if flying else 0.0)
         sent = self._send_position() if self.position_setpoints else self._send_attitude()
         if sent is None:
             return
@@ -366,6 +415,20 @@ class Bridge:
             self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
             tension = self._plan.est.tension
             self.log.append(t, self.obs, self.ref, tension, thrust, euler_d, normalised)
+
+    def _scripted(self, t: float) -> None:
+        """The reference before the planner: the take-off at ``t`` s, or the start held."""
+        hold = self._hold
+        self.ref.yaw[:] = hold.yaw
+        if self._takeoff is None:
+            for name in ("pos", "vel", "acc", "jerk"):
+                getattr(self.ref, name)[...] = getattr(hold, name)
+            return
+        row = self._takeoff.profile_at([t])[0]  # fraction done and its derivatives
+        self.ref.pos[:] = hold.pos + row[0] * self._delta
+        self.ref.vel[:] = row[1] * self._delta
+        self.ref.acc[:] = row[2] * self._delta
+        self.ref.jerk[:] = row[3] * self._delta
 
     def _reported_thrust(self) -> np.ndarray:
         """(n,) N: the thrust each vehicle says its loops ask for (ATTITUDE_TARGET)."""

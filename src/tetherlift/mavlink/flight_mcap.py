@@ -42,6 +42,9 @@ from tetherlift.analysis.mcap_log import (
     world_entities,
 )
 from tetherlift.analysis.scene import scene_rows, tension_rgba
+from tetherlift.scenarios.mission import scenario_cylinders
+from tetherlift.sim.obstacles import obstacle_centers
+from tetherlift.sim.params import CylinderTracks
 from tetherlift.vehicles import GRAVITY_M_S2
 
 _FLIGHT_UAV = object_schema(
@@ -114,8 +117,8 @@ def write_flight_mcap(path: Path, flight_log, record, scenario) -> Path:
     a = {name: np.array(rows) for name, rows in flight_log.rows.items()}
     pull = np.linalg.norm(a["tension_est"], axis=2) if len(time) else np.zeros((0, team.n))
     highest = max(float(pull.max()), 1e-9) if pull.size else 1.0
-    centres = np.array([o.center for o in scenario.obstacles]).reshape(-1, 2)
-    velocities = np.array([o.velocity for o in scenario.obstacles]).reshape(-1, 2)
+    tracks = CylinderTracks.of(scenario_cylinders(scenario))
+    here = np.zeros((len(scenario.obstacles), 2))
     top = scene_top_m(a["pos"][:, :, 2]) if len(time) else 1.5
     mark = 2.0 * float(np.mean(radius))
     schemas = {"/scene": SCENE_SCHEMA, "/uavs": FLIGHT_UAVS_SCHEMA, "/events": LOG_SCHEMA}
@@ -133,7 +136,7 @@ def write_flight_mcap(path: Path, flight_log, record, scenario) -> Path:
                 end = position + a["tension_est"][k, i] / weight[i]  # 1 m per own weight
                 rgba = tension_rgba(pull[k, i], highest)
                 entities.append(line_entity(t, f"tension_est{i + 1}", position, end, rgba))
-            here = centres + float(time[k]) * velocities
+            obstacle_centers(float(time[k]), *tracks, here)
             entities += world_entities(t, scenario, here, top, mark)
             mcap.put("/scene", t, {"deletions": [], "entities": entities})
         for k, t in enumerate(time):

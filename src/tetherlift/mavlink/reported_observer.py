@@ -28,14 +28,13 @@ class ReportedForceObserver:
     ----------
     team : the vehicles' airframes (their masses, kg).
     dt : s between two :meth:`step` calls (the setpoint period).
-    l1_per_s, l2_per_s2 : (3,) the observer's gains (the scenario's controller's, or the
-        paper's defaults).
+    gains : its gains L1 and L2 (``observer_l1_per_s``, ``observer_l2_per_s2``), as a team
+        flies them (:meth:`ControlGains.for_team`).
     """
 
-    def __init__(self, team: UavTeam, dt: float, l1_per_s=None, l2_per_s2=None) -> None:
-        defaults = ControlGains()
-        self.l1 = np.array(defaults.observer_l1_per_s if l1_per_s is None else l1_per_s, float)
-        self.l2 = np.array(defaults.observer_l2_per_s2 if l2_per_s2 is None else l2_per_s2, float)
+    def __init__(self, team: UavTeam, dt: float, gains: ControlGains) -> None:
+        self.l1 = np.array(gains.observer_l1_per_s, dtype=float)
+        self.l2 = np.array(gains.observer_l2_per_s2, dtype=float)
         self.mass = np.asarray(team.mass, dtype=float)
         self.dt = float(dt)
         n = team.n

@@ -115,7 +115,12 @@ class FormationTransition:
     def profile(self, dt: float, n_steps: int) -> np.ndarray:
         """The fraction of the way done at steps 0..n_steps, with its time derivatives
         (n_steps + 1, 4)."""
-        t = np.arange(n_steps + 1) * dt
+        return self.profile_at(np.arange(n_steps + 1) * dt)
+
+    def profile_at(self, times_s) -> np.ndarray:
+        """The fraction of the way done at ``times_s`` (k,) s, with its time derivatives
+        (k, 4) (a flight on the wall clock reads it at its own times)."""
+        t = np.asarray(times_s, dtype=float)
         x = (t - self.start_s) / self.duration_s
         _, s, r, q = _ramp(x, self.duration_s)
         inside = (x > 0.0) & (x < 1.0)

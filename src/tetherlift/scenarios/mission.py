@@ -36,10 +36,10 @@ def control_gains(scenario: Scenario) -> ControlGains | None:
     return gains.for_team(scenario.uavs) if isinstance(gains, ControlGains) else None
 
 
-def build_simulator(scenario: Scenario) -> Simulator:
-    """The truth simulator of the scenario, at its start."""
-    team = scenario.team()
-    obstacles = [
+def scenario_cylinders(scenario: Scenario) -> list[Cylinder]:
+    """The scenario's obstacles as validated :class:`Cylinder` s (what the team is told of
+    them, and what the simulator flies among)."""
+    return [
         Cylinder.build(
             o.center,
             o.radius,
@@ -50,6 +50,12 @@ def build_simulator(scenario: Scenario) -> Simulator:
         )
         for k, o in enumerate(scenario.obstacles)
     ]
+
+
+def build_simulator(scenario: Scenario) -> Simulator:
+    """The truth simulator of the scenario, at its start."""
+    team = scenario.team()
+    obstacles = scenario_cylinders(scenario)
     ground = None if scenario.ground is None else Ground(**scenario.ground.model_dump())
     faults = scenario.faults
     # the file numbers UAVs and cables from 1, the simulator's arrays from 0
@@ -90,13 +96,22 @@ def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simu
     )
 
 
-def takeoff_reference(scenario: Scenario) -> FormationTransition | None:
-    """The scripted climb into the take-off polygon, or None."""
+def takeoff_reference(scenario: Scenario, start=None) -> FormationTransition | None:
+    """The scripted climb into the take-off polygon from ``start`` ((n, 3) m; default the
+    scenario's start positions), or None."""
     spec = scenario.takeoff
     if spec is None:
         return None
-    end = regular_polygon_formation(np.array(scenario.uavs), spec.height, spec.side)
+    start = np.array(scenario.uavs if start is None else start, dtype=float)
+    end = regular_polygon_formation(start, spec.height, spec.side)
     return FormationTransition(end, duration_s=spec.duration, start_s=0.0)
+
+
+def plan_start_s(scenario: Scenario) -> float:
+    """When the planner takes over, s from the flight's start: after the take-off and its
+    hold, or after the scenario's ``hold``."""
+    spec = scenario.takeoff
+    return scenario.hold if spec is None else spec.duration + spec.hold
 
 
 def build_loop(
@@ -108,7 +123,6 @@ def build_loop(
     correction of it)."""
     sim = build_simulator(scenario)
     takeoff = takeoff_reference(scenario)
-    plan_start_s = scenario.hold if takeoff is None else takeoff.end_s + scenario.takeoff.hold
     wrap = (lambda planner: planner) if wrap_planner is None else wrap_planner
     loop = ClosedLoop(
         sim,
@@ -120,7 +134,7 @@ def build_loop(
         floor_height_m=None if scenario.ground is None else scenario.ground.height,
         reference=takeoff,
         planner=lambda context: wrap(build_or_config_error(scenario.planner, context, "planner")),
-        plan_start_s=plan_start_s,
+        plan_start_s=plan_start_s(scenario),
         target=scenario.goal,
         waypoints=scenario.waypoints,
         compiled=compiled,

@@ -33,6 +33,7 @@ from tetherlift.sim.params import (
     CableModel,
     Cables,
     Cylinder,
+    CylinderTracks,
     Faults,
     Ground,
     Payload,
@@ -208,11 +209,7 @@ class Simulator:
             )
             substeps = max(1, math.ceil(rate * dt / STABLE_OMEGA_H))
         obs = self.obstacles
-        starts = np.zeros(len(obs) + 1, dtype=np.int64)
-        for k, o in enumerate(obs):
-            starts[k + 1] = starts[k] + len(o.times)
-        wp_time = np.concatenate([o.times for o in obs]) if obs else np.zeros(0)
-        wp_xy = np.concatenate([o.waypoints for o in obs]) if obs else np.zeros((0, 2))
+        tracks = CylinderTracks.of(obs)
         ground = self.ground
         return ModelArrays(
             dt=dt,
@@ -238,10 +235,10 @@ class Simulator:
             ground_height=0.0 if ground is None else ground.height,
             ground_friction=0.0 if ground is None else ground.friction,
             obstacle_radius=np.array([o.radius for o in obs], dtype=float),
-            obstacle_wp_start=starts,
-            obstacle_wp_time=np.ascontiguousarray(wp_time, dtype=float),
-            obstacle_wp_xy=np.ascontiguousarray(wp_xy, dtype=float),
-            obstacle_velocity=np.array([o.velocity for o in obs], dtype=float).reshape(-1, 2),
+            obstacle_wp_start=tracks.start,
+            obstacle_wp_time=tracks.time,
+            obstacle_wp_xy=tracks.xy,
+            obstacle_velocity=tracks.velocity,
             uav_lost_time=faults.uav_lost_s.copy(),
             cable_cut_time=faults.cable_cut_s.copy(),
             wind_mean=np.array(wind.mean_m_s),
