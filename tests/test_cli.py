@@ -121,9 +121,20 @@ def test_a_diverging_run_exits_3_and_keeps_its_partial_results(tmp_path, capsys,
 
 
 def test_bench_loop_prints_json_lines(capsys):
-    assert main(["bench", "loop", "--sizes", "4", "--steps", "200"]) == EXIT_OK
+    assert main(["bench", "loop", "--sizes", "4", "--steps", "200", "--parts"]) == EXIT_OK
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "loop" and row["n_uavs"] == 4 and row["n_obstacles"] == 6
+    from tetherlift.loop.compiled import PARTS
+
+    assert list(row["parts_us"]) == list(PARTS)  # every box timed alone
+    assert all(us > 0.0 for us in row["parts_us"].values())
+    at_rates = sum(row["parts_us"].values()) - row["parts_us"]["monitor"] * 0.9
+    at_rates -= row["parts_us"]["log"] * 0.9  # the monitor and a log row every 10 steps
+    assert row["parts_sum_us_per_step"] == pytest.approx(at_rates, rel=1e-3)
+    assert row["loop_over_sim"] == pytest.approx(
+        row["us_per_step"] / row["sim_us_per_step"], rel=1e-2
+    )
+    assert main(["bench", "sim", "--sizes", "4", "--parts"]) == EXIT_BAD_INPUT
     # the loop flies: the bench team (R = 4 m) cruises at its derived speed 0.18 sqrt(g R)
     assert row["centroid_speed_m_s"] == pytest.approx(
         FROUDE * np.sqrt(GRAVITY_M_S2 * 4.0), rel=0.05
@@ -136,6 +147,16 @@ def test_bench_env_prints_its_figures(capsys):
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "env" and row["n_uavs"] == 4 and row["steps"] == 100
     assert row["control_steps_per_env_step"] == 10
+
+
+def test_bench_campaign_prints_its_efficiency_against_one_worker(capsys):
+    assert main(["bench", "campaign", "--missions", "2", "--jobs", "1"]) == EXIT_OK
+    row = json.loads(capsys.readouterr().out)
+    assert row["bench"] == "campaign" and row["missions"] == 2 and row["jobs"] == 1
+    # one worker against the same missions flown in this process: the ratio of two rates
+    ratio = row["uav_steps_per_s"] / row["one_worker_uav_steps_per_s"]
+    assert row["efficiency"] == pytest.approx(ratio, rel=1e-2)
+    assert main(["bench", "campaign", "--missions", "1", "--jobs", "2"]) == EXIT_BAD_INPUT
 
 
 def test_animation_has_one_frame_per_requested_sample(tmp_path):

@@ -22,9 +22,11 @@ import time
 import numpy as np
 
 from tetherlift.contracts import EstimatorSignals
+from tetherlift.errors import ConfigError
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.jit import kernel
 from tetherlift.loop import ClosedLoop
+from tetherlift.loop.compiled import PARTS
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import LabSensors
@@ -159,19 +161,53 @@ def _estimator_best_s(loop: ClosedLoop, frame_every: int, steps: int, repeats: i
     return best
 
 
-def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
+def _parts_us(loop: ClosedLoop, steps: int, repeats: int) -> dict[str, float]:
+    """Microseconds per call of each box of the loop alone (PARTS), on its buffers as they
+    are; the simulator's last (it advances the truth under the last commands)."""
+    order = [p for p in PARTS if p != "simulator"] + ["simulator"]
+    timings = {}
+    for name in order:
+        call = loop.part(name, steps)
+        call(1)  # compile / load from cache
+        best = np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            call(steps)
+            best = min(best, time.perf_counter() - t0)
+        timings[name] = round(best / steps * 1e6, 3)
+    return {name: timings[name] for name in PARTS}
+
+
+def bench_loop(n: int, steps: int = 20_000, repeats: int = 5, parts: bool = False) -> dict:
     """Time whole closed-loop steps (simulator, sensors, stack, planner) for n UAVs: with ideal
     full-state sensors (``us_per_step``), and with lab sensors and the team's state estimator
     (``us_per_step_lab``; ``lab_cost`` is their ratio, measured in the same run: the lab
     sensors' simulation and the estimator). ``estimator_us_per_step`` times the estimator
     alone on the lab loop's state (a frame at the motion capture's rate), and
-    ``estimator_cost`` is what it adds to the ideal loop (its time over the ideal loop's)."""
+    ``estimator_cost`` is what it adds to the ideal loop (its time over the ideal loop's).
+    ``sim_us_per_step`` times the simulator alone on the same team and cylinders, held,
+    and ``loop_over_sim`` is the ideal loop's time over it, both in this run.
+
+    With ``parts``, ``parts_us`` gives each box of the lab loop alone, microseconds per call
+    (sensors, estimator, planner, controller, air separation, loss monitor, simulator, one
+    log row); the monitor runs every ``monitor_every_steps`` steps and a log row every
+    ``log_every`` (10 in a run), every other box every step; ``parts_sum_us_per_step`` adds
+    them up at those rates, to set beside ``us_per_step_lab``."""
     obstacles = _bench_obstacles(n)
     timings, speed = {}, 0.0
+    ring = max(4.0, 1.6 * n / (2.0 * np.pi))  # m, neighbours at least 1.6 m apart
+    sim, thrust, force = held_ring(n, obstacles=obstacles, radius=ring)
+    torque = np.zeros((n, 3))
+    sim.advance(10, thrust, torque, force)  # compile / load from cache
+    timings["sim"] = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.advance(steps, thrust, torque, force)
+        timings["sim"] = min(timings["sim"], time.perf_counter() - t0)
     lab = LabSensors()
     for kind, sensors in (("ideal", None), ("lab", lab)):
-        # Neighbours at least 1.6 m apart, so the planner's spacing bands clear the bodies.
-        sim, _, _ = held_ring(n, obstacles=obstacles, radius=max(4.0, 1.6 * n / (2.0 * np.pi)))
+        # Neighbours apart enough that the planner's spacing bands clear the bodies.
+        sim, _, _ = held_ring(n, obstacles=obstacles, radius=ring)
         loop = ClosedLoop(sim, planner=PlannerGains(), target=(0.0, 1000.0, 5.0), sensors=sensors)
         loop.run(5.0, log_every=1000)  # compile / load from cache; the team starts to cruise
         timings[kind] = _best_run_s(loop, steps, repeats)
@@ -180,7 +216,8 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
         else:
             frame_every = lab.frame_steps(sim.dt)
             timings["estimator"] = _estimator_best_s(loop, frame_every, steps, repeats)
-    return {
+            lab_loop = loop
+    row = {
         "bench": "loop",
         "n_uavs": n,
         "n_obstacles": len(obstacles),
@@ -189,9 +226,19 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5) -> dict:
         "lab_cost": round(timings["lab"] / timings["ideal"], 3),
         "estimator_us_per_step": round(timings["estimator"] / steps * 1e6, 3),
         "estimator_cost": round(1.0 + timings["estimator"] / timings["ideal"], 3),
+        "sim_us_per_step": round(timings["sim"] / steps * 1e6, 3),
+        "loop_over_sim": round(timings["ideal"] / timings["sim"], 3),
         "steps": steps,
         "centroid_speed_m_s": speed,
     }
+    if parts:
+        every = {"monitor": int(lab_loop.monitor[0].check_steps), "log": 10}
+        per_call = _parts_us(lab_loop, steps, repeats)
+        row["parts_us"] = per_call
+        row["monitor_every_steps"] = every["monitor"]
+        total = sum(us / every.get(name, 1) for name, us in per_call.items())
+        row["parts_sum_us_per_step"] = round(total, 3)
+    return row
 
 
 def bench_env(steps: int = 5_000) -> dict:
@@ -225,10 +272,12 @@ def bench_campaign(missions: int = 32, jobs: int = 2) -> dict:
     """UAV-steps per second of a campaign of paper-sim-4uav missions (payload mass drawn
     from 4-8 kg) on a LocalCluster of ``jobs`` workers, the cluster's start and the loop's
     compilation (a first, untimed campaign) left out; the timed one includes starting its
-    cluster (about 2 s), as a user's campaign does."""
+    cluster (about 2 s), as a user's campaign does. Then the same missions flown one after
+    the other in this process, as one worker flies them (``fly_point``): ``efficiency`` is
+    the campaign's rate over ``jobs`` times that one worker's rate, measured in this run."""
 
     from tetherlift.studies.campaign import CampaignSpec, campaign_missions
-    from tetherlift.studies.engine import run_missions
+    from tetherlift.studies.engine import fly_point, run_missions
 
     spec = CampaignSpec(
         name="bench", base="paper-sim-4uav", missions=missions, draws={"payload.mass": (4, 8)}
@@ -239,13 +288,21 @@ def bench_campaign(missions: int = 32, jobs: int = 2) -> dict:
     t0 = time.perf_counter()
     run_missions(scenarios, lambda k, m: None, jobs)
     wall = time.perf_counter() - t0
+    fly_point(scenarios[0])  # this process loads the loop from the cache, untimed
+    t0 = time.perf_counter()
+    for scenario in scenarios:
+        fly_point(scenario)
+    one_worker = steps / (time.perf_counter() - t0)
+    rate = steps / wall
     return {
         "bench": "campaign",
         "n_uavs": 4,
         "missions": missions,
         "jobs": jobs,
-        "uav_steps_per_s": round(steps / wall),
+        "uav_steps_per_s": round(rate),
         "seconds": round(wall, 2),
+        "one_worker_uav_steps_per_s": round(one_worker),
+        "efficiency": round(rate / (jobs * one_worker), 3),
     }
 
 
@@ -289,19 +346,34 @@ def bench_log(n: int, seconds: float = 90.0) -> dict:
 BENCHES = {"sim": bench_sim, "flight": bench_flight, "loop": bench_loop}
 
 
-def run(target: str, sizes=DEFAULT_SIZES, steps: int = 20_000) -> int:
+def run(
+    target: str,
+    sizes=DEFAULT_SIZES,
+    steps: int = 20_000,
+    missions: int = 64,
+    jobs: int = 2,
+    parts: bool = False,
+) -> int:
     """Print one JSON line per size for ``target`` (a key of BENCHES, or ``env``: one line,
-    its own mission). Returns the exit code."""
+    its own mission; ``campaign``: one line, ``missions`` on ``jobs`` workers). Returns the
+    exit code."""
     if target == "env":
         print(json.dumps(bench_env(min(steps, 5_000))), flush=True)
         return 0
     if target == "campaign":
-        print(json.dumps(bench_campaign()), flush=True)
+        if missions < jobs or jobs < 1:
+            raise ConfigError(
+                f"--missions, --jobs: need missions >= jobs >= 1, got {missions}, {jobs}"
+            )
+        print(json.dumps(bench_campaign(missions, jobs)), flush=True)
         return 0
     if target == "log":
         for n in sizes:
             print(json.dumps(bench_log(n)), flush=True)
         return 0
+    if parts and target != "loop":
+        raise ConfigError(f"--parts: only with bench loop, got bench {target}")
     for n in sizes:
-        print(json.dumps(BENCHES[target](n, steps=steps)), flush=True)
+        extra = {"parts": True} if parts else {}
+        print(json.dumps(BENCHES[target](n, steps=steps, **extra)), flush=True)
     return 0

@@ -197,6 +197,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--sizes", type=int, nargs="+", default=None, help="UAV counts")
     bench.add_argument("--steps", type=int, default=20_000, help="steps per timing")
+    bench.add_argument(
+        "--missions", type=int, default=64, help="campaign: missions per timing (64)"
+    )
+    bench.add_argument("--jobs", type=int, default=2, help="campaign: Dask workers (2)")
+    bench.add_argument(
+        "--parts", action="store_true", help="loop: also each box alone, per call (parts_us)"
+    )
     return parser
 
 
@@ -236,12 +243,6 @@ def _dispatch(args) -> int:
                 settings=args.settings,
                 rerun=args.rerun,
                 mcap=args.mcap,
-                setpoints=args.setpoints,
-                mocap=args.mocap,
-                mocap_options=args.mocap_option,
-                mocap_bodies=args.mocap_bodies,
-                hover_thrust=args.hover_thrust,
-                link_timeout_s=args.link_timeout,
             )
         if args.command == "sweep":
             from tetherlift.cli import sweep
@@ -324,7 +325,14 @@ def _dispatch(args) -> int:
         sizes = args.sizes if args.sizes else default
         if any(not 3 <= n <= 4096 for n in sizes):
             raise ConfigError(f"--sizes: every UAV count must be in [3, 4096], got {sizes}")
-        return bench.run(args.target, sizes=sizes, steps=args.steps)
+        return bench.run(
+            args.target,
+            sizes=sizes,
+            steps=args.steps,
+            missions=args.missions,
+            jobs=args.jobs,
+            parts=args.parts,
+        )
     except ConfigError as err:
         print(f"tetherlift: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

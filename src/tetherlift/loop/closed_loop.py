@@ -33,7 +33,7 @@ from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.loop.bound import LoopArguments, bind
-from tetherlift.loop.compiled import is_compiled, loop_runner
+from tetherlift.loop.compiled import PARTS, is_compiled, loop_runner
 from tetherlift.observation import Observation
 from tetherlift.plan.scripted import (
     FormationTransition,
@@ -224,7 +224,7 @@ class ClosedLoop:
             compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
         self.compiled = bool(compiled)
         runners = loop_runner(self.planner.step, self.controller.step, self.compiled)
-        self._run_steps, self._run_bound = runners
+        self._run_steps, self._run_bound, self._run_part = runners
 
     def _profile(self, n_steps: int) -> np.ndarray:
         """The scripted profile covering steps 0..n_steps, computed once and extended only
@@ -362,6 +362,20 @@ class ClosedLoop:
         args = bind(self._arguments(end_step, log))
         run_bound = self._run_bound
         return lambda n_steps: run_bound(args, log_every, n_steps)
+
+    def part(self, name: str, horizon_steps: int):
+        """A function ``call(n_steps) -> status`` that calls one box of the loop alone
+        (``name`` one of :data:`~tetherlift.loop.compiled.PARTS`) ``n_steps`` times on the
+        loop's buffers as they are, for timing it (``tetherlift bench loop --parts``); the
+        boxes change their own state, the simulator's advances the truth (the compiled loop
+        only)."""
+        if self._run_part is None:
+            raise ConfigError("part: needs the compiled loop (compiled=True)")
+        index = PARTS.index(name)
+        end_step = int(self.sim.live_state.step[0]) + horizon_steps
+        args = bind(self._arguments(end_step, make_log(1, self.sim.n, len(self.sim.obstacles))))
+        run_part = self._run_part
+        return lambda n_steps: run_part(args, index, n_steps)
 
     def compile(self) -> float:
         """Compile the loop (or load it from numba's disk cache) without advancing; returns

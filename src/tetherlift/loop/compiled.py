@@ -49,6 +49,7 @@ import tempfile
 import types
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 from numba import njit
 from numba.core.registry import CPUDispatcher
@@ -75,7 +76,7 @@ from tetherlift.estimation.air_separation import separate_air
 from tetherlift.estimation.loss_monitor import watch_losses
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.loop.crew import gather_crew, scatter_crew
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.loop.compiled import resolve
 from tetherlift.plan.scripted import scripted_step
 from tetherlift.runlog import write_log_row
@@ -86,6 +87,24 @@ plan_step = resolve({plan_module!r}, {plan_name!r}, {python!r})
 control_step = resolve({control_module!r}, {control_name!r}, {python!r})
 
 
+{inline}
+def box_signals(model, st, ws, crew, signals, f_ext):
+    """Every box's signals, named: each is step(params, state, signals) -> status."""
+    readings, _, _, obs, est, cable, ref, cmd, plan_report, control_report = signals
+    _, crew_obs, crew_est, crew_ref = crew
+    return (
+        SensorSignals(model, st, readings, obs),
+        EstimatorSignals(readings, obs),
+        PlannerSignals(obs, cable, ref, plan_report),
+        PlannerSignals(crew_obs, crew_est, crew_ref, plan_report),
+        ControllerSignals(obs, ref, est, cmd, control_report),
+        AirSignals(ref, est, cable),
+        MonitorSignals(obs, est, ref),
+        SimulatorSignals(cmd, f_ext),
+        (st, ws),
+    )
+
+
 {decorator}
 def run_steps(
     model, st, ws, sensor, estimator, air, monitor, crew, signals, planner, controller,
@@ -94,16 +113,9 @@ def run_steps(
     """Run ``n_steps`` closed-loop steps; see tetherlift.loop.compiled."""
     readings, _, _, obs, est, cable, ref, cmd, plan_report, control_report = signals
     active, crew_obs, crew_est, crew_ref = crew
-    # every box is step(params, state, signals) -> status, its signals named
-    sensing = SensorSignals(model, st, readings, obs)
-    estimating = EstimatorSignals(readings, obs)
-    planning_team = PlannerSignals(obs, cable, ref, plan_report)
-    planning_crew = PlannerSignals(crew_obs, crew_est, crew_ref, plan_report)
-    controlling = ControllerSignals(obs, ref, est, cmd, control_report)
-    separating = AirSignals(ref, est, cable)
-    watching = MonitorSignals(obs, est, ref)
-    simulating = SimulatorSignals(cmd, f_ext)
-    truth = (st, ws)
+    boxes = box_signals(model, st, ws, crew, signals, f_ext)
+    sensing, estimating, planning_team, planning_crew, controlling = boxes[:5]
+    separating, watching, simulating, truth = boxes[5:]
     ep, es = estimator
     mp, ms = monitor
     n = st.uav_pos.shape[0]
@@ -144,6 +156,49 @@ def run_steps(
     return 0
 
 
+{decorator}
+def run_part(
+    model, st, ws, sensor, estimator, air, monitor, crew, signals, planner, controller,
+    script, plan_start_step, f_ext, log, part, n_steps,
+):
+    """``n_steps`` calls of one box alone, ``PARTS[part]`` of tetherlift.loop.compiled, on
+    the loop's buffers as they are (to time it: ``tetherlift bench loop --parts``). The
+    boxes still change their own state; the simulator's advances the truth."""
+    boxes = box_signals(model, st, ws, crew, signals, f_ext)
+    sensing, estimating, planning_team, _, controlling = boxes[:5]
+    separating, watching, simulating, truth = boxes[5:]
+    status = 0
+    for _ in range(n_steps):
+        if part == 0:
+            status = observe(sensor[0], sensor[1], sensing)
+        elif part == 1:
+            status = estimate_states(estimator[0], estimator[1], estimating)
+        elif part == 2:
+            status = plan_step(planner[0], planner[1], planning_team)
+        elif part == 3:
+            status = control_step(controller[0], controller[1], controlling)
+        elif part == 4:
+            status = separate_air(air[0], air[1], separating)
+        elif part == 5:
+            status = watch_losses(monitor[0], monitor[1], watching)
+        elif part == 6:
+            status = step_kernel(model, truth, simulating)
+        else:
+            log.count[0] = 0
+            write_log_row(log, st, signals, True)
+    return status
+
+
+@njit(cache=True)
+def run_part_bound(bound, part, n_steps):
+    """``run_part`` on arguments bound by tetherlift.loop.bound.bind."""
+    a = bound.args
+    return run_part(
+        a.model, a.st, a.ws, a.sensor, a.estimator, a.air, a.monitor, a.crew, a.signals,
+        a.planner, a.controller, a.script, a.plan_start_step, a.f_ext, a.log, part, n_steps,
+    )
+
+
 @njit(cache=True)
 def run_bound(bound, log_every, n_steps):
     """``run_steps`` on arguments bound by tetherlift.loop.bound.bind."""
@@ -154,6 +209,8 @@ def run_bound(bound, log_every, n_steps):
         log_every, n_steps,
     )
 '''
+
+PARTS = ("sensors", "estimator", "planner", "controller", "air", "monitor", "simulator", "log")
 
 _runners: dict[tuple, tuple] = {}
 
@@ -247,11 +304,19 @@ def cache_dir() -> Path:
     return path
 
 
-def loop_runner(plan_step, control_step, compiled: bool) -> tuple[Callable, Callable | None]:
-    """``(run_steps, run_bound)`` flying these step functions: compiled (and cached on disk)
-    when ``compiled``, else the same body in Python (and no ``run_bound``). Both return the
-    loop status (:class:`~tetherlift.contracts.LoopStatus`, or a simulator status);
-    ``run_bound`` takes the arguments bound by :func:`tetherlift.loop.bound.bind`."""
+class LoopRunner(NamedTuple):
+    """The generated loop's entry points (``run_bound`` and ``run_part_bound`` None when it
+    runs in Python)."""
+
+    run_steps: Callable  # the loop on its arguments
+    run_bound: Callable | None  # the loop on arguments bound by tetherlift.loop.bound.bind
+    run_part_bound: Callable | None  # one box alone (PARTS), on bound arguments
+
+
+def loop_runner(plan_step, control_step, compiled: bool) -> LoopRunner:
+    """The loop flying these step functions: compiled (and cached on disk) when
+    ``compiled``, else the same body in Python. Each returns the loop status
+    (:class:`~tetherlift.contracts.LoopStatus`, or a simulator status)."""
     plan_module, plan_name = _address(plan_step)
     control_module, control_name = _address(control_step)
     key = (plan_module, plan_name, control_module, control_name, compiled)
@@ -264,6 +329,7 @@ def loop_runner(plan_step, control_step, compiled: bool) -> tuple[Callable, Call
         control_name=control_name,
         python=not compiled,
         decorator="@kernel" if compiled else "",
+        inline="@inline_kernel" if compiled else "",
     )
     if compiled:
         digest = hashlib.sha1(source.encode())
@@ -276,10 +342,10 @@ def loop_runner(plan_step, control_step, compiled: bool) -> tuple[Callable, Call
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module  # numba's cache re-imports the module by name
         spec.loader.exec_module(module)
-        runner = module.run_steps, module.run_bound
+        runner = LoopRunner(module.run_steps, module.run_bound, module.run_part_bound)
     else:
         namespace: dict = {"__name__": "tetherlift_loop_python"}
         exec(compile(source.split("\n\n@njit")[0], "<tetherlift python loop>", "exec"), namespace)
-        runner = namespace["run_steps"], None
+        runner = LoopRunner(namespace["run_steps"], None, None)
     _runners[key] = runner
     return runner
