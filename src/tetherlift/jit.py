@@ -1,4 +1,4 @@
-"""The two decorators the compiled kernels use.
+"""The two decorators the compiled kernels use, and a warm-up for real-time callers.
 
 ``kernel`` is ``numba.njit(cache=True, _nrt=False)``: compiled once, cached on disk, and
 without numba's reference-counting runtime. The kernels never allocate (scratch space comes
@@ -13,7 +13,15 @@ each helper it called, 0.1-0.3 us of a 0.9 us step; the small helpers called eve
 inlined instead.
 """
 
-from numba import njit
+from numba import njit, typeof
+from numba.core.registry import CPUDispatcher
 
 kernel = njit(cache=True, _nrt=False)
 inline_kernel = njit(cache=True, _nrt=False, inline="always")
+
+
+def warm_up(function, *args) -> None:
+    """Compile ``function`` for these arguments (or load it from the cache) without calling
+    it, if numba compiles it: a real-time caller does this before its first deadline."""
+    if isinstance(function, CPUDispatcher):
+        function.compile(tuple(typeof(a) for a in args))

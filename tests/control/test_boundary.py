@@ -34,6 +34,12 @@ TEAM_SIDE = [
     "mavlink/px4.py",
     "mavlink/team_link.py",
     "mavlink/bridge.py",
+    "mavlink/reported_observer.py",
+    "mavlink/mocap.py",
+    "mavlink/flight_log.py",
+    "mavlink/flight_mcap.py",
+    "cylinders.py",
+    "scenarios/phases.py",
 ]
 
 

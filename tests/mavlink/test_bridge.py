@@ -180,6 +180,23 @@ def test_a_vehicle_that_goes_silent_makes_the_whole_team_hold_then_land(scenario
         link.close()
 
 
+def test_a_vehicle_that_leaves_offboard_makes_the_team_hold(scenario):
+    """A pilot's switch (or the vehicle's own failsafe) takes vehicle 2 out of offboard: the
+    bridge sees it in its heartbeat and the whole team holds, then lands."""
+    fleet, link, bridge = _pair(scenario, safety=Safety(hold_s=0.5))
+    try:
+        _fly(fleet, bridge, 3.0)
+        assert bridge.phase == Phase.FLYING
+        fleet.vehicles[1].commander.set_mode(fleet.time_s, MainMode.POSCTL)
+        _fly(fleet, bridge, 1.5, until=lambda: bridge.phase == Phase.HOLDING)
+        assert "holding: vehicles [2] left offboard (their own failsafe, or a pilot)" in _events(
+            bridge
+        )
+    finally:
+        fleet.close()
+        link.close()
+
+
 def test_the_bridges_own_speed_limit_stops_the_flight(scenario):
     fleet, link, bridge = _pair(scenario, safety=Safety(max_speed_m_s=0.3, hold_s=0.5))
     try:

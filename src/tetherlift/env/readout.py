@@ -2,7 +2,7 @@
 
 Computing the observation vector and the reward's terms with numpy costs more than the ten
 control steps of an environment step; :func:`readout` does it in one pass over the loop's own
-buffers, bound once (:func:`tetherlift.loop.bound.bind`), so a call costs about a microsecond.
+buffers, bound once (:func:`tetherlift.binding.bind`), so a call costs about a microsecond.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def read_env(obs, est, st, body_radius, vector, terms):
 
 @njit(cache=True)
 def readout(bound) -> None:
-    """:func:`read_env` on arguments bound by :func:`tetherlift.loop.bound.bind`."""
+    """:func:`read_env` on arguments bound by :func:`tetherlift.binding.bind`."""
     a = bound.args
     read_env(a[0], a[1], a[2], a[3], a[4], a[5])
 

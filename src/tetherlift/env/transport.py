@@ -36,11 +36,11 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from tetherlift.binding import bind
 from tetherlift.contracts import LoopStatus
 from tetherlift.env.corrected import CorrectedPlanner
 from tetherlift.env.readout import DISTANCE, readout, set_offset
 from tetherlift.errors import ConfigError
-from tetherlift.loop.bound import bind
 from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
 from tetherlift.scenarios.mission import build_loop

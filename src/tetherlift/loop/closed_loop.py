@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from numba.core.errors import NumbaError
 
+from tetherlift.binding import bind
 from tetherlift.contracts import (
     LoopStatus,
     ReferenceArrays,
@@ -32,7 +33,7 @@ from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
-from tetherlift.loop.bound import LoopArguments, bind
+from tetherlift.loop.bound import LoopArguments
 from tetherlift.loop.compiled import PARTS, is_compiled, loop_runner
 from tetherlift.observation import Observation
 from tetherlift.plan.scripted import (

@@ -191,7 +191,7 @@ def run_part(
 
 @njit(cache=True)
 def run_part_bound(bound, part, n_steps):
-    """``run_part`` on arguments bound by tetherlift.loop.bound.bind."""
+    """``run_part`` on arguments bound by tetherlift.binding.bind."""
     a = bound.args
     return run_part(
         a.model, a.st, a.ws, a.sensor, a.estimator, a.air, a.monitor, a.crew, a.signals,
@@ -201,7 +201,7 @@ def run_part_bound(bound, part, n_steps):
 
 @njit(cache=True)
 def run_bound(bound, log_every, n_steps):
-    """``run_steps`` on arguments bound by tetherlift.loop.bound.bind."""
+    """``run_steps`` on arguments bound by tetherlift.binding.bind."""
     a = bound.args  # a tetherlift.loop.bound.LoopArguments
     return run_steps(
         a.model, a.st, a.ws, a.sensor, a.estimator, a.air, a.monitor, a.crew, a.signals,
@@ -309,7 +309,7 @@ class LoopRunner(NamedTuple):
     runs in Python)."""
 
     run_steps: Callable  # the loop on its arguments
-    run_bound: Callable | None  # the loop on arguments bound by tetherlift.loop.bound.bind
+    run_bound: Callable | None  # the loop on arguments bound by tetherlift.binding.bind
     run_part_bound: Callable | None  # one box alone (PARTS), on bound arguments
 
 

@@ -57,7 +57,9 @@ from tetherlift.contracts import (
 )
 from tetherlift.control.gains import ControlGains
 from tetherlift.control.reference import hold_reference
+from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError
+from tetherlift.jit import warm_up
 from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
 from tetherlift.mavlink.px4 import AutoMode, MainMode
@@ -67,9 +69,7 @@ from tetherlift.mavlink.wire import run_paced
 from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
 from tetherlift.rotations import euler_from_quat
 from tetherlift.scenarios.kinds import build_or_config_error
-from tetherlift.scenarios.mission import plan_start_s, scenario_cylinders, takeoff_reference
-from tetherlift.sim.obstacles import obstacle_centers, obstacle_velocities
-from tetherlift.sim.params import CylinderTracks
+from tetherlift.scenarios.phases import plan_start_s, takeoff_reference
 from tetherlift.vehicles import GRAVITY_M_S2
 
 STREAM_BEFORE_S = 1.2  # s of setpoints before offboard is asked for (PX4 1.14+ wants 1 s)
@@ -169,7 +169,7 @@ class Bridge:
         n, m = self.team.n, len(scenario.obstacles)
         self.obs = make_observation_arrays(n, m)
         self.obs.target[:] = scenario.goal
-        self._tracks = CylinderTracks.of(scenario_cylinders(scenario))
+        self._tracks = CylinderTracks.from_specs(scenario.obstacles)
         self.obs.obstacle_radius[:] = [o.radius for o in scenario.obstacles]
         self.record = FlightRecord()
         self.log = FlightLog()
@@ -379,6 +379,10 @@ class Bridge:
             )
         report = plugin_buffer(self._planner, "report", make_planner_report)
         self._plan = PlannerSignals(self.obs, est, self.ref, report)
+        planner = self._planner  # first called in flight: compiled (or loaded) now, not then
+        warm_up(planner.step, planner.params, planner.state, self._plan)
+        if self._observer is not None:
+            self._observer.warm_up(self.obs)
         self.link.request_pose_rate(1.0 / self.dt, thrust=self.position_setpoints)
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
@@ -396,8 +400,8 @@ class Bridge:
         """Observe, write the reference, send every vehicle its setpoint."""
         t = 0.0 if self._fly_start is None else now - self._fly_start
         self.link.observe(self.obs, t)
-        obstacle_centers(t, *self._tracks, self.obs.obstacle_center)  # where they are told
-        obstacle_velocities(t, *self._tracks, self.obs.obstacle_velocity)  # to be, flight time
+        self._tracks.centers(t, self.obs.obstacle_center)  # where they are told to be, on
+        self._tracks.velocities(t, self.obs.obstacle_velocity)  # the flight's clock
         if self.position_setpoints and flying:  # the estimates of the vehicles' own thrust
             self._observer.step(self.obs, self._reported_thrust())
         if flying and t >= self._plan_start_s:
@@ -474,13 +478,17 @@ class Bridge:
     def _watch(self, now: float) -> None:
         """The bridge's limits while flying."""
         timeout = self.safety.link_timeout_s
-        silent = self.link.silent(timeout)
+        silent = self.link.silent(timeout, now)
         if silent:
             self.stop(f"link lost: vehicles {silent} not heard for {timeout} s")
             return
         unseen = self._unseen(now, timeout)
         if unseen:
             self.stop(f"motion capture lost: vehicles {unseen} not seen for {timeout} s")
+            return
+        left = [i + 1 for i, v in enumerate(self.link.vehicles) if v.mode[0] != OFFBOARD]
+        if left:
+            self.stop(f"vehicles {left} left offboard (their own failsafe, or a pilot)")
             return
         low, high = self._fence
         outside = [

@@ -33,9 +33,7 @@ from tetherlift.analysis.logfile import (
     table_metadata,
     write_table,
 )
-from tetherlift.scenarios.mission import scenario_cylinders
-from tetherlift.sim.obstacles import obstacle_centers
-from tetherlift.sim.params import CylinderTracks
+from tetherlift.cylinders import CylinderTracks
 
 
 class FlightLog:
@@ -111,7 +109,7 @@ class FlightLog:
             label = "reference" if i == 0 else None
             plan.plot(ref[:, i, 0], ref[:, i, 1], lw=0.8, ls="--", color="0.4", label=label)
         start = np.zeros((len(scenario.obstacles), 2))
-        obstacle_centers(0.0, *CylinderTracks.of(scenario_cylinders(scenario)), start)
+        CylinderTracks.from_specs(scenario.obstacles).centers(0.0, start)
         for k, o in enumerate(scenario.obstacles):
             circle = plt.Circle(start[k], o.radius, color="0.6", alpha=0.5)
             circle.set_label("cylinder (at the start)" if k == 0 else None)

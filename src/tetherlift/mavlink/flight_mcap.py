@@ -42,9 +42,7 @@ from tetherlift.analysis.mcap_log import (
     world_entities,
 )
 from tetherlift.analysis.scene import scene_rows, tension_rgba
-from tetherlift.scenarios.mission import scenario_cylinders
-from tetherlift.sim.obstacles import obstacle_centers
-from tetherlift.sim.params import CylinderTracks
+from tetherlift.cylinders import CylinderTracks
 from tetherlift.vehicles import GRAVITY_M_S2
 
 _FLIGHT_UAV = object_schema(
@@ -117,7 +115,7 @@ def write_flight_mcap(path: Path, flight_log, record, scenario) -> Path:
     a = {name: np.array(rows) for name, rows in flight_log.rows.items()}
     pull = np.linalg.norm(a["tension_est"], axis=2) if len(time) else np.zeros((0, team.n))
     highest = max(float(pull.max()), 1e-9) if pull.size else 1.0
-    tracks = CylinderTracks.of(scenario_cylinders(scenario))
+    tracks = CylinderTracks.from_specs(scenario.obstacles)
     here = np.zeros((len(scenario.obstacles), 2))
     top = scene_top_m(a["pos"][:, :, 2]) if len(time) else 1.5
     mark = 2.0 * float(np.mean(radius))
@@ -136,7 +134,7 @@ def write_flight_mcap(path: Path, flight_log, record, scenario) -> Path:
                 end = position + a["tension_est"][k, i] / weight[i]  # 1 m per own weight
                 rgba = tension_rgba(pull[k, i], highest)
                 entities.append(line_entity(t, f"tension_est{i + 1}", position, end, rgba))
-            obstacle_centers(float(time[k]), *tracks, here)
+            tracks.centers(float(time[k]), here)
             entities += world_entities(t, scenario, here, top, mark)
             mcap.put("/scene", t, {"deletions": [], "entities": entities})
         for k, t in enumerate(time):

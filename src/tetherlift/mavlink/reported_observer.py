@@ -17,6 +17,7 @@ import numpy as np
 from tetherlift.contracts import EstimateArrays, ObservationArrays, make_estimate_arrays
 from tetherlift.control.gains import ControlGains
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
+from tetherlift.jit import warm_up
 from tetherlift.rotations import thrust_direction_from_euler
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
@@ -42,6 +43,25 @@ class ReportedForceObserver:
         self.xi1, self.xi2 = np.zeros((n, 3)), np.zeros((n, 3))
         self.known_force = np.zeros((n, 3))
         self.started = False
+
+    def warm_up(self, obs: ObservationArrays) -> None:
+        """Compile (or load) the observer's kernels for these buffers, before a flight."""
+        est = self.est
+        l1, l2, m, v = self.l1, self.l2, self.mass, obs.uav_vel
+        warm_up(start_observer, l1, l2, m, v, self.xi1, self.xi2)
+        warm_up(estimate_tension, l1, l2, m, v, self.xi1, self.xi2, est.tension, est.tension_rate)
+        warm_up(
+            propagate_observer,
+            l1,
+            l2,
+            self.dt,
+            self.known_force,
+            est.tension,
+            est.tension_rate,
+            self.xi1,
+            self.xi2,
+        )
+        warm_up(thrust_direction_from_euler, 0.0, 0.0, 0.0)
 
     def step(self, obs: ObservationArrays, thrust_n: np.ndarray) -> EstimateArrays:
         """This step's estimates (the first call starts them at 0 from the velocities), then

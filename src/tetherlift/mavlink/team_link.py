@@ -138,9 +138,11 @@ class TeamLink:
             obs.euler_rate[i] = (dr, dp, dy)
             obs.body_rate[i] = vehicle.body_rate
 
-    def silent(self, timeout_s: float) -> list[int]:
-        """The vehicles (numbered from 1) not heard for ``timeout_s``."""
-        now = self.clock()
+    def silent(self, timeout_s: float, now: float | None = None) -> list[int]:
+        """The vehicles (numbered from 1) not heard for ``timeout_s`` by ``now`` (default the
+        clock now; a tick passes the time it polled at, so that its own computing is not
+        taken for the vehicles' silence)."""
+        now = self.clock() if now is None else now
         return [i + 1 for i, v in enumerate(self.vehicles) if now - v.heard_s > timeout_s]
 
     # -- out ---------------------------------------------------------------------------------

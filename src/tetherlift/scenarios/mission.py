@@ -18,10 +18,10 @@ import numpy as np
 from tetherlift.control.gains import ControlGains
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.loop import ClosedLoop
-from tetherlift.plan.scripted import FormationTransition, regular_polygon_formation
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
+from tetherlift.scenarios.phases import plan_start_s, takeoff_reference
 from tetherlift.scenarios.preflight import preflight_notices
 from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, Wind
 
@@ -94,24 +94,6 @@ def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simu
         if wind is None
         else Wind(wind.mean_m_s, wind.gust_m_s, wind.gust_time_s, wind.uav_drag_n_s_m),
     )
-
-
-def takeoff_reference(scenario: Scenario, start=None) -> FormationTransition | None:
-    """The scripted climb into the take-off polygon from ``start`` ((n, 3) m; default the
-    scenario's start positions), or None."""
-    spec = scenario.takeoff
-    if spec is None:
-        return None
-    start = np.array(scenario.uavs if start is None else start, dtype=float)
-    end = regular_polygon_formation(start, spec.height, spec.side)
-    return FormationTransition(end, duration_s=spec.duration, start_s=0.0)
-
-
-def plan_start_s(scenario: Scenario) -> float:
-    """When the planner takes over, s from the flight's start: after the take-off and its
-    hold, or after the scenario's ``hold``."""
-    spec = scenario.takeoff
-    return scenario.hold if spec is None else spec.duration + spec.hold
 
 
 def build_loop(

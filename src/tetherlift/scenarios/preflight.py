@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from tetherlift.cylinders import obstacle_centers
 from tetherlift.scenarios.config import Scenario
 from tetherlift.sim import GRAVITY_M_S2, Simulator
 from tetherlift.sim.feasible import lowest_feasible_point
-from tetherlift.sim.obstacles import obstacle_centers
 
 LIFT_MARGIN = 0.6  # of the team's spare thrust the payload may take without a warning
 FREE_FALL_M = 0.01  # a payload this far above its resting point is in free fall

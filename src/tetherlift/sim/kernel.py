@@ -15,11 +15,13 @@ construction. Stiff elastic cables are integrated with enough sub-steps to keep
 import math
 
 import numpy as np
+from numba import njit
 
 from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
+from tetherlift.cylinders import obstacle_centers
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
-from tetherlift.sim.obstacles import obstacle_centers, obstacle_report
+from tetherlift.sim.obstacles import obstacle_report
 from tetherlift.sim.translation import translation_step
 
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
@@ -194,6 +196,14 @@ def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
         if status != 0:
             return status
     return 0
+
+
+@njit(cache=True)  # a structref's fields are read through numba's runtime
+def advance_bound_kernel(bound, thrust, torque, f_ext, n_steps):
+    """:func:`advance_kernel` on the simulator's (model, state, workspace) bound once by
+    :func:`tetherlift.binding.bind` (a Python call then unboxes only its inputs)."""
+    model, st, ws = bound.args
+    return advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps)
 
 
 @kernel

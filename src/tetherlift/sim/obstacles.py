@@ -1,59 +1,9 @@
-"""Moving vertical cylinders and what the simulator reports about them (nothing is enforced).
-
-A cylinder's centre follows its waypoints piecewise linearly, holds the first one before the
-first time, and drifts at its ``velocity`` after the last one (see :class:`Cylinder`).
-"""
+"""What the simulator reports about the cylinders (nothing is enforced); where they are
+comes from :mod:`tetherlift.cylinders`."""
 
 import math
 
 from tetherlift.jit import kernel
-
-
-@kernel
-def _waypoint_segment(t, a, b, wp_time):
-    """Where time ``t`` falls among one cylinder's waypoints ``a..b``: returns ``(j, s)`` with
-    ``j = -1`` before the first time, ``j = b`` from the last one on, else the segment
-    ``[j, j + 1]`` and the fraction ``s`` along it. A single waypoint counts as the last."""
-    if t >= wp_time[b]:
-        return b, 0.0
-    if t <= wp_time[a]:
-        return -1, 0.0
-    j = a
-    while wp_time[j + 1] < t:
-        j += 1
-    return j, (t - wp_time[j]) / (wp_time[j + 1] - wp_time[j])
-
-
-@kernel
-def obstacle_centers(t, wp_start, wp_time, wp_xy, velocity, out):
-    """Write every cylinder's centre (m, 2) in m at time ``t`` (s) into ``out``."""
-    for k in range(out.shape[0]):
-        a = wp_start[k]
-        b = wp_start[k + 1] - 1
-        j, s = _waypoint_segment(t, a, b, wp_time)
-        for c in range(2):
-            if j < 0:
-                out[k, c] = wp_xy[a, c]
-            elif j == b:
-                out[k, c] = wp_xy[b, c] + velocity[k, c] * (t - wp_time[b])
-            else:
-                out[k, c] = wp_xy[j, c] + s * (wp_xy[j + 1, c] - wp_xy[j, c])
-
-
-@kernel
-def obstacle_velocities(t, wp_start, wp_time, wp_xy, velocity, out):
-    """Write every cylinder's velocity (m, 2) in m/s at time ``t`` (s) into ``out``."""
-    for k in range(out.shape[0]):
-        a = wp_start[k]
-        b = wp_start[k + 1] - 1
-        j, _ = _waypoint_segment(t, a, b, wp_time)
-        for c in range(2):
-            if j < 0:
-                out[k, c] = 0.0
-            elif j == b:
-                out[k, c] = velocity[k, c]
-            else:
-                out[k, c] = (wp_xy[j + 1, c] - wp_xy[j, c]) / (wp_time[j + 1] - wp_time[j])
 
 
 @kernel

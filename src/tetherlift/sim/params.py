@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import NamedTuple
 
 import numpy as np
 
@@ -186,32 +185,6 @@ class Cylinder:
             if np.any(np.diff(t) <= 0.0):
                 raise ConfigError(f"{name}.times: must be strictly increasing, got {t.tolist()}")
         return cls(float(r), wp, t, vel)
-
-
-class CylinderTracks(NamedTuple):
-    """Every cylinder's waypoints packed as the obstacle kernels read them
-    (:func:`tetherlift.sim.obstacles.obstacle_centers`)."""
-
-    start: np.ndarray  # (m + 1,) int64, cylinder k owns rows [start[k], start[k + 1])
-    time: np.ndarray  # (rows,) s
-    xy: np.ndarray  # (rows, 2) m
-    velocity: np.ndarray  # (m, 2) m/s, after the last waypoint
-
-    @classmethod
-    def of(cls, cylinders) -> CylinderTracks:
-        """The tracks of these :class:`Cylinder` s."""
-        start = np.zeros(len(cylinders) + 1, dtype=np.int64)
-        for k, c in enumerate(cylinders):
-            start[k + 1] = start[k] + len(c.times)
-        time = np.concatenate([c.times for c in cylinders]) if cylinders else np.zeros(0)
-        xy = np.concatenate([c.waypoints for c in cylinders]) if cylinders else np.zeros((0, 2))
-        velocity = np.array([c.velocity for c in cylinders], dtype=float).reshape(-1, 2)
-        return cls(
-            start,
-            np.ascontiguousarray(time, dtype=float),
-            np.ascontiguousarray(xy, dtype=float),
-            velocity,
-        )
 
 
 @dataclass(frozen=True)

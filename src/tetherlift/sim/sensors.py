@@ -32,11 +32,11 @@ from numba import njit
 
 from tetherlift import datasheets
 from tetherlift.contracts import SensorSignals, make_observation_arrays, make_sensor_readings
+from tetherlift.cylinders import obstacle_velocities
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.observation import Observation
 from tetherlift.rotations import quat_from_euler
-from tetherlift.sim.obstacles import obstacle_velocities
 from tetherlift.sim.random_stream import normal, shift_along, stream_state, uniform
 from tetherlift.validation import as_array, require_non_negative
 

@@ -15,7 +15,9 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import nnls
 
+from tetherlift.binding import bind
 from tetherlift.contracts import LoopStatus
+from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.attitude import pack_attitude, unpack_attitude
@@ -23,7 +25,7 @@ from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_poin
 from tetherlift.sim.kernel import (
     CUT_LENGTH_M,
     STATUS_TENSION_SOLVE,
-    advance_kernel,
+    advance_bound_kernel,
     advance_series_kernel,
     refresh_reports,
 )
@@ -33,7 +35,6 @@ from tetherlift.sim.params import (
     CableModel,
     Cables,
     Cylinder,
-    CylinderTracks,
     Faults,
     Ground,
     Payload,
@@ -145,6 +146,7 @@ class Simulator:
         self.model = self._pack_model(dt)
         self._state = make_state(n, len(self.obstacles))
         self._ws = make_workspace(n)
+        self._bind()
         st = self._state
         st.uav_pos[:] = pos
         st.uav_vel[:] = vel
@@ -301,6 +303,10 @@ class Simulator:
             share[taut] = tension * directions[2]
         return self.team.weight + share
 
+    def _bind(self) -> None:
+        """Bind (model, state, workspace) for the held-input step (after the model changes)."""
+        self._bound = bind((self.model, self._state, self._ws))
+
     def _inputs(self, steps, thrust, torque, external_force, payload_force, uav_accel):
         """The inputs as arrays: each held (its own shape) or, with ``steps``, one row per step
         (a leading axis of ``steps``). Returns them and whether any changes per step."""
@@ -316,6 +322,15 @@ class Simulator:
         for name, value, shape in given:
             if value is None:
                 arrays.append(self._zeros[shape])  # read-only to the kernels
+                continue
+            if (  # already what the kernels take: checked at once, not converted
+                type(value) is np.ndarray
+                and value.shape == shape
+                and value.dtype == np.float64
+                and value.flags.c_contiguous
+                and np.isfinite(value).all()
+            ):
+                arrays.append(value)
                 continue
             per_step = steps is not None and np.ndim(value) == len(shape) + 1
             arrays.append(as_array(name, value, ((steps, *shape) if per_step else shape)))
@@ -333,6 +348,7 @@ class Simulator:
         check_mass_ratio(self.team.mass, payload.mass, self.kinematic)
         self.payload = payload
         self.model = self._pack_model(self.model.dt)
+        self._bind()
         self.model.cable_length[self._state.cable_cut] = CUT_LENGTH_M  # still cut
 
     def check_status(self, status: int) -> None:
@@ -397,7 +413,7 @@ class Simulator:
                 thrust, torque, force, push, accel = arrays
                 ws.payload_push[:] = push
                 ws.accel_held[:] = accel
-                status = advance_kernel(self.model, self._state, ws, thrust, torque, force, n_steps)
+                status = advance_bound_kernel(self._bound, thrust, torque, force, n_steps)
         finally:  # these inputs last for this call only
             ws.payload_push[:] = 0.0
             ws.accel_held[:] = 0.0
