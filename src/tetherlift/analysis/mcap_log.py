@@ -85,14 +85,17 @@ _ENTITY = object_schema(
 SCENE_SCHEMA = object_schema(
     "foxglove.SceneUpdate", deletions=array_schema(), entities=array_schema(_ENTITY)
 )
+UAV_POSE_FIELDS = {  # what every per-UAV record starts with (SI units, world frame)
+    "uav": INTEGER,
+    "position_m": VECTOR,
+    "velocity_m_s": VECTOR,
+    "reference_m": VECTOR,
+    "roll_rad": NUMBER,
+    "pitch_rad": NUMBER,
+    "yaw_rad": NUMBER,
+}
 _UAV = object_schema(
-    uav=INTEGER,
-    position_m=VECTOR,
-    velocity_m_s=VECTOR,
-    reference_m=VECTOR,
-    roll_rad=NUMBER,
-    pitch_rad=NUMBER,
-    yaw_rad=NUMBER,
+    **UAV_POSE_FIELDS,
     tension_N=NUMBER,
     tension_est_N=NUMBER,
     thrust_N=NUMBER,

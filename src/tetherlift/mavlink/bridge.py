@@ -363,7 +363,7 @@ class Bridge:
         self._hold.yaw[:] = self.ref.yaw
         if self.position_setpoints:
             gains = self._observer_gains().for_team(start)
-            self._observer = ReportedForceObserver(self.team, self.dt, gains)
+            self._observer = ReportedForceObserver(self.team, self.dt, gains, self.obs)
             est = self._observer.est
         else:
             context = ControllerContext(self.team, self.dt, start)
@@ -382,7 +382,7 @@ class Bridge:
         planner = self._planner  # first called in flight: compiled (or loaded) now, not then
         warm_up(planner.step, planner.params, planner.state, self._plan)
         if self._observer is not None:
-            self._observer.warm_up(self.obs)
+            self._observer.warm_up()
         self.link.request_pose_rate(1.0 / self.dt, thrust=self.position_setpoints)
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
@@ -403,7 +403,7 @@ class Bridge:
         self._tracks.centers(t, self.obs.obstacle_center)  # where they are told to be, on
         self._tracks.velocities(t, self.obs.obstacle_velocity)  # the flight's clock
         if self.position_setpoints and flying:  # the estimates of the vehicles' own thrust
-            self._observer.step(self.obs, self._reported_thrust())
+            self._observer.step(self._reported_thrust())
         if flying and t >= self._plan_start_s:
             if self._planner.step(self._planner.params, self._planner.state, self._plan) != 0:
                 self._planner.replan(self.obs)

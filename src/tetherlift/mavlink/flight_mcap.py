@@ -27,6 +27,7 @@ from tetherlift.analysis.mcap_log import (
     NUMBER,
     SCENE_SCHEMA,
     STRING,
+    UAV_POSE_FIELDS,
     VECTOR,
     McapChannels,
     array_schema,
@@ -46,13 +47,7 @@ from tetherlift.cylinders import CylinderTracks
 from tetherlift.vehicles import GRAVITY_M_S2
 
 _FLIGHT_UAV = object_schema(
-    uav=INTEGER,
-    position_m=VECTOR,
-    velocity_m_s=VECTOR,
-    reference_m=VECTOR,
-    roll_rad=NUMBER,
-    pitch_rad=NUMBER,
-    yaw_rad=NUMBER,
+    **UAV_POSE_FIELDS,
     roll_d_rad=NUMBER,
     pitch_d_rad=NUMBER,
     yaw_d_rad=NUMBER,

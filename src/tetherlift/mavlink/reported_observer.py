@@ -31,67 +31,46 @@ class ReportedForceObserver:
     dt : s between two :meth:`step` calls (the setpoint period).
     gains : its gains L1 and L2 (``observer_l1_per_s``, ``observer_l2_per_s2``), as a team
         flies them (:meth:`ControlGains.for_team`).
+    obs : the observation the vehicles' telemetry is written into before each step.
     """
 
-    def __init__(self, team: UavTeam, dt: float, gains: ControlGains) -> None:
-        self.l1 = np.array(gains.observer_l1_per_s, dtype=float)
-        self.l2 = np.array(gains.observer_l2_per_s2, dtype=float)
+    def __init__(self, team: UavTeam, dt: float, gains: ControlGains, obs: ObservationArrays):
+        l1 = np.array(gains.observer_l1_per_s, dtype=float)
+        l2 = np.array(gains.observer_l2_per_s2, dtype=float)
         self.mass = np.asarray(team.mass, dtype=float)
-        self.dt = float(dt)
+        self.obs = obs
         n = team.n
         self.est: EstimateArrays = make_estimate_arrays(n)
-        self.xi1, self.xi2 = np.zeros((n, 3)), np.zeros((n, 3))
+        xi1, xi2 = np.zeros((n, 3)), np.zeros((n, 3))
         self.known_force = np.zeros((n, 3))
+        est, vel = self.est, obs.uav_vel
+        self._calls = (  # the observer's kernels and their arguments, in the order of a step
+            (start_observer, (l1, l2, self.mass, vel, xi1, xi2)),
+            (estimate_tension, (l1, l2, self.mass, vel, xi1, xi2, est.tension, est.tension_rate)),
+            (
+                propagate_observer,
+                (l1, l2, float(dt), self.known_force, est.tension, est.tension_rate, xi1, xi2),
+            ),
+        )
         self.started = False
 
-    def warm_up(self, obs: ObservationArrays) -> None:
-        """Compile (or load) the observer's kernels for these buffers, before a flight."""
-        est = self.est
-        l1, l2, m, v = self.l1, self.l2, self.mass, obs.uav_vel
-        warm_up(start_observer, l1, l2, m, v, self.xi1, self.xi2)
-        warm_up(estimate_tension, l1, l2, m, v, self.xi1, self.xi2, est.tension, est.tension_rate)
-        warm_up(
-            propagate_observer,
-            l1,
-            l2,
-            self.dt,
-            self.known_force,
-            est.tension,
-            est.tension_rate,
-            self.xi1,
-            self.xi2,
-        )
+    def warm_up(self) -> None:
+        """Compile (or load) the observer's kernels for its buffers, before a flight."""
+        for function, args in self._calls:
+            warm_up(function, *args)
         warm_up(thrust_direction_from_euler, 0.0, 0.0, 0.0)
 
-    def step(self, obs: ObservationArrays, thrust_n: np.ndarray) -> EstimateArrays:
+    def step(self, thrust_n: np.ndarray) -> EstimateArrays:
         """This step's estimates (the first call starts them at 0 from the velocities), then
         the observer advanced under the vehicles' reported thrusts ``thrust_n`` (n,) N."""
+        (start, start_args), (estimate, estimate_args), (propagate, propagate_args) = self._calls
         if not self.started:
-            start_observer(self.l1, self.l2, self.mass, obs.uav_vel, self.xi1, self.xi2)
+            start(*start_args)
             self.started = True
-        est = self.est
-        estimate_tension(
-            self.l1,
-            self.l2,
-            self.mass,
-            obs.uav_vel,
-            self.xi1,
-            self.xi2,
-            est.tension,
-            est.tension_rate,
-        )
+        estimate(*estimate_args)
         for i in range(self.mass.shape[0]):
-            direction = thrust_direction_from_euler(*obs.euler[i])
+            direction = thrust_direction_from_euler(*self.obs.euler[i])
             self.known_force[i] = float(thrust_n[i]) * np.array(direction)
             self.known_force[i, 2] -= self.mass[i] * GRAVITY_M_S2
-        propagate_observer(
-            self.l1,
-            self.l2,
-            self.dt,
-            self.known_force,
-            est.tension,
-            est.tension_rate,
-            self.xi1,
-            self.xi2,
-        )
-        return est
+        propagate(*propagate_args)
+        return self.est
