@@ -11,6 +11,7 @@ from pettingzoo.test import parallel_api_test  # noqa: E402
 
 import tetherlift.env  # noqa: E402
 from tetherlift.env import TransportEnv, TransportParallelEnv  # noqa: E402
+from tetherlift.errors import ConfigError  # noqa: E402
 from tetherlift.scenarios.config import load_scenario  # noqa: E402
 from tetherlift.scenarios.mission import build_loop  # noqa: E402
 
@@ -18,14 +19,60 @@ STEPS = 150  # environment steps of 10 ms
 
 
 def test_gymnasium_make_gives_an_env_that_passes_the_checker():
-    env = gymnasium.make(tetherlift.env.ENV_ID, scenario="paper-experiment-3uav")
-    check_env(env.unwrapped, skip_render_check=True)
+    env = gymnasium.make(
+        tetherlift.env.ENV_ID, scenario="paper-experiment-3uav", render_mode="rgb_array"
+    )
+    check_env(env.unwrapped)  # the render check included
     obs, _ = env.reset(seed=1)
     assert env.observation_space.contains(obs)
+    # a TimeLimit of the mission's duration, in environment steps
+    assert env.spec.max_episode_steps == env.unwrapped.episode_steps
+    scenario = load_scenario("paper-experiment-3uav")
+    takeoff = scenario.takeoff.duration + scenario.takeoff.hold  # s before the planner
+    assert env.spec.max_episode_steps == round((scenario.duration - takeoff) / 0.01)
+
+
+def test_the_plan_view_is_rendered_and_moves_with_the_team():
+    env = TransportEnv("paper-sim-4uav", render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    for _ in range(100):
+        env.step(np.zeros((4, 3), np.float32))
+    assert np.count_nonzero(np.any(env.render() != first, axis=2)) > 100  # pixels moved
+    assert TransportEnv("paper-sim-4uav").render() is None  # no render_mode: nothing drawn
+    with pytest.raises(ConfigError, match="render_mode"):
+        TransportEnv("paper-sim-4uav", render_mode="human")
+
+
+def test_the_seed_drives_the_sensor_noise_and_the_same_seed_flies_the_same():
+    noisy = load_scenario("paper-sim-4uav").model_copy(deep=True)
+    noisy = noisy.model_copy(
+        update={"sensors": noisy.sensors.model_copy(update={"position_noise_m": 0.01})}
+    )
+
+    def flown(seed):
+        env = TransportEnv(noisy)
+        env.reset(seed=seed)
+        for _ in range(20):
+            obs, *_ = env.step(np.zeros((4, 3), np.float32))
+        return obs
+
+    assert np.array_equal(flown(0), flown(0))
+    assert not np.array_equal(flown(0), flown(123))
+
+
+def test_the_first_reward_is_on_the_scale_of_the_next():
+    env = TransportEnv("paper-sim-4uav")
+    env.reset(seed=0)
+    rewards = [env.step(np.zeros((4, 3), np.float32))[1] for _ in range(5)]
+    assert abs(rewards[0] - rewards[1]) < 1.0  # the first step's progress from a real start
 
 
 def test_the_pettingzoo_env_passes_the_parallel_api_test():
-    parallel_api_test(TransportParallelEnv("paper-experiment-3uav"), num_cycles=100)
+    env = TransportParallelEnv("paper-experiment-3uav")
+    parallel_api_test(env, num_cycles=100)
+    assert env.possible_agents == ["uav_1", "uav_2", "uav_3"]  # numbered as the file numbers
 
 
 def test_with_no_correction_the_env_flies_exactly_the_planners_flight():

@@ -58,6 +58,54 @@ def _series(ax, t, values, colour, label):
     return Line2D([], [], color=colour, label=label)
 
 
+class PlanView:
+    """The plan view of the tethered system on ``ax``, from above: the target, the cylinders,
+    the UAVs and their polygon, the cables coloured by tension (a colour bar in newtons up to
+    ``highest_N``), the payload, red crosses at contacts; :meth:`draw` puts it at one moment.
+    The animation draws its frames with it, the learning environment its ``rgb_array``."""
+
+    def __init__(self, ax, scenario: Scenario, low, high, highest_N: float) -> None:
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(low[1], high[1])
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12, label="target")
+        self.scenario = scenario
+        self.circles = [
+            ax.add_patch(Circle((0.0, 0.0), o.radius, color="0.5", alpha=0.5))
+            for o in scenario.obstacles
+        ]
+        self.hull = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, fill=False, ec="tab:blue"))
+        self.cables = LineCollection([], cmap="plasma", norm=plt.Normalize(0.0, highest_N), lw=1.6)
+        ax.add_collection(self.cables)
+        ax.figure.colorbar(self.cables, ax=ax, shrink=0.6, label="cable tension [N]")
+        (self.uavs,) = ax.plot([], [], "o", color="tab:blue", ms=5, label="UAVs")
+        (self.payload,) = ax.plot([], [], "s", color="k", ms=5, label="payload")
+        (self.contacts,) = ax.plot([], [], "x", color="red", ms=9, mew=2, label="contact")
+        ax.legend(loc="upper left", fontsize=7)
+        self.title = ax.set_title("")
+
+    def draw(self, time_s, uav_xy, payload_xy, centres, tension_N, cut, contact_xy) -> list:
+        """The view at ``time_s`` (s): UAVs (n, 2) m, the payload (2,) m, the cylinders' centres
+        (m, 2) m, each cable's tension (n,) N and whether it is cut (n,), contacts (k, 2) m;
+        returns the artists it changed."""
+        for circle, centre in zip(self.circles, centres, strict=True):
+            circle.center = centre
+        self.hull.set_xy(convex_hull(uav_xy))
+        live = ~np.asarray(cut, dtype=bool)
+        self.cables.set_segments([np.stack([p, payload_xy]) for p in uav_xy[live]])
+        self.cables.set_array(np.asarray(tension_N)[live])
+        self.uavs.set_data(uav_xy[:, 0], uav_xy[:, 1])
+        self.payload.set_data([payload_xy[0]], [payload_xy[1]])
+        marks = np.asarray(contact_xy, dtype=float).reshape(-1, 2)
+        self.contacts.set_data(marks[:, 0], marks[:, 1])
+        touching = f"  {len(marks)} in contact" if len(marks) else ""
+        self.title.set_text(f"{self.scenario.name}  t = {time_s:5.1f} s{touching}")
+        return [*self.circles, self.hull, self.cables, self.uavs, self.payload, self.contacts]
+
+
 def write_animation(
     log: RunLog, scenario: Scenario, path: Path, fps: int = 12, max_frames: int = 120
 ) -> Path:
@@ -72,29 +120,10 @@ def write_animation(
     altitude_ax = fig.add_subplot(grid[0, 1])
     tension_ax = fig.add_subplot(grid[1, 1], sharex=altitude_ax)
     low, high = _plan_limits(log, scenario, rows)
-    ax.set_xlim(low[0], high[0])
-    ax.set_ylim(low[1], high[1])
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12, label="target")
-    circles = [
-        ax.add_patch(Circle(log.obstacle_center[0, k], o.radius, color="0.5", alpha=0.5))
-        for k, o in enumerate(scenario.obstacles)
-    ]
-    hull = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, fill=False, ec="tab:blue"))
-    cables = LineCollection([], cmap="plasma", norm=plt.Normalize(0.0, highest), lw=1.6)
-    ax.add_collection(cables)
-    fig.colorbar(cables, ax=ax, shrink=0.6, label="cable tension [N]")
-    (uavs,) = ax.plot([], [], "o", color="tab:blue", ms=5, label="UAVs")
-    (payload,) = ax.plot([], [], "s", color="k", ms=5, label="payload")
-    (contacts,) = ax.plot([], [], "x", color="red", ms=9, mew=2, label="contact")
-    ax.legend(loc="upper left", fontsize=7)
+    view = PlanView(ax, scenario, low, high, highest)
     at_sample: dict[int, list] = {}
     for event in contact_events(log, scenario):
         at_sample.setdefault(event.sample, []).append(event.xy)
-    title = ax.set_title("")
 
     t = log.time
     handles = [
@@ -116,21 +145,19 @@ def write_animation(
     fig.tight_layout()
 
     def draw(k):
-        for circle, centre in zip(circles, log.obstacle_center[k], strict=True):
-            circle.center = centre
-        hull.set_xy(convex_hull(xy[k]))
-        live = ~log.cable_cut[k]
-        cables.set_segments([np.stack([p, log.payload_pos[k, :2]]) for p in xy[k][live]])
-        cables.set_array(tension[k][live])
-        uavs.set_data(xy[k, :, 0], xy[k, :, 1])
-        payload.set_data([log.payload_pos[k, 0]], [log.payload_pos[k, 1]])
-        marks = np.array(at_sample.get(k, [])).reshape(-1, 2)
-        contacts.set_data(marks[:, 0], marks[:, 1])
+        marks = at_sample.get(k, [])
+        changed = view.draw(
+            t[k],
+            xy[k],
+            log.payload_pos[k, :2],
+            log.obstacle_center[k],
+            tension[k],
+            log.cable_cut[k],
+            marks,
+        )
         for cursor in cursors:
             cursor.set_xdata([t[k], t[k]])
-        touching = f"  {len(marks)} in contact" if len(marks) else ""
-        title.set_text(f"{scenario.name}  t = {t[k]:5.1f} s{touching}")
-        return [*circles, hull, cables, uavs, payload, contacts, *cursors, title]
+        return [*changed, *cursors, view.title]
 
     animation = FuncAnimation(fig, draw, frames=rows, blit=False)
     animation.save(path, writer=PillowWriter(fps=fps))

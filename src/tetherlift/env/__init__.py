@@ -1,18 +1,28 @@
 """Learning environments over the compiled closed loop (the ``learn`` extra).
 
 ``import tetherlift.env`` registers ``tetherlift/Transport-v0`` with Gymnasium
-(:class:`~tetherlift.env.transport.TransportEnv`); :class:`~tetherlift.env.parallel.
-TransportParallelEnv` is the PettingZoo form, one agent per UAV.
+(:class:`~tetherlift.env.transport.TransportEnv` in a ``TimeLimit`` of its scenario's
+duration, :func:`make_transport`); :class:`~tetherlift.env.parallel.TransportParallelEnv` is
+the PettingZoo form, one agent per UAV.
 """
 
 import gymnasium
+from gymnasium.wrappers import TimeLimit
 
 from tetherlift.env.parallel import TransportParallelEnv
 from tetherlift.env.transport import TransportEnv
 
 ENV_ID = "tetherlift/Transport-v0"
 
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="tetherlift.env.transport:TransportEnv")
 
-__all__ = ["ENV_ID", "TransportEnv", "TransportParallelEnv"]
+def make_transport(**options) -> TimeLimit:
+    """The registered environment: a :class:`TransportEnv` of these options, limited to its
+    scenario's duration (``episode_steps``)."""
+    env = TransportEnv(**options)
+    return TimeLimit(env, max_episode_steps=env.episode_steps)
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="tetherlift.env:make_transport")
+
+__all__ = ["ENV_ID", "TransportEnv", "TransportParallelEnv", "make_transport"]

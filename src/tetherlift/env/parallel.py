@@ -1,6 +1,7 @@
 """The PettingZoo form of ``tetherlift/Transport-v0``: one agent per UAV.
 
-Agents are named ``uav_0`` ... ``uav_{n-1}`` (the log's UAV indices). Agent i's action is its
+Agents are named ``uav_1`` ... ``uav_n``, numbered from 1 as the scenario file, the logs
+and the metrics number UAVs. Agent i's action is its
 own row of :class:`~tetherlift.env.transport.TransportEnv`'s action (``Box(-1, 1, (3,))``);
 its observation is what it knows of itself, its own position relative to the target (m),
 velocity (m/s) and estimated cable tension (N), followed by the team's view every agent
@@ -27,7 +28,7 @@ class TransportParallelEnv(ParallelEnv):
     def __init__(self, scenario="paper-sim-4uav", **options):
         self.team = TransportEnv(scenario, **options)
         n, m = self.team.n, self.team.m
-        self.possible_agents = [f"uav_{i}" for i in range(n)]
+        self.possible_agents = [f"uav_{i + 1}" for i in range(n)]
         self.agents = []
         self._size = 9 + 3 + 5 * m
 

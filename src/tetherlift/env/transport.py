@@ -27,7 +27,12 @@ cylinder, payload-cylinder, UAV-UAV; the simulator's truth: a training signal, n
 Episodes end (``terminated``) when the centroid settles within the scenario's tolerance of
 the target, or when the simulation diverges (reward ``-contact_penalty``, ``info["diverged"]``);
 they are truncated at the scenario's duration. ``reset`` rebuilds the mission and flies the
-scripted part (take-off and hold) before the first step.
+scripted part (take-off and hold) before the first step; its observation is the team's view
+then (where it starts, with nothing flown), and the first reward's progress is measured
+from it.
+``reset(seed=...)`` seeds the mission's sensor noise and wind gusts (the scenario's
+``sensors.seed``, drawn from the environment's generator): the same seed flies the same
+noise, another seed other noise; a scenario with neither flies the same whatever the seed.
 """
 
 from __future__ import annotations
@@ -44,6 +49,7 @@ from tetherlift.errors import ConfigError
 from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
 from tetherlift.scenarios.mission import build_loop
+from tetherlift.scenarios.phases import plan_start_s
 
 NEVER = np.iinfo(np.int64).max // 2  # a log interval no run reaches
 
@@ -59,9 +65,11 @@ class TransportEnv(gymnasium.Env):
     max_offset_m_s2 : the largest acceleration offset an action asks (default: the
         planner's acceleration limit).
     spread_weight, contact_penalty : reward weights (see the module docstring).
+    render_mode : ``"rgb_array"``: :meth:`render` gives the plan view the animation draws
+        (the truth, for people to look at), or None.
     """
 
-    metadata = {"render_modes": []}  # noqa: RUF012 (gymnasium's class attribute)
+    metadata = {"render_modes": ["rgb_array"]}  # noqa: RUF012 (gymnasium's class attribute)
 
     def __init__(
         self,
@@ -70,7 +78,11 @@ class TransportEnv(gymnasium.Env):
         max_offset_m_s2: float | None = None,
         spread_weight: float = 1.0,
         contact_penalty: float = 10.0,
+        render_mode: str | None = None,
     ):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ConfigError(f"render_mode: rgb_array or None, got {render_mode!r}")
+        self.render_mode = render_mode
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         if self.scenario.planner.kind != "tension-balance":
             raise ConfigError(
@@ -89,20 +101,40 @@ class TransportEnv(gymnasium.Env):
         size = 9 * self.n + 5 * self.m
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), dtype=np.float64)
         self.loop = None
+        self._view = None
+        self.metadata = {
+            **self.metadata,
+            "render_fps": 1.0 / (self.scenario.dt * self.control_steps),
+        }
+
+    @property
+    def episode_steps(self) -> int:
+        """The most environment steps an episode has: the scenario's duration after the
+        scripted part, in steps of ``control_steps`` (the registered environment's
+        ``TimeLimit``)."""
+        dt = self.scenario.dt
+        start = round(plan_start_s(self.scenario) / dt)
+        return -(-(round(self.scenario.duration / dt) - start) // self.control_steps)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         self.planner = None
+        sensors = self.scenario.sensors.model_copy(
+            update={"seed": int(self.np_random.integers(0, 2**32))}
+        )
+        scenario = self.scenario.model_copy(update={"sensors": sensors})
 
         def wrap(planner):
             self.planner = CorrectedPlanner(planner)
             return self.planner
 
-        self.loop = build_loop(self.scenario, wrap_planner=wrap)
+        self.loop = build_loop(scenario, wrap_planner=wrap)
         start_step = self.loop.plan_start_step
         dt = self.scenario.dt
         if start_step > 0:
             self.loop.run(start_step * dt, log_every=NEVER)
+        else:  # nothing flown yet: the team's view is where it starts, at rest
+            self.loop.signals.obs.uav_pos[:] = self.loop.base
         total = round(self.scenario.duration / dt)
         self._end_step = total
         self._advance = self.loop.bound(make_log(1, self.n, self.m), NEVER, total - start_step)
@@ -118,6 +150,43 @@ class TransportEnv(gymnasium.Env):
         readout(self._read)
         self._previous = self._terms[DISTANCE]
         return self._vector.copy(), {"time_s": float(st.time[0])}
+
+    def render(self):
+        """The plan view now as an (H, W, 3) uint8 image (``render_mode="rgb_array"``), else
+        None."""
+        if self.render_mode is None or self.loop is None:
+            return None
+        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        from tetherlift.analysis.animation import PlanView
+
+        st = self._state
+        if self._view is None:
+            sc = self.scenario
+            points = [*np.asarray(sc.uavs)[:, :2], np.asarray(sc.goal)[:2]]
+            points += [np.asarray(w)[:2] for w in sc.waypoints]
+            points += [st.obstacle_center[k] for k in range(self.m)]
+            reach = max([float(np.max(sc.cables.lengths)), *(o.radius for o in sc.obstacles)])
+            low = np.min(points, axis=0) - reach - 1.0
+            high = np.max(points, axis=0) + reach + 1.0
+            figure = plt.Figure(figsize=(6, 6), dpi=80)
+            FigureCanvasAgg(figure)
+            weight = self.loop.sim.payload.mass * 9.81
+            self._view = (figure, PlanView(figure.add_subplot(), sc, low, high, weight))
+        figure, view = self._view
+        touching = st.uav_clearance.min(axis=1) < 0.0 if self.m else np.zeros(self.n, bool)
+        view.draw(
+            float(st.time[0]),
+            st.uav_pos[:, :2],
+            st.payload_pos[:2],
+            st.obstacle_center,
+            np.linalg.norm(st.tension, axis=1),
+            st.cable_cut,
+            st.uav_pos[touching, :2],
+        )
+        figure.canvas.draw()
+        return np.asarray(figure.canvas.buffer_rgba())[..., :3].copy()
 
     def step(self, action):
         if self.loop is None:
