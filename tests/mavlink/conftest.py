@@ -90,9 +90,11 @@ def station(fleet):
 
 
 @contextmanager
-def sitl_process(base_port: int, duration_s: float = 60.0, *options: str):
+def sitl_process(base_port: int, duration_s: float = 600.0, *options: str):
     """``tetherlift sitl paper-sim-4uav`` (with ``options``) serving on ``base_port`` in
-    another process (its first line read: it serves), ended with SIGTERM."""
+    another process (its first line read: it serves), ended with SIGTERM when the test is
+    done (its ``duration_s`` only a bound: a cold first run of ``tetherlift fly`` may compile
+    for a minute before it arms)."""
     command = [sys.executable, "-m", "tetherlift", "sitl", "paper-sim-4uav"]
     command += ["--base-port", str(base_port), "--duration", str(duration_s), *options]
     server = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)

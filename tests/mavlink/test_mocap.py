@@ -138,7 +138,7 @@ def test_tetherlift_fly_forwards_a_motion_capture_system_to_vehicles_that_need_i
     starts = load_scenario("paper-sim-4uav").uavs
     bodies = ";".join(f"uav{i + 1}({x},{y},{z},1,0,0,0)" for i, (x, y, z) in enumerate(starts))
     base = free_ports(4)
-    with sitl_process(base, 60.0, "--vision-timeout", "0.5"):
+    with sitl_process(base, 600.0, "--vision-timeout", "0.5"):
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
         fly += ["--base-port", str(base), "--duration", "1", "--out", str(tmp_path)]
         fly += ["--mocap", "mock", "--mocap-option", f"rigid_bodies={bodies}"]
