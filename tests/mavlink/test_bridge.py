@@ -347,23 +347,39 @@ def test_a_vehicle_that_is_not_at_rest_is_named_and_nothing_is_armed(scenario):
     assert link.sent == [] and bridge.phase == Phase.CONNECTING
 
 
+def _lines_into(stream, lines) -> None:
+    """Every line of ``stream`` into the queue ``lines`` until it closes."""
+    try:
+        for line in stream:
+            lines.put(line)
+    except ValueError:  # closed under the thread
+        pass
+
+
 def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics(tmp_path):
-    import select
+    import queue
     import signal
+    import threading
     import time
 
     base = free_ports(4)
     with sitl_process(base) as server:
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
-        fly += ["--base-port", str(base), "--duration", "60", "--out", str(tmp_path)]
+        fly += ["--base-port", str(base), "--duration", "600", "--out", str(tmp_path)]
         fly += ["--link-timeout", "2"]  # two busy processes on a small machine may stall
         pilot = subprocess.Popen(fly, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            armed, deadline = 0, time.monotonic() + 90.0
-            while armed < 4 and time.monotonic() < deadline:  # the fleet prints its events
-                ready, _, _ = select.select([server.stdout], [], [], 1.0)
-                if ready:
-                    armed += server.stdout.readline().rstrip().endswith(": armed")
+            # the fleet prints its events; a thread hands them over as they come (select on
+            # a buffered pipe misses lines already read into its buffer)
+            lines = queue.Queue()
+            threading.Thread(target=_lines_into, args=(server.stdout, lines), daemon=True).start()
+            armed, deadline = 0, time.monotonic() + 120.0
+            while armed < 4 and time.monotonic() < deadline:
+                try:
+                    line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
+                except queue.Empty:
+                    break
+                armed += line.rstrip().endswith(": armed")
             assert armed == 4, "the fleet was never armed"
             time.sleep(1.0)  # flying
             pilot.send_signal(signal.SIGTERM)
