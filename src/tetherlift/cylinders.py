@@ -62,6 +62,14 @@ def obstacle_velocities(t, wp_start, wp_time, wp_xy, velocity, out):
                 out[k, c] = (wp_xy[j + 1, c] - wp_xy[j, c]) / (wp_time[j + 1] - wp_time[j])
 
 
+class Track(NamedTuple):
+    """One cylinder's waypoints (k, 2) m at ``times`` (k,) s, then its ``velocity`` (2,) m/s."""
+
+    waypoints: np.ndarray
+    times: np.ndarray
+    velocity: np.ndarray
+
+
 class CylinderTracks(NamedTuple):
     """Every cylinder's waypoints packed as :func:`obstacle_centers` reads them."""
 
@@ -92,12 +100,6 @@ class CylinderTracks(NamedTuple):
     def from_specs(cls, specs) -> CylinderTracks:
         """The tracks of a scenario's ``obstacles`` (a centre at t = 0, or waypoints at
         times; what the team is told of them)."""
-
-        class Track(NamedTuple):
-            waypoints: np.ndarray
-            times: np.ndarray
-            velocity: np.ndarray
-
         tracks = [
             Track(
                 np.array(o.waypoints if o.waypoints else [o.center], dtype=float).reshape(-1, 2),

@@ -50,6 +50,7 @@ from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
 from tetherlift.scenarios.mission import build_loop
 from tetherlift.scenarios.phases import plan_start_s
+from tetherlift.vehicles import GRAVITY_M_S2
 
 NEVER = np.iinfo(np.int64).max // 2  # a log interval no run reaches
 
@@ -172,7 +173,7 @@ class TransportEnv(gymnasium.Env):
             high = np.max(points, axis=0) + reach + 1.0
             figure = plt.Figure(figsize=(6, 6), dpi=80)
             FigureCanvasAgg(figure)
-            weight = self.loop.sim.payload.mass * 9.81
+            weight = self.loop.sim.payload.mass * GRAVITY_M_S2
             self._view = (figure, PlanView(figure.add_subplot(), sc, low, high, weight))
         figure, view = self._view
         touching = st.uav_clearance.min(axis=1) < 0.0 if self.m else np.zeros(self.n, bool)
