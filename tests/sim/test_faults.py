@@ -58,8 +58,7 @@ def test_a_payload_in_steady_wind_drifts_at_the_wind_speed():
 
 
 def test_gusts_have_the_stated_spread_and_correlation_time():
-    sim, thrust = held(wind=Wind(gust_m_s=(1.0, 0.5, 0.0), gust_time_s=0.5))
-    Sensor(sim, MotionCapture(seed=4))  # seeds the generator the gusts draw from
+    sim, thrust = held(wind=Wind(gust_m_s=(1.0, 0.5, 0.0), gust_time_s=0.5, seed=4))
     winds = []
     for _ in range(4000):
         winds.append(sim.advance(50, thrust).wind.copy())  # every 50 ms for 200 s
@@ -71,6 +70,23 @@ def test_gusts_have_the_stated_spread_and_correlation_time():
     x = w[:, 0] - w[:, 0].mean()
     rho = np.dot(x[:-lag], x[lag:]) / np.dot(x, x)
     assert rho == pytest.approx(np.exp(-1.0), abs=0.08)
+
+
+def test_the_same_gust_seed_blows_the_same_gusts_whatever_else_draws_numbers():
+    def gusts(seed, noisy_neighbour):
+        sim, thrust = held(wind=Wind(gust_m_s=(1.0, 1.0, 0.5), gust_time_s=0.5, seed=seed))
+        other, other_thrust = held(wind=Wind(gust_m_s=(1.0, 1.0, 0.5), gust_time_s=0.5))
+        noise = Sensor(other, MotionCapture(position_noise_m=0.01, dropout_rate=0.1, seed=9))
+        winds = []
+        for _ in range(50):
+            winds.append(sim.advance(5, thrust).wind.copy())
+            if noisy_neighbour:  # another simulator and sensor drawing in between
+                other.advance(5, other_thrust)
+                noise.observe()
+        return np.array(winds)
+
+    assert np.array_equal(gusts(3, False), gusts(3, True))
+    assert not np.allclose(gusts(3, False), gusts(4, False))
 
 
 def test_lost_frames_repeat_the_last_view_and_outliers_jump_by_their_size():

@@ -92,7 +92,13 @@ def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simu
         faults=Faults.build(n, uav_lost=rotors, cable_cut=cut),
         wind=None
         if wind is None
-        else Wind(wind.mean_m_s, wind.gust_m_s, wind.gust_time_s, wind.uav_drag_n_s_m),
+        else Wind(
+            wind.mean_m_s,
+            wind.gust_m_s,
+            wind.gust_time_s,
+            wind.uav_drag_n_s_m,
+            seed=scenario.sensors.seed,
+        ),
     )
 
 

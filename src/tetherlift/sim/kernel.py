@@ -14,7 +14,6 @@ construction. Stiff elastic cables are integrated with enough sub-steps to keep
 
 import math
 
-import numpy as np
 from numba import njit
 
 from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
@@ -22,6 +21,7 @@ from tetherlift.cylinders import obstacle_centers
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.obstacles import obstacle_report
+from tetherlift.sim.random_stream import normal
 from tetherlift.sim.translation import translation_step
 
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
@@ -89,14 +89,15 @@ def refresh_reports(model, st):
 @kernel
 def _blow(model, st):
     """Advance the wind by one step: the mean plus first-order (Dryden) gusts, each axis an
-    Ornstein-Uhlenbeck process (numba's generator, seeded with the motion capture)."""
+    Ornstein-Uhlenbeck process drawn from the state's own stream (``st.rng``, seeded by
+    :attr:`~tetherlift.sim.params.Wind.seed`)."""
     tau = model.gust_time
     for c in range(3):
         gust = st.wind[c] - model.wind_mean[c]
         if tau > 0.0 and model.gust_sigma[c] > 0.0:
             decay = math.exp(-model.dt / tau)
             spread = model.gust_sigma[c] * math.sqrt(1.0 - decay * decay)
-            gust = decay * gust + spread * np.random.normal(0.0, 1.0)
+            gust = decay * gust + normal(st, spread)
         else:
             gust = 0.0
         st.wind[c] = model.wind_mean[c] + gust

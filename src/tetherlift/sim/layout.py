@@ -80,6 +80,8 @@ class StateArrays(NamedTuple):
     payload_hits: np.ndarray  # (m,) bool, payload inside cylinder k
     wind: np.ndarray  # (3,) m/s, the wind now (mean plus gust)
     cable_cut: np.ndarray  # (n,) bool, cable i has snapped or been released
+    rng: np.ndarray  # (1,) uint64, the gusts' own random stream (tetherlift.sim.random_stream)
+    spare_normal: np.ndarray  # (2,) that stream's kept Box-Muller normal
 
 
 class Workspace(NamedTuple):
@@ -195,4 +197,6 @@ def make_state(n: int, m: int) -> StateArrays:
         payload_hits=np.zeros(m, dtype=np.bool_),
         wind=f(3),
         cable_cut=np.zeros(n, dtype=np.bool_),
+        rng=np.ones(1, dtype=np.uint64),
+        spare_normal=f(2),
     )

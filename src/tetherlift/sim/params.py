@@ -247,12 +247,15 @@ class Wind:
     ----------
     mean_m_s : (3,) m/s.  gust_m_s : (3,) m/s.  gust_time_s : s (0: no gusts).
     uav_drag_n_s_m : N s/m per UAV, or ``None`` for ``DRAG_PER_KG`` times its mass.
+    seed : the gusts' random stream (the simulator's own: the same seed blows the same
+        gusts whatever else draws numbers).
     """
 
     mean_m_s: tuple = (0.0, 0.0, 0.0)
     gust_m_s: tuple = (0.0, 0.0, 0.0)
     gust_time_s: float = 0.0
     uav_drag_n_s_m: float | None = None
+    seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("mean_m_s", "gust_m_s"):

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from tetherlift import datasheets
 from tetherlift.contracts import SensorSignals, make_observation_arrays, make_sensor_readings
@@ -234,7 +233,6 @@ class LabSensors:
 def _build(
     n, lab, noise, history_steps, frame_every, faults, imu, dt, seed
 ) -> tuple[SensorParams, SensorState]:
-    _seed(int(seed))
     d = int(history_steps)
     gyro_bias = np.random.default_rng(int(seed)).normal(0.0, imu[4], (n, 3))
     accel_bias = np.random.default_rng(int(seed) + 1).normal(0.0, imu[5], (n, 3))
@@ -327,13 +325,8 @@ class SensorState(NamedTuple):
     last_vel: np.ndarray  # (n, 3) m/s, the true velocity a step ago (for the accelerometer)
     outlier_left: np.ndarray  # (n,) int64, frames left in each UAV's outlier burst
     outlier_offset: np.ndarray  # (n, 3) m, the burst's offset
-    rng: np.ndarray  # (1,) uint64, the lab kind's own stream (tetherlift.sim.random_stream)
+    rng: np.ndarray  # (1,) uint64, the sensors' own stream (tetherlift.sim.random_stream)
     spare_normal: np.ndarray  # (2,) whether a second Box-Muller normal is kept, and its value
-
-
-@njit(cache=True)
-def _seed(seed):
-    np.random.seed(seed)
 
 
 @kernel
@@ -385,17 +378,17 @@ def _ideal_observation(params, sensor, obs):
     obs.time[0] = sensor.history_time[slot]
     dropout, outlier_rate, outlier_m = params.faults[0], params.faults[1], params.faults[2]
     for i in range(n):
-        if dropout > 0.0 and sensor.count[0] > 0 and np.random.random() < dropout:
+        if dropout > 0.0 and sensor.count[0] > 0 and uniform(sensor) < dropout:
             continue  # this UAV's frame is lost: the team keeps its last view of it
         for c in range(3):
             measured = sensor.history[slot, i]
-            obs.uav_pos[i, c] = measured[POSITION + c] + _noise(params.noise_std[0])
-            obs.uav_vel[i, c] = measured[VELOCITY + c] + _noise(params.noise_std[1])
-            obs.euler[i, c] = measured[EULER + c] + _noise(params.noise_std[2])
-            obs.euler_rate[i, c] = measured[EULER_RATE + c] + _noise(params.noise_std[3])
-            obs.body_rate[i, c] = measured[BODY_RATE + c] + _noise(params.noise_std[4])
-        if outlier_rate > 0.0 and np.random.random() < outlier_rate:
-            _displace(obs.uav_pos[i], outlier_m)
+            obs.uav_pos[i, c] = measured[POSITION + c] + normal(sensor, params.noise_std[0])
+            obs.uav_vel[i, c] = measured[VELOCITY + c] + normal(sensor, params.noise_std[1])
+            obs.euler[i, c] = measured[EULER + c] + normal(sensor, params.noise_std[2])
+            obs.euler_rate[i, c] = measured[EULER_RATE + c] + normal(sensor, params.noise_std[3])
+            obs.body_rate[i, c] = measured[BODY_RATE + c] + normal(sensor, params.noise_std[4])
+        if outlier_rate > 0.0 and uniform(sensor) < outlier_rate:
+            _displace(sensor, obs.uav_pos[i], outlier_m)
 
 
 @kernel
@@ -476,14 +469,8 @@ def _lab_readings(params, sensor, st, readings, gravity):
 
 
 @inline_kernel
-def _displace(point, distance):
-    """Move ``point`` (3,) by ``distance`` in a uniformly random direction (numba's global
-    generator: the ideal kind's stream)."""
-    shift_along(point, distance, np.random.normal(), np.random.normal(), np.random.normal())
-
-
-@inline_kernel
-def _noise(std):
-    if std > 0.0:
-        return np.random.normal(0.0, std)
-    return 0.0
+def _displace(sensor, point, distance):
+    """Move ``point`` (3,) by ``distance`` in a uniformly random direction, drawn from the
+    sensor's own stream."""
+    x, y, z = normal(sensor, 1.0), normal(sensor, 1.0), normal(sensor, 1.0)
+    shift_along(point, distance, x, y, z)

@@ -41,6 +41,7 @@ from tetherlift.sim.params import (
     Wind,
     check_mass_ratio,
 )
+from tetherlift.sim.random_stream import stream_state
 from tetherlift.sim.state import TrueState
 from tetherlift.validation import as_array
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -153,6 +154,7 @@ class Simulator:
         st.payload_pos[:] = ppos
         st.payload_vel[:] = pvel
         st.wind[:] = self.model.wind_mean
+        st.rng[0] = stream_state(self.wind.seed if self.wind is not None else 0)
         st.euler[:] = euler
         for i in range(n):
             st.quat[i] = quat_from_euler(*euler[i])
