@@ -143,10 +143,13 @@ def test_bench_loop_prints_json_lines(capsys):
 
 def test_bench_env_prints_its_figures(capsys):
     pytest.importorskip("gymnasium")
-    assert main(["bench", "env", "--steps", "100"]) == EXIT_OK
+    assert main(["bench", "env", "--steps", "100", "--num-envs", "2"]) == EXIT_OK
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "env" and row["n_uavs"] == 4 and row["steps"] == 100
     assert row["control_steps_per_env_step"] == 10
+    assert row["num_envs"] == 2 and row["async_envs"] in (1, 2)
+    ratio = row["vector_env_steps_per_s"] / row["async_env_steps_per_s"]
+    assert row["vector_over_async"] == pytest.approx(ratio, rel=0.01)  # of the same run
 
 
 def test_bench_campaign_prints_its_efficiency_against_one_worker(capsys):

@@ -241,30 +241,67 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5, parts: bool = Fals
     return row
 
 
-def bench_env(steps: int = 5_000) -> dict:
+def _env_steps_per_s(env, steps: int) -> float:
+    """Environment steps per second of ``env`` (a single or a vector environment: each of
+    its environments counts) over ``steps`` calls of zero actions, after 20 untimed ones;
+    restarts inside the timing count, as they do in training."""
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    count = getattr(env, "num_envs", 1)
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(action)  # compile / load from cache
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(action)
+        if count == 1 and (terminated or truncated):
+            env.reset()
+    return steps * count / (time.perf_counter() - t0)
+
+
+def bench_env(steps: int = 5_000, num_envs: int = 0) -> dict:
     """Environment steps per second of ``tetherlift/Transport-v0`` on the paper's 4-UAV
-    mission (10 control steps per environment step, no correction), resets not timed."""
-    from tetherlift.env import TransportEnv
+    mission (10 control steps per environment step, no correction), resets not timed
+    (``env_steps_per_s``). With ``num_envs`` B, also the vector environment of B missions
+    (``vector_env_steps_per_s``, its ``steps`` / B calls counting B each) and Gymnasium's
+    ``AsyncVectorEnv`` over as many single environments as there are cores, one process
+    each (``async_env_steps_per_s``), all in this run: ``vector_over_async`` is their
+    ratio."""
+    import os
+
+    import gymnasium
+
+    from tetherlift.env import ENV_ID, TransportEnv
 
     env = TransportEnv("paper-sim-4uav")
-    env.reset(seed=0)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
-    for _ in range(50):
-        env.step(action)  # compile / load from cache
-    elapsed = 0.0
-    for _ in range(steps):
-        t0 = time.perf_counter()
-        _, _, terminated, truncated, _ = env.step(action)
-        elapsed += time.perf_counter() - t0
-        if terminated or truncated:
-            env.reset()
-    return {
+    row = {
         "bench": "env",
         "n_uavs": env.n,
         "control_steps_per_env_step": env.control_steps,
-        "env_steps_per_s": round(steps / elapsed),
-        "us_per_env_step": round(elapsed / steps * 1e6, 2),
+        "env_steps_per_s": round(_env_steps_per_s(env, steps)),
         "steps": steps,
+    }
+    row["us_per_env_step"] = round(1e6 / row["env_steps_per_s"], 2)
+    if num_envs < 1:
+        return row
+    vector = gymnasium.make_vec(
+        ENV_ID, num_envs, vectorization_mode="vector_entry_point", scenario="paper-sim-4uav"
+    )
+    calls = max(1, steps // num_envs)
+    vector_rate = _env_steps_per_s(vector, calls)
+    workers = min(num_envs, os.cpu_count() or 1)
+    processes = gymnasium.make_vec(
+        ENV_ID, workers, vectorization_mode="async", scenario="paper-sim-4uav"
+    )
+    async_rate = _env_steps_per_s(processes, max(1, steps // workers))
+    processes.close()
+    return {
+        **row,
+        "num_envs": num_envs,
+        "vector_env_steps_per_s": round(vector_rate),
+        "async_envs": workers,
+        "async_env_steps_per_s": round(async_rate),
+        "vector_over_async": round(vector_rate / async_rate, 2),
+        "vector_over_single": round(vector_rate / row["env_steps_per_s"], 2),
     }
 
 
@@ -353,12 +390,13 @@ def run(
     missions: int = 64,
     jobs: int = 2,
     parts: bool = False,
+    num_envs: int = 0,
 ) -> int:
     """Print one JSON line per size for ``target`` (a key of BENCHES, or ``env``: one line,
-    its own mission; ``campaign``: one line, ``missions`` on ``jobs`` workers). Returns the
-    exit code."""
+    its own mission, and the vector environment of ``num_envs``; ``campaign``: one line,
+    ``missions`` on ``jobs`` workers). Returns the exit code."""
     if target == "env":
-        print(json.dumps(bench_env(min(steps, 5_000))), flush=True)
+        print(json.dumps(bench_env(min(steps, 5_000), num_envs)), flush=True)
         return 0
     if target == "campaign":
         if missions < jobs or jobs < 1:

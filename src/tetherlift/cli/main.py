@@ -204,6 +204,13 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--parts", action="store_true", help="loop: also each box alone, per call (parts_us)"
     )
+    bench.add_argument(
+        "--num-envs",
+        type=int,
+        default=0,
+        help="env: also the vector environment of this many missions, and Gymnasium's "
+        "AsyncVectorEnv (one process per core)",
+    )
     return parser
 
 
@@ -332,6 +339,7 @@ def _dispatch(args) -> int:
             missions=args.missions,
             jobs=args.jobs,
             parts=args.parts,
+            num_envs=args.num_envs,
         )
     except ConfigError as err:
         print(f"tetherlift: error: {err}", file=sys.stderr)

@@ -2,8 +2,10 @@
 
 ``import tetherlift.env`` registers ``tetherlift/Transport-v0`` with Gymnasium
 (:class:`~tetherlift.env.transport.TransportEnv` in a ``TimeLimit`` of its scenario's
-duration, :func:`make_transport`); :class:`~tetherlift.env.parallel.TransportParallelEnv` is
-the PettingZoo form, one agent per UAV.
+duration, :func:`make_transport`) and its vector form
+(:class:`~tetherlift.env.vector.TransportVectorEnv`, ``gymnasium.make_vec(...,
+vectorization_mode="vector_entry_point")``); :class:`~tetherlift.env.parallel.
+TransportParallelEnv` is the PettingZoo form, one agent per UAV.
 """
 
 import gymnasium
@@ -11,6 +13,7 @@ from gymnasium.wrappers import TimeLimit
 
 from tetherlift.env.parallel import TransportParallelEnv
 from tetherlift.env.transport import TransportEnv
+from tetherlift.env.vector import TransportVectorEnv, make_transport_vector
 
 ENV_ID = "tetherlift/Transport-v0"
 
@@ -23,6 +26,17 @@ def make_transport(**options) -> TimeLimit:
 
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="tetherlift.env:make_transport")
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="tetherlift.env:make_transport",
+        vector_entry_point="tetherlift.env:make_transport_vector",
+    )
 
-__all__ = ["ENV_ID", "TransportEnv", "TransportParallelEnv", "make_transport"]
+__all__ = [
+    "ENV_ID",
+    "TransportEnv",
+    "TransportParallelEnv",
+    "TransportVectorEnv",
+    "make_transport",
+    "make_transport_vector",
+]

@@ -1,26 +1,68 @@
-"""What an environment step reads back, in one compiled call on bound arrays.
+"""What an environment step reads back and scores, in compiled calls on bound arrays.
 
 Computing the observation vector and the reward's terms with numpy costs more than the ten
 control steps of an environment step; :func:`readout` does it in one pass over the loop's own
 buffers, bound once (:func:`tetherlift.binding.bind`), so a call costs about a microsecond.
+:func:`score` turns the terms into rewards and episode ends for every row of an
+:class:`EpisodeRows` (one per environment: one for the single environment, B for the vector
+one), so both score with the same code.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from tetherlift.jit import kernel
 
-DISTANCE, SPREAD, CONTACTS, SPEED = 0, 1, 2, 3  # the entries of the terms array
+# the entries of a terms row
+DISTANCE, SPREAD, CONTACTS, SPEED, STEP, TIME = 0, 1, 2, 3, 4, 5
+TERMS = 6
+
+
+class EpisodeRows(NamedTuple):
+    """What each environment of a batch reads and scores, one row per environment."""
+
+    observation: np.ndarray  # (B, size) float64, the observation vectors
+    terms: np.ndarray  # (B, TERMS): distance m, spread, contacts, speed m/s, step, time s
+    previous: np.ndarray  # (B,) m, the centroid's distance to the target a step before
+    cruise_step: np.ndarray  # (B,) m, the planner's cruise speed times the step
+    end_step: np.ndarray  # (B,) int64, the control step the episode is truncated at
+    tolerance: np.ndarray  # (B,) m, the scenario's target tolerance
+    settle: np.ndarray  # (B,) m/s, the scenario's settle speed
+    max_offset: np.ndarray  # (B,) m/s^2, what an action of 1 asks
+    goal_step: np.ndarray  # (B,) int64, the control step the environment step ends at
+    status: np.ndarray  # (B,) int64, the loop's status after the step
+    reward: np.ndarray  # (B,)
+    progress: np.ndarray  # (B,), closer to the target by, in cruise steps
+    terminated: np.ndarray  # (B,) bool
+    truncated: np.ndarray  # (B,) bool
+
+
+def make_rows(count: int, size: int) -> EpisodeRows:
+    """:class:`EpisodeRows` for ``count`` environments of observations of ``size``."""
+    f = np.zeros
+    return EpisodeRows(
+        f((count, size)),
+        f((count, TERMS)),
+        *(f(count) for _ in range(2)),
+        f(count, dtype=np.int64),
+        *(f(count) for _ in range(3)),
+        f(count, dtype=np.int64),
+        f(count, dtype=np.int64),
+        *(f(count) for _ in range(2)),
+        *(f(count, dtype=np.bool_) for _ in range(2)),
+    )
 
 
 @kernel
 def read_env(obs, est, st, body_radius, vector, terms):
     """Fill ``vector`` (the observation of :mod:`tetherlift.env.transport`) and ``terms``:
     the centroid's distance to the target (m), the estimated tension spread, the contacts
-    of the tethered system (truth) and the centroid's speed (m/s)."""
+    of the tethered system (truth), the centroid's speed (m/s), the step and the time (s)."""
     n = obs.uav_pos.shape[0]
     m = obs.obstacle_center.shape[0]
     cx = cy = cz = vx = vy = vz = 0.0
@@ -67,6 +109,8 @@ def read_env(obs, est, st, body_radius, vector, terms):
     for j in range(m):
         contacts += st.payload_hits[j]
     terms[CONTACTS] = contacts
+    terms[STEP] = st.step[0]
+    terms[TIME] = st.time[0]
 
 
 @njit(cache=True)
@@ -74,6 +118,56 @@ def readout(bound) -> None:
     """:func:`read_env` on arguments bound by :func:`tetherlift.binding.bind`."""
     a = bound.args
     read_env(a[0], a[1], a[2], a[3], a[4], a[5])
+
+
+@njit(cache=True)
+def readout_all(bounds) -> None:
+    """:func:`readout` on each of ``bounds`` (a numba typed List)."""
+    for k in range(len(bounds)):
+        readout(bounds[k])
+
+
+@njit(cache=True)
+def score(bound, spread_weight, contact_penalty) -> None:
+    """Every row's reward and episode end (``bound``: an :class:`EpisodeRows`, bound), from
+    its terms and status (see :mod:`tetherlift.env.transport`): a status other than 0
+    (diverged) terminates with reward ``-contact_penalty``; else the progress in cruise steps
+    less the weighted spread and contacts, terminated when the centroid settled within the
+    tolerance, truncated at the end step."""
+    rows = bound.args
+    for k in range(rows.reward.shape[0]):
+        t = rows.terms[k]
+        if rows.status[k] != 0:
+            rows.reward[k] = -contact_penalty
+            rows.progress[k] = 0.0
+            rows.terminated[k] = True
+            rows.truncated[k] = False
+            continue
+        progress = (rows.previous[k] - t[DISTANCE]) / rows.cruise_step[k]
+        rows.previous[k] = t[DISTANCE]
+        rows.progress[k] = progress
+        rows.reward[k] = progress - spread_weight * t[SPREAD] - contact_penalty * t[CONTACTS]
+        reached = t[DISTANCE] <= rows.tolerance[k] and t[SPEED] <= rows.settle[k]
+        rows.terminated[k] = reached
+        rows.truncated[k] = t[STEP] >= rows.end_step[k] and not reached
+
+
+@njit(cache=True)
+def apply_actions(bound, offsets, actions, first, control_steps, skip, n_steps) -> None:
+    """Row ``first + j``'s correction from ``actions[j]`` (each (n, 3), into ``offsets[j]``,
+    a numba typed List of the planners' offsets), its goal step ``control_steps`` on (the
+    episode's end at most) and ``n_steps[j]`` to run there; none where ``skip[j]``
+    (``bound``: an :class:`EpisodeRows`, bound)."""
+    rows = bound.args
+    for j in range(len(offsets)):
+        if skip[j]:
+            n_steps[j] = 0
+            continue
+        k = first + j
+        set_offset(actions[j], offsets[j], rows.max_offset[k])
+        now = int(rows.terms[k, STEP])
+        rows.goal_step[k] = min(now + control_steps, rows.end_step[k])
+        n_steps[j] = rows.goal_step[k] - now
 
 
 @njit(cache=True)

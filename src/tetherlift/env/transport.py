@@ -40,11 +40,22 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from numba.typed import List
 
 from tetherlift.binding import bind
 from tetherlift.contracts import LoopStatus
 from tetherlift.env.corrected import CorrectedPlanner
-from tetherlift.env.readout import DISTANCE, readout, set_offset
+from tetherlift.env.readout import (
+    CONTACTS,
+    DISTANCE,
+    SPREAD,
+    TIME,
+    EpisodeRows,
+    apply_actions,
+    make_rows,
+    readout,
+    score,
+)
 from tetherlift.errors import ConfigError
 from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
@@ -53,6 +64,7 @@ from tetherlift.scenarios.phases import plan_start_s
 from tetherlift.vehicles import GRAVITY_M_S2
 
 NEVER = np.iinfo(np.int64).max // 2  # a log interval no run reaches
+NONE = np.zeros(1, dtype=np.bool_)  # no environment skipped
 
 
 class TransportEnv(gymnasium.Env):
@@ -103,6 +115,7 @@ class TransportEnv(gymnasium.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), dtype=np.float64)
         self.loop = None
         self._view = None
+        self.output_into(make_rows(1, size), 0)
         self.metadata = {
             **self.metadata,
             "render_fps": 1.0 / (self.scenario.dt * self.control_steps),
@@ -116,6 +129,12 @@ class TransportEnv(gymnasium.Env):
         dt = self.scenario.dt
         start = round(plan_start_s(self.scenario) / dt)
         return -(-(round(self.scenario.duration / dt) - start) // self.control_steps)
+
+    def output_into(self, rows: EpisodeRows, row: int) -> None:
+        """From the next :meth:`reset` on, read and score this environment in row ``row`` of
+        ``rows`` (a batch's, the vector environment's; by default a row of its own)."""
+        self._rows, self._row = rows, int(row)
+        self._scored = bind(rows)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -137,20 +156,26 @@ class TransportEnv(gymnasium.Env):
         else:  # nothing flown yet: the team's view is where it starts, at rest
             self.loop.signals.obs.uav_pos[:] = self.loop.base
         total = round(self.scenario.duration / dt)
-        self._end_step = total
-        self._advance = self.loop.bound(make_log(1, self.n, self.m), NEVER, total - start_step)
+        self.bound = self.loop.bound_arguments(make_log(1, self.n, self.m), total - start_step)
         limit = self.planner.gains.max_accel_m_s2
         self.max_offset = float(limit if self._max_offset is None else self._max_offset)
-        self._cruise_step = self.planner.gains.approach_speed_m_s * dt * self.control_steps
+        rows, k = self._rows, self._row
+        rows.max_offset[k] = self.max_offset
+        self._offsets = List([self.planner.offset])
+        rows.cruise_step[k] = self.planner.gains.approach_speed_m_s * dt * self.control_steps
+        rows.end_step[k] = total
+        self._steps = np.zeros(1, dtype=np.int64)
+        rows.tolerance[k] = self.scenario.target_tolerance
+        rows.settle[k] = self.scenario.settle_speed
         signals, st = self.loop.signals, self.loop.sim.live_state
         self._state = st
-        self._vector = np.zeros(self.observation_space.shape)
-        self._terms = np.zeros(4)
         radius = np.asarray(self.loop.sim.team.body_radius, dtype=float)
-        self._read = bind((signals.obs, signals.cable, st, radius, self._vector, self._terms))
-        readout(self._read)
-        self._previous = self._terms[DISTANCE]
-        return self._vector.copy(), {"time_s": float(st.time[0])}
+        self.read = bind(
+            (signals.obs, signals.cable, st, radius, rows.observation[k], rows.terms[k])
+        )
+        readout(self.read)
+        rows.previous[k] = rows.terms[k, DISTANCE]
+        return rows.observation[k].copy(), {"time_s": float(st.time[0])}
 
     def render(self):
         """The plan view now as an (H, W, 3) uint8 image (``render_mode="rgb_array"``), else
@@ -189,32 +214,58 @@ class TransportEnv(gymnasium.Env):
         figure.canvas.draw()
         return np.asarray(figure.canvas.buffer_rgba())[..., :3].copy()
 
+    def _advance(self, n_steps: int) -> int:
+        return self.loop.run_bound(self.bound, NEVER, n_steps)
+
     def step(self, action):
         if self.loop is None:
             raise RuntimeError("step before reset")
-        set_offset(np.ascontiguousarray(action), self.planner.offset, self.max_offset)
-        st = self._state
-        goal_step = min(int(st.step[0]) + self.control_steps, self._end_step)
-        status = self._advance(goal_step - int(st.step[0]))
+        return self.conclude(self._advance(self.apply(action)))
+
+    def apply(self, action) -> int:
+        """The first half of :meth:`step`: set the correction from ``action`` and return how
+        many control steps the environment step runs (for the vector environment, which runs
+        them for many environments in one call, then calls :meth:`conclude`)."""
+        actions = np.ascontiguousarray(action).reshape(1, self.n, 3)
+        steps, k = self._steps, self._row
+        apply_actions(self._scored, self._offsets, actions, k, self.control_steps, NONE, steps)
+        return int(steps[0])
+
+    def route_on(self, status: int) -> int:
+        """After the loop ran with ``status``: route and run on to the step's end while the
+        planner asks; returns the last status."""
         while status == LoopStatus.REPLAN:
             self.planner.replan(self.loop.signals.obs)
-            status = self._advance(goal_step - int(st.step[0]))
-        time_s = float(st.time[0])
-        readout(self._read)
-        if status not in (LoopStatus.OK, LoopStatus.REPLAN):
-            info = {"time_s": time_s, "diverged": f"loop status {int(status)} at t = {time_s} s"}
-            return self._vector.copy(), -self.contact_penalty, True, False, info
-        distance, spread, contacts, speed = self._terms.tolist()
-        progress = (self._previous - distance) / self._cruise_step
-        self._previous = distance
-        reward = progress - self.spread_weight * spread - self.contact_penalty * contacts
-        reached = distance <= self.scenario.target_tolerance and speed <= self.scenario.settle_speed
-        truncated = int(st.step[0]) >= self._end_step and not reached
-        info = {
-            "time_s": time_s,
-            "progress": progress,
-            "spread_est": spread,
-            "contacts": int(contacts),
-            "distance_m": distance,
-        }
-        return self._vector.copy(), float(reward), bool(reached), bool(truncated), info
+            status = self._advance(self._rows.goal_step[self._row] - int(self._state.step[0]))
+        return status
+
+    def conclude(self, status: int):
+        """The second half of :meth:`step`, after the loop ran with ``status``: route on
+        (:meth:`route_on`), read the observation and score it; returns ``(observation,
+        reward, terminated, truncated, info)``."""
+        rows, k = self._rows, self._row
+        rows.status[k] = self.route_on(status)
+        readout(self.read)
+        score(self._scored, self.spread_weight, self.contact_penalty)
+        return rows.observation[k].copy(), *self.outcome(k)
+
+    def outcome(self, k: int) -> tuple[float, bool, bool, dict]:
+        """Row ``k``'s reward, terminated, truncated and info, as scored."""
+        rows = self._rows
+        t = rows.terms[k].tolist()
+        if rows.status[k] != LoopStatus.OK:
+            info = {"time_s": t[TIME], "diverged": diverged_message(rows.status[k], t[TIME])}
+        else:
+            info = {
+                "time_s": t[TIME],
+                "progress": float(rows.progress[k]),
+                "spread_est": t[SPREAD],
+                "contacts": int(t[CONTACTS]),
+                "distance_m": t[DISTANCE],
+            }
+        return float(rows.reward[k]), bool(rows.terminated[k]), bool(rows.truncated[k]), info
+
+
+def diverged_message(status: int, time_s: float) -> str:
+    """What ``info["diverged"]`` says: the loop's status and when."""
+    return f"loop status {int(status)} at t = {float(time_s)} s"

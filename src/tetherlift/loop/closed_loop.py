@@ -224,8 +224,7 @@ class ClosedLoop:
         if compiled is None:
             compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
         self.compiled = bool(compiled)
-        runners = loop_runner(self.planner.step, self.controller.step, self.compiled)
-        self._run_steps, self._run_bound, self._run_part = runners
+        self._runner = loop_runner(self.planner.step, self.controller.step, self.compiled)
 
     def _profile(self, n_steps: int) -> np.ndarray:
         """The scripted profile covering steps 0..n_steps, computed once and extended only
@@ -342,7 +341,7 @@ class ClosedLoop:
     def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         end_step = int(self.sim.live_state.step[0]) + n_steps
         try:
-            return self._run_steps(*self._arguments(end_step, log), log_every, n_steps)
+            return self._runner.run_steps(*self._arguments(end_step, log), log_every, n_steps)
         except NumbaError as err:
             lines = [x.strip() for x in str(err).splitlines() if x.strip()]
             reasons = [x for x in lines if not x.startswith(("Failed in", "During:", "File "))]
@@ -352,17 +351,36 @@ class ClosedLoop:
                 f"{first} (a compiled step must not allocate arrays; see tetherlift.plugins)"
             ) from None
 
-    def bound(self, log: LogArrays, log_every: int, horizon_steps: int):
-        """A function ``advance(n_steps) -> status`` that runs steps on arguments bound once
-        (:mod:`tetherlift.loop.bound`), for callers that run many short batches (a learning
-        environment); the scripted reference must cover ``horizon_steps`` steps from now.
-        It neither routes nor raises: the caller reads the status (the compiled loop only)."""
-        if self._run_bound is None:
+    def bound_arguments(self, log: LogArrays, horizon_steps: int):
+        """The loop's arguments bound once (:func:`tetherlift.binding.bind`), for callers
+        that run many short batches; the scripted reference must cover ``horizon_steps``
+        steps from now (the compiled loop only)."""
+        if self._runner.run_bound is None:
             raise ConfigError("bound: needs the compiled loop (compiled=True)")
         end_step = int(self.sim.live_state.step[0]) + horizon_steps
-        args = bind(self._arguments(end_step, log))
-        run_bound = self._run_bound
+        return bind(self._arguments(end_step, log))
+
+    def bound(self, log: LogArrays, log_every: int, horizon_steps: int):
+        """A function ``advance(n_steps) -> status`` that runs steps on arguments bound once
+        (:meth:`bound_arguments`), for a learning environment's short batches. It neither
+        routes nor raises: the caller reads the status."""
+        args = self.bound_arguments(log, horizon_steps)
+        run_bound = self._runner.run_bound
         return lambda n_steps: run_bound(args, log_every, n_steps)
+
+    @property
+    def run_bound(self):
+        """``run_bound(bound, log_every, n_steps) -> status``: this loop's steps on arguments
+        from :meth:`bound_arguments` (None for the loop in Python)."""
+        return self._runner.run_bound
+
+    @property
+    def run_batch(self):
+        """``run_batch(bounds, log_every, n_steps, status)``: many loops that fly this loop's
+        plug-ins, each from its :meth:`bound_arguments` (a numba typed List of one type),
+        ``n_steps[k]`` (int64) steps for loop k, in parallel over numba's threads;
+        ``status[k]`` (int64) is loop k's status (None for the loop in Python)."""
+        return self._runner.run_batch
 
     def part(self, name: str, horizon_steps: int):
         """A function ``call(n_steps) -> status`` that calls one box of the loop alone
@@ -370,12 +388,9 @@ class ClosedLoop:
         loop's buffers as they are, for timing it (``tetherlift bench loop --parts``); the
         boxes change their own state, the simulator's advances the truth (the compiled loop
         only)."""
-        if self._run_part is None:
-            raise ConfigError("part: needs the compiled loop (compiled=True)")
         index = PARTS.index(name)
-        end_step = int(self.sim.live_state.step[0]) + horizon_steps
-        args = bind(self._arguments(end_step, make_log(1, self.sim.n, len(self.sim.obstacles))))
-        run_part = self._run_part
+        args = self.bound_arguments(make_log(1, self.sim.n, len(self.sim.obstacles)), horizon_steps)
+        run_part = self._runner.run_part_bound
         return lambda n_steps: run_part(args, index, n_steps)
 
     def compile(self) -> float:

@@ -3,11 +3,11 @@
 Every kernel that draws (both kinds of sensor, the wind's gusts) draws from a stream of its
 owner, never from numba's global generator: that one costs about 20 ns a call, and its state
 is one per thread, shared by every simulator the thread steps, so two missions stepped in one
-process (or on one thread of a batch) would draw each other's numbers. A stream here is two small arrays of its
-owner (a named tuple with ``rng``, (1,) uint64, the xorshift64* state, and
-``spare_normal``, (2,), whether a second Box-Muller normal is kept and its value): about
-2 ns a uniform and 20 ns a normal, and each owner draws from its own stream, so runs with
-the same seed are identical whatever else draws.
+process (or on one thread of a batch) would draw each other's numbers. A stream here is
+two small arrays of its owner (a named tuple with ``rng``, (1,) uint64, the xorshift64*
+state, and ``spare_normal``, (2,), whether a second Box-Muller normal is kept and its
+value): about 2 ns a uniform and 20 ns a normal, and each owner draws from its own stream,
+so runs with the same seed are identical whatever else draws.
 """
 
 import math
