@@ -73,6 +73,9 @@ def test_the_pettingzoo_env_passes_the_parallel_api_test():
     env = TransportParallelEnv("paper-experiment-3uav")
     parallel_api_test(env, num_cycles=100)
     assert env.possible_agents == ["uav_1", "uav_2", "uav_3"]  # numbered as the file numbers
+    generated = TransportParallelEnv()  # a generated mission each reset
+    parallel_api_test(generated, num_cycles=30)
+    assert len(generated.possible_agents) == 4
 
 
 def test_with_no_correction_the_env_flies_exactly_the_planners_flight():
@@ -119,3 +122,28 @@ def test_actions_are_clipped_to_the_box_and_a_nan_action_ends_the_episode():
     bad[1, 2] = np.nan
     _, _, terminated, _, info = clipped.step(bad)
     assert terminated and "diverged" in info
+
+
+def test_without_a_scenario_each_seed_draws_its_mission_and_the_same_seed_the_same():
+    env = TransportEnv(max_obstacles=8)
+    check_env(env)
+    first, _ = env.reset(seed=11)
+    mission = env.mission
+    again, _ = env.reset(seed=11)
+    assert env.mission == mission and np.array_equal(first, again)
+    other, _ = env.reset(seed=12)
+    assert env.mission.uavs != mission.uavs and not np.allclose(other, first)
+    assert env.observation_space.contains(other)
+    # a cup: five cylinders or more, each in its slot; the slots past them are zeros
+    obs, _ = env.reset(seed=3, options={"layout": "cup", "team_class": "heavy"})
+    m = len(env.mission.obstacles)
+    assert m >= 5 and env.mission.uavs != mission.uavs
+    radii = obs[9 * 4 + 4 * 8 :]
+    np.testing.assert_array_equal(radii[:m], [o.radius for o in env.mission.obstacles])
+    assert np.all(radii[m:] == 0.0) and np.all(obs[9 * 4 + 2 * m : 9 * 4 + 16] == 0.0)
+    with pytest.raises(ConfigError, match="layout"):
+        env.reset(seed=0, options={"layout": "maze"})
+    with pytest.raises(ConfigError, match="uav_count"):
+        TransportEnv(fault="rotor_loss")
+    with pytest.raises(ConfigError, match="only without a scenario"):
+        TransportEnv("paper-sim-4uav", layout="cup")

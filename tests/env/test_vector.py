@@ -71,3 +71,20 @@ def test_seeds_and_bad_arguments():
         TransportVectorEnv(0, scenario=scenario)
     with pytest.raises(RuntimeError, match="before reset"):
         TransportVectorEnv(1, scenario=scenario).step(np.zeros((1, 3, 3), np.float32))
+
+
+def test_generated_missions_batch_as_they_fly_alone():
+    ours = TransportVectorEnv(3, fault="wind")  # lab sensors, gusts: every draw counts
+    theirs = gymnasium.vector.SyncVectorEnv([lambda: TransportEnv(fault="wind")] * 3)
+    a, _ = ours.reset(seed=2)
+    b, _ = theirs.reset(seed=2)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    missions = [env.mission for env in ours.envs]
+    assert missions == [env.mission for env in theirs.envs]
+    assert len({m.name for m in missions}) == 3  # each seed its own mission
+    actions = np.random.default_rng(1).uniform(-1, 1, (20, *ours.action_space.shape))
+    for k in range(20):
+        step_a = ours.step(actions[k].astype(np.float32))
+        step_b = theirs.step(actions[k].astype(np.float32))
+        for x, y in zip(step_a[:4], step_b[:4], strict=True):
+            np.testing.assert_allclose(x, y, rtol=0, atol=1e-9, err_msg=f"step {k}")

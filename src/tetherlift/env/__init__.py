@@ -18,10 +18,13 @@ from tetherlift.env.vector import TransportVectorEnv, make_transport_vector
 ENV_ID = "tetherlift/Transport-v0"
 
 
-def make_transport(**options) -> TimeLimit:
+def make_transport(**options) -> TimeLimit | TransportEnv:
     """The registered environment: a :class:`TransportEnv` of these options, limited to its
-    scenario's duration (``episode_steps``)."""
+    scenario's duration (``episode_steps``); without a scenario, each generated mission
+    truncates itself at its own duration (they differ), with no ``TimeLimit``."""
     env = TransportEnv(**options)
+    if env.scenario is None:
+        return env
     return TimeLimit(env, max_episode_steps=env.episode_steps)
 
 

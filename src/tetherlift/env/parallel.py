@@ -25,7 +25,7 @@ class TransportParallelEnv(ParallelEnv):
 
     metadata = {"render_modes": [], "name": "tetherlift_transport_v0"}  # noqa: RUF012
 
-    def __init__(self, scenario="paper-sim-4uav", **options):
+    def __init__(self, scenario=None, **options):
         self.team = TransportEnv(scenario, **options)
         n, m = self.team.n, self.team.m
         self.possible_agents = [f"uav_{i + 1}" for i in range(n)]

@@ -60,7 +60,9 @@ def make_rows(count: int, size: int) -> EpisodeRows:
 
 @kernel
 def read_env(obs, est, st, body_radius, vector, terms):
-    """Fill ``vector`` (the observation of :mod:`tetherlift.env.transport`) and ``terms``:
+    """Fill ``vector`` (the observation of :mod:`tetherlift.env.transport`, with as many
+    cylinder slots as it has room for, those past the mission's cylinders zeros) and
+    ``terms``:
     the centroid's distance to the target (m), the estimated tension spread, the contacts
     of the tethered system (truth), the centroid's speed (m/s), the step and the time (s)."""
     n = obs.uav_pos.shape[0]
@@ -80,12 +82,14 @@ def read_env(obs, est, st, body_radius, vector, terms):
             vector[6 * n + k] = est.tension[i, a]
             k += 1
     base = 9 * n
-    for j in range(m):
-        vector[base + 2 * j] = obs.obstacle_center[j, 0] - cx
-        vector[base + 2 * j + 1] = obs.obstacle_center[j, 1] - cy
-        vector[base + 2 * m + 2 * j] = obs.obstacle_velocity[j, 0]
-        vector[base + 2 * m + 2 * j + 1] = obs.obstacle_velocity[j, 1]
-        vector[base + 4 * m + j] = obs.obstacle_radius[j]
+    slots = (vector.shape[0] - base) // 5  # m or more: the slots past m are zeros
+    for j in range(slots):
+        seen = j < m
+        vector[base + 2 * j] = obs.obstacle_center[j, 0] - cx if seen else 0.0
+        vector[base + 2 * j + 1] = obs.obstacle_center[j, 1] - cy if seen else 0.0
+        vector[base + 2 * slots + 2 * j] = obs.obstacle_velocity[j, 0] if seen else 0.0
+        vector[base + 2 * slots + 2 * j + 1] = obs.obstacle_velocity[j, 1] if seen else 0.0
+        vector[base + 4 * slots + j] = obs.obstacle_radius[j] if seen else 0.0
     dx, dy, dz = cx - obs.target[0], cy - obs.target[1], cz - obs.target[2]
     terms[DISTANCE] = math.sqrt(dx * dx + dy * dy + dz * dz)
     terms[SPEED] = math.sqrt(vx * vx + vy * vy + vz * vz)

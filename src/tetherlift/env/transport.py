@@ -1,5 +1,10 @@
 """``tetherlift/Transport-v0``: a Gymnasium environment over the compiled closed loop.
 
+Made with a scenario, it flies that mission every episode; made without one, each ``reset``
+draws a mission from the generator (:func:`~tetherlift.scenarios.generate.random_scenario`:
+team class, layout and fault drawn, or chosen at ``make`` or in ``reset``'s ``options``),
+the same mission for the same seed.
+
 One environment step is ``control_steps`` control steps (10 ms by default) of the full loop:
 truth simulator, motion capture, the paper's planner, the flight stack. The agent corrects the
 planner: its action scales, per UAV, an offset of the desired acceleration
@@ -11,8 +16,9 @@ acceleration limit), world frame, held over the environment step.
 Observation: what the team knows, as one float64 vector (world frame, SI units), in order:
 each UAV's position relative to the target (n x 3, m), its velocity (n x 3, m/s), its
 estimated cable tension T^_i (n x 3, N); each cylinder's centre relative to the UAVs' centroid
-(m x 2, m), its velocity (m x 2, m/s) and radius (m, m). Nothing of the payload or the cables
-but the estimates.
+(m x 2, m), its velocity (m x 2, m/s) and radius (m, m), for m cylinder slots (a scenario's
+cylinders, or ``max_obstacles`` for generated missions, the slots past a mission's cylinders
+zeros). Nothing of the payload or the cables but the estimates.
 
 Reward per step (documented, each term reported in ``info``):
 
@@ -30,9 +36,10 @@ they are truncated at the scenario's duration. ``reset`` rebuilds the mission an
 scripted part (take-off and hold) before the first step; its observation is the team's view
 then (where it starts, with nothing flown), and the first reward's progress is measured
 from it.
-``reset(seed=...)`` seeds the mission's sensor noise and wind gusts (the scenario's
-``sensors.seed``, drawn from the environment's generator): the same seed flies the same
-noise, another seed other noise; a scenario with neither flies the same whatever the seed.
+``reset(seed=...)`` seeds the mission drawn (without a scenario) and its sensor noise and
+wind gusts (the mission's ``sensors.seed``, drawn from the environment's generator): the same
+seed flies the same, another seed another mission and other noise; a scenario with neither
+noise nor gusts flies the same whatever the seed.
 """
 
 from __future__ import annotations
@@ -59,6 +66,7 @@ from tetherlift.env.readout import (
 from tetherlift.errors import ConfigError
 from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
+from tetherlift.scenarios.generate import random_scenario
 from tetherlift.scenarios.mission import build_loop
 from tetherlift.scenarios.phases import plan_start_s
 from tetherlift.vehicles import GRAVITY_M_S2
@@ -73,7 +81,17 @@ class TransportEnv(gymnasium.Env):
     Parameters
     ----------
     scenario : a :class:`~tetherlift.scenarios.config.Scenario`, a scenario file or a
-        built-in name (its planner must be ``tension-balance``).
+        built-in name (its planner must be ``tension-balance``); or None: each
+        :meth:`reset` draws a mission from the generator
+        (:func:`~tetherlift.scenarios.generate.random_scenario`), the same one for the same
+        seed.
+    team_class, layout, fault : the generator's choices (None: drawn with the mission, as
+        the generator does; ``fault`` default none); :meth:`reset`'s ``options`` may
+        override each for one episode. Only without a scenario (a scenario's environment
+        ignores ``options``).
+    uav_count : the generated teams' size (default 4): the spaces have a fixed size.
+    max_obstacles : the cylinder slots of a generated mission's observation (default 8, the
+        generator's most); slots past the mission's cylinders are zeros (radius 0).
     control_steps : control steps per environment step (10: 10 ms at 1 kHz).
     max_offset_m_s2 : the largest acceleration offset an action asks (default: the
         planner's acceleration limit).
@@ -86,29 +104,41 @@ class TransportEnv(gymnasium.Env):
 
     def __init__(
         self,
-        scenario: Scenario | str = "paper-sim-4uav",
+        scenario: Scenario | str | None = None,
         control_steps: int = 10,
         max_offset_m_s2: float | None = None,
         spread_weight: float = 1.0,
         contact_penalty: float = 10.0,
         render_mode: str | None = None,
+        team_class: str | None = None,
+        layout: str | None = None,
+        fault: str = "none",
+        uav_count: int = 4,
+        max_obstacles: int = 8,
     ):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode: rgb_array or None, got {render_mode!r}")
         self.render_mode = render_mode
-        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        if self.scenario.planner.kind != "tension-balance":
-            raise ConfigError(
-                f"planner.kind: the environment corrects the tension-balance planner, got "
-                f"{self.scenario.planner.kind!r}"
-            )
+        self.draws = {"team_class": team_class, "layout": layout, "fault": fault}
+        self.uav_count = int(uav_count)
+        if scenario is None:
+            self.scenario = None
+            self.mission = self._draw(0, {})  # the generator's step and team size
+            slots = int(max_obstacles)
+        else:
+            if (team_class, layout, fault) != (None, None, "none"):
+                raise ConfigError("team_class, layout, fault: only without a scenario")
+            self.scenario = load_scenario(scenario) if isinstance(scenario, str) else scenario
+            _check_planner(self.scenario)
+            self.mission = self.scenario
+            slots = len(self.scenario.obstacles)
         if int(control_steps) < 1:
             raise ConfigError(f"control_steps: must be >= 1, got {control_steps}")
         self.control_steps = int(control_steps)
         self.spread_weight = float(spread_weight)
         self.contact_penalty = float(contact_penalty)
-        self.n = len(self.scenario.uavs)
-        self.m = len(self.scenario.obstacles)
+        self.n = len(self.mission.uavs)
+        self.m = slots  # cylinder slots in the observation
         self._max_offset = max_offset_m_s2
         self.action_space = spaces.Box(-1.0, 1.0, (self.n, 3), dtype=np.float32)
         size = 9 * self.n + 5 * self.m
@@ -118,17 +148,32 @@ class TransportEnv(gymnasium.Env):
         self.output_into(make_rows(1, size), 0)
         self.metadata = {
             **self.metadata,
-            "render_fps": 1.0 / (self.scenario.dt * self.control_steps),
+            "render_fps": 1.0 / (self.mission.dt * self.control_steps),
         }
+
+    def _draw(self, seed: int, options: dict) -> Scenario:
+        """The generator's mission for ``seed`` with the environment's draws, ``options``'
+        ``team_class``, ``layout`` and ``fault`` overriding them (other keys are not the
+        environment's: ignored, as Gymnasium's environments ignore options they do not
+        use)."""
+        draws = {**self.draws, **{k: v for k, v in options.items() if k in self.draws}}
+        mission = random_scenario(seed, uav_count=self.uav_count, **draws)
+        _check_planner(mission)
+        if len(mission.uavs) != self.uav_count:
+            raise ConfigError(
+                f"uav_count: fault {draws['fault']!r} needs {len(mission.uavs)} UAVs or more, "
+                f"got {self.uav_count}"
+            )
+        return mission
 
     @property
     def episode_steps(self) -> int:
-        """The most environment steps an episode has: the scenario's duration after the
+        """The most environment steps an episode of this mission has: its duration after the
         scripted part, in steps of ``control_steps`` (the registered environment's
-        ``TimeLimit``)."""
-        dt = self.scenario.dt
-        start = round(plan_start_s(self.scenario) / dt)
-        return -(-(round(self.scenario.duration / dt) - start) // self.control_steps)
+        ``TimeLimit`` for a scenario; a generated mission truncates itself at its own)."""
+        dt = self.mission.dt
+        start = round(plan_start_s(self.mission) / dt)
+        return -(-(round(self.mission.duration / dt) - start) // self.control_steps)
 
     def output_into(self, rows: EpisodeRows, row: int) -> None:
         """From the next :meth:`reset` on, read and score this environment in row ``row`` of
@@ -139,10 +184,18 @@ class TransportEnv(gymnasium.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         self.planner = None
-        sensors = self.scenario.sensors.model_copy(
+        if self.scenario is None:
+            self.mission = self._draw(int(self.np_random.integers(0, 2**31)), options or {})
+            self._view = None  # another mission, another plan view
+            if len(self.mission.obstacles) > self.m:
+                raise ConfigError(
+                    f"max_obstacles: the mission has {len(self.mission.obstacles)} cylinders, "
+                    f"more than the observation's {self.m} slots"
+                )
+        sensors = self.mission.sensors.model_copy(
             update={"seed": int(self.np_random.integers(0, 2**32))}
         )
-        scenario = self.scenario.model_copy(update={"sensors": sensors})
+        scenario = self.mission.model_copy(update={"sensors": sensors})
 
         def wrap(planner):
             self.planner = CorrectedPlanner(planner)
@@ -150,12 +203,12 @@ class TransportEnv(gymnasium.Env):
 
         self.loop = build_loop(scenario, wrap_planner=wrap)
         start_step = self.loop.plan_start_step
-        dt = self.scenario.dt
+        dt = self.mission.dt
         if start_step > 0:
             self.loop.run(start_step * dt, log_every=NEVER)
         else:  # nothing flown yet: the team's view is where it starts, at rest
             self.loop.signals.obs.uav_pos[:] = self.loop.base
-        total = round(self.scenario.duration / dt)
+        total = round(self.mission.duration / dt)
         self.bound = self.loop.bound_arguments(make_log(1, self.n, self.m), total - start_step)
         limit = self.planner.gains.max_accel_m_s2
         self.max_offset = float(limit if self._max_offset is None else self._max_offset)
@@ -165,8 +218,8 @@ class TransportEnv(gymnasium.Env):
         rows.cruise_step[k] = self.planner.gains.approach_speed_m_s * dt * self.control_steps
         rows.end_step[k] = total
         self._steps = np.zeros(1, dtype=np.int64)
-        rows.tolerance[k] = self.scenario.target_tolerance
-        rows.settle[k] = self.scenario.settle_speed
+        rows.tolerance[k] = self.mission.target_tolerance
+        rows.settle[k] = self.mission.settle_speed
         signals, st = self.loop.signals, self.loop.sim.live_state
         self._state = st
         radius = np.asarray(self.loop.sim.team.body_radius, dtype=float)
@@ -189,7 +242,7 @@ class TransportEnv(gymnasium.Env):
 
         st = self._state
         if self._view is None:
-            sc = self.scenario
+            sc = self.mission
             points = [*np.asarray(sc.uavs)[:, :2], np.asarray(sc.goal)[:2]]
             points += [np.asarray(w)[:2] for w in sc.waypoints]
             points += [st.obstacle_center[k] for k in range(self.m)]
@@ -269,3 +322,11 @@ class TransportEnv(gymnasium.Env):
 def diverged_message(status: int, time_s: float) -> str:
     """What ``info["diverged"]`` says: the loop's status and when."""
     return f"loop status {int(status)} at t = {float(time_s)} s"
+
+
+def _check_planner(scenario: Scenario) -> None:
+    if scenario.planner.kind != "tension-balance":
+        raise ConfigError(
+            f"planner.kind: the environment corrects the tension-balance planner, got "
+            f"{scenario.planner.kind!r}"
+        )
