@@ -1,5 +1,6 @@
 """Every file of examples/ runs as a user would run it, and says what it promises."""
 
+import json
 import re
 import subprocess
 import sys
@@ -13,6 +14,11 @@ EXPECTED = {  # what each script prints when it works
     "simulator_alone.py": "the cables lift",
     "sweep.py": "c = 0.7: arrived",
     "gym_env.py": "200 random steps",
+    "train_correction.py": "held-out return: planner alone",
+}
+ARGUMENTS = {  # the suite's budget: what a script would take minutes for, in seconds
+    "train_correction.py": ["--generations", "1", "--popsize", "2", "--train", "1"]
+    + ["--held-out", "1"],
 }
 
 
@@ -24,7 +30,7 @@ def test_every_example_is_covered():
 @pytest.mark.parametrize("script", sorted(EXPECTED))
 def test_example_runs(script, tmp_path):
     done = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), str(tmp_path / "out")],
+        [sys.executable, str(EXAMPLES / script), *ARGUMENTS.get(script, []), str(tmp_path / "out")],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -32,6 +38,23 @@ def test_example_runs(script, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert EXPECTED[script] in done.stdout
+
+
+def test_the_training_example_flies_the_planner_alone_with_no_correction(tmp_path):
+    """With no generation the policy is all zeros: its return is the planner's, exactly
+    (the correction adds nothing when its numbers are zero)."""
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / "train_correction.py"), "--generations", "0"]
+        + ["--train", "1", "--held-out", "2"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    figures = json.loads(done.stdout.splitlines()[0])
+    assert figures["params_route_tension_damping"] == [0.0, 0.0, 0.0]
+    assert figures["planner_alone_returns"] == figures["with_correction_returns"]
+    assert figures["held_out_seeds"] == [1000, 1001]
 
 
 def test_simulator_example_carries_the_payload(tmp_path):

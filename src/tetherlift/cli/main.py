@@ -6,6 +6,7 @@ Exit codes: 0 done, 2 bad input (one message naming the field), 3 the simulation
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 
@@ -214,9 +215,21 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_compile_notices() -> None:
+    """Print the ``tetherlift.compile`` logger's notices (a slow first compilation) on
+    stderr, once per process."""
+    notices = logging.getLogger("tetherlift.compile")
+    if not notices.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("tetherlift: %(message)s"))
+        notices.addHandler(handler)
+        notices.setLevel(logging.INFO)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = _parser().parse_args(argv)
+    _show_compile_notices()
     if not getattr(args, "allow_code", False):
         return _dispatch(args)
     from tetherlift.scenarios.plugin_code import ALLOW_CODE_ENV

@@ -33,8 +33,9 @@ from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
+from tetherlift.jit import compile_notice
 from tetherlift.loop.bound import LoopArguments
-from tetherlift.loop.compiled import PARTS, is_compiled, loop_runner
+from tetherlift.loop.compiled import PARTS, cache_dir, is_compiled, loop_runner
 from tetherlift.observation import Observation
 from tetherlift.plan.scripted import (
     FormationTransition,
@@ -51,6 +52,8 @@ from tetherlift.validation import as_array
 
 PlannerChoice = Callable[[PlannerContext], object] | None
 ControllerChoice = Callable[[ControllerContext], object] | None
+
+_RUN_BEFORE: set = set()  # the loop runners this process has run (compiled or loaded) once
 
 
 def _build_planner(planner: PlannerChoice, context: PlannerContext):
@@ -340,8 +343,14 @@ class ClosedLoop:
 
     def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         end_step = int(self.sim.live_state.step[0]) + n_steps
+        args = self._arguments(end_step, log)
         try:
-            return self._runner.run_steps(*self._arguments(end_step, log), log_every, n_steps)
+            if self._runner in _RUN_BEFORE:
+                return self._runner.run_steps(*args, log_every, n_steps)
+            with compile_notice("the closed loop", cache_dir() / "compile_seconds"):
+                status = self._runner.run_steps(*args, log_every, n_steps)
+            _RUN_BEFORE.add(self._runner)
+            return status
         except NumbaError as err:
             lines = [x.strip() for x in str(err).splitlines() if x.strip()]
             reasons = [x for x in lines if not x.startswith(("Failed in", "During:", "File "))]

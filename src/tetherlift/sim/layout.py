@@ -9,6 +9,7 @@ Three named tuples of arrays, each field documented with its shape, unit and fra
 All vectors are in the inertial world frame (z up) unless a field says otherwise.
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -166,37 +167,64 @@ def make_workspace(n: int) -> Workspace:
     )
 
 
-def make_state(n: int, m: int) -> StateArrays:
-    """Allocate a zeroed state for n UAVs and m obstacles (identity attitudes)."""
-    f = np.zeros
-    quat = f((n, 4))
-    quat[:, 0] = 1.0
-    return StateArrays(
-        time=f(1),
-        step=np.zeros(1, dtype=np.int64),
-        uav_pos=f((n, 3)),
-        uav_vel=f((n, 3)),
-        euler=f((n, 3)),
-        euler_rate=f((n, 3)),
-        quat=quat,
-        body_rate=f((n, 3)),
-        rotation=np.tile(np.eye(3), (n, 1, 1)),
-        payload_pos=f(3),
-        payload_vel=f(3),
-        tension=f((n, 3)),
-        taut=np.zeros(n, dtype=np.bool_),
-        impulse=f(n),
-        slack_to_taut=np.zeros(1, dtype=np.int64),
-        uav_on_ground=np.zeros(n, dtype=np.bool_),
-        payload_contact=np.zeros(1, dtype=np.int64),
-        thrust_applied=f(n),
-        torque_applied=f((n, 3)),
-        obstacle_center=f((m, 2)),
-        uav_clearance=f((n, m)),
-        cable_hits=np.zeros((n, m), dtype=np.bool_),
-        payload_hits=np.zeros(m, dtype=np.bool_),
-        wind=f(3),
-        cable_cut=np.zeros(n, dtype=np.bool_),
-        rng=np.ones(1, dtype=np.uint64),
-        spare_normal=f(2),
-    )
+def state_shapes(n: int, m: int) -> dict[str, tuple[tuple[int, ...], type]]:
+    """Each :class:`StateArrays` field's shape and dtype, for n UAVs and m obstacles."""
+    f, i, b = np.float64, np.int64, np.bool_
+    return {
+        "time": ((1,), f),
+        "step": ((1,), i),
+        "uav_pos": ((n, 3), f),
+        "uav_vel": ((n, 3), f),
+        "euler": ((n, 3), f),
+        "euler_rate": ((n, 3), f),
+        "quat": ((n, 4), f),
+        "body_rate": ((n, 3), f),
+        "rotation": ((n, 3, 3), f),
+        "payload_pos": ((3,), f),
+        "payload_vel": ((3,), f),
+        "tension": ((n, 3), f),
+        "taut": ((n,), b),
+        "impulse": ((n,), f),
+        "slack_to_taut": ((1,), i),
+        "uav_on_ground": ((n,), b),
+        "payload_contact": ((1,), i),
+        "thrust_applied": ((n,), f),
+        "torque_applied": ((n, 3), f),
+        "obstacle_center": ((m, 2), f),
+        "uav_clearance": ((n, m), f),
+        "cable_hits": ((n, m), b),
+        "payload_hits": ((m,), b),
+        "wind": ((3,), f),
+        "cable_cut": ((n,), b),
+        "rng": ((1,), np.uint64),
+        "spare_normal": ((2,), f),
+    }
+
+
+class StateLayout(NamedTuple):
+    """Where each :class:`StateArrays` field lies: every field of one dtype is a view into
+    one flat buffer of that dtype, so a copy of the state is a copy of a few buffers."""
+
+    buffers: tuple  # the flat buffers, one per dtype
+    places: dict  # field -> (buffer index, start, shape)
+
+
+def make_state(n: int, m: int) -> tuple[StateArrays, StateLayout]:
+    """Allocate a zeroed state for n UAVs and m obstacles (identity attitudes) and its
+    layout."""
+    shapes = state_shapes(n, m)
+    dtypes = list(dict.fromkeys(dtype for _, dtype in shapes.values()))
+    sizes = dict.fromkeys(dtypes, 0)
+    places = {}
+    for name, (shape, dtype) in shapes.items():
+        places[name] = (dtypes.index(dtype), sizes[dtype], shape)
+        sizes[dtype] += math.prod(shape)
+    buffers = tuple(np.zeros(sizes[dtype], dtype=dtype) for dtype in dtypes)
+    arrays = {
+        name: buffers[k][start : start + math.prod(shape)].reshape(shape)
+        for name, (k, start, shape) in places.items()
+    }
+    arrays["quat"][:, 0] = 1.0
+    arrays["rotation"][:] = np.eye(3)
+    arrays["rng"][0] = 1
+    return StateArrays(**arrays), StateLayout(buffers, places)

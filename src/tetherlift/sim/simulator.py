@@ -145,7 +145,7 @@ class Simulator:
                         f"{ground.height} m"
                     )
         self.model = self._pack_model(dt)
-        self._state = make_state(n, len(self.obstacles))
+        self._state, self._layout = make_state(n, len(self.obstacles))
         self._ws = make_workspace(n)
         self._bind()
         st = self._state
@@ -265,7 +265,7 @@ class Simulator:
     @property
     def state(self) -> TrueState:
         """A snapshot of the current true state."""
-        return TrueState.snapshot(self._state)
+        return TrueState.snapshot(self._state, self._layout)
 
     @property
     def arrays(self) -> tuple[ModelArrays, StateArrays]:
@@ -420,4 +420,4 @@ class Simulator:
             ws.payload_push[:] = 0.0
             ws.accel_held[:] = 0.0
         self.check_status(status)
-        return TrueState.snapshot(self._state)
+        return TrueState.snapshot(self._state, self._layout)

@@ -1,13 +1,18 @@
-"""The true state a step returns: a snapshot, safe to keep."""
+"""The true state a step returns: a snapshot, safe to keep.
+
+A snapshot copies the simulator's few state buffers (every field of one dtype lies in one,
+:class:`~tetherlift.sim.layout.StateLayout`) and makes a field's array, a view into its copy,
+when it is first read: a step from Python costs microseconds, not one copy and one array per
+field.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
 from enum import IntEnum
 
 import numpy as np
 
-from tetherlift.sim.layout import StateArrays
+from tetherlift.sim.layout import StateArrays, StateLayout
 
 
 class PayloadContact(IntEnum):
@@ -18,7 +23,6 @@ class PayloadContact(IntEnum):
     STICKING = 2
 
 
-@dataclass(frozen=True)
 class TrueState:
     """Everything the simulator knows after a step. World frame (z up), SI units.
 
@@ -54,43 +58,63 @@ class TrueState:
     cable_cut : (n,) bool, the cable has snapped or been released
     """
 
-    time: float
-    step: int
-    uav_pos: np.ndarray
-    uav_vel: np.ndarray
-    euler: np.ndarray
-    euler_rate: np.ndarray
-    quat: np.ndarray
-    body_rate: np.ndarray
-    rotation: np.ndarray
-    payload_pos: np.ndarray
-    payload_vel: np.ndarray
-    tension: np.ndarray
-    taut: np.ndarray
-    impulse: np.ndarray
-    slack_to_taut: int
-    uav_on_ground: np.ndarray
-    payload_contact: PayloadContact
-    thrust_applied: np.ndarray
-    torque_applied: np.ndarray
-    obstacle_center: np.ndarray
-    uav_clearance: np.ndarray
-    cable_hits: np.ndarray
-    payload_hits: np.ndarray
-    wind: np.ndarray
-    cable_cut: np.ndarray
+    __slots__ = ("_copies", "_places", "_views")
+
+    FIELDS = (  # the arrays a snapshot has, by their StateArrays names
+        *("uav_pos", "uav_vel", "euler", "euler_rate", "quat", "body_rate", "rotation"),
+        *("payload_pos", "payload_vel", "tension", "taut", "impulse", "uav_on_ground"),
+        *("thrust_applied", "torque_applied", "obstacle_center", "uav_clearance"),
+        *("cable_hits", "payload_hits", "wind", "cable_cut"),
+    )
+
+    def __init__(self, copies: tuple, places: dict) -> None:
+        self._copies, self._places, self._views = copies, places, {}
+
+    @classmethod
+    def snapshot(cls, st: StateArrays, layout: StateLayout) -> TrueState:
+        """Copy the packed state (``st``, laid out as ``layout``) into a new snapshot."""
+        return cls(tuple(b.copy() for b in layout.buffers), layout.places)
+
+    def _view(self, name: str) -> np.ndarray:
+        view = self._views.get(name)
+        if view is None:
+            k, start, shape = self._places[name]
+            size = int(np.prod(shape))
+            view = self._views[name] = self._copies[k][start : start + size].reshape(shape)
+        return view
+
+    def __getattr__(self, name: str):
+        if name in TrueState.FIELDS:
+            return self._view(name)
+        raise AttributeError(f"TrueState has no field {name!r}")
+
+    def __dir__(self):
+        return [*super().__dir__(), *TrueState.FIELDS]
+
+    def __repr__(self) -> str:
+        return f"TrueState(time={self.time}, step={self.step}, n={self.uav_pos.shape[0]})"
+
+    @property
+    def time(self) -> float:
+        """s"""
+        return float(self._view("time")[0])
+
+    @property
+    def step(self) -> int:
+        """Steps taken since the start."""
+        return int(self._view("step")[0])
+
+    @property
+    def slack_to_taut(self) -> int:
+        """Cumulative number of slack-to-taut impacts."""
+        return int(self._view("slack_to_taut")[0])
+
+    @property
+    def payload_contact(self) -> PayloadContact:
+        """The payload's contact with the floor during the last step."""
+        return PayloadContact(int(self._view("payload_contact")[0]))
 
     @property
     def tension_magnitude(self) -> np.ndarray:
         """(n,) N, |T_i|."""
         return np.linalg.norm(self.tension, axis=1)
-
-    @classmethod
-    def snapshot(cls, st: StateArrays) -> TrueState:
-        """Copy the packed arrays into a new snapshot, field by field name."""
-        values = {f.name: getattr(st, f.name).copy() for f in fields(cls)}
-        values["time"] = float(st.time[0])
-        values["step"] = int(st.step[0])
-        values["slack_to_taut"] = int(st.slack_to_taut[0])
-        values["payload_contact"] = PayloadContact(int(st.payload_contact[0]))
-        return cls(**values)
