@@ -47,6 +47,7 @@ class LoopStatus(IntEnum):
     PAYLOAD_VELOCITY_NONFINITE = 6
     CABLE_TENSION_NONFINITE = 7
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
+    INPUT_NONFINITE = 101  # an input given to the simulator from Python was not finite
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite
     REPLAN = 201  # a planner's step asks for a route (not an error: the host routes, goes on)
     UAV_LOST = 202  # the loss monitor called a UAV lost (not an error: the team re-forms)

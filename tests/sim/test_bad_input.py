@@ -76,6 +76,26 @@ def test_nan_input_names_the_argument():
         sim.step(np.full(4, 40.0), np.zeros((3, 3)))
 
 
+@pytest.mark.parametrize(
+    ("name", "index"),
+    [("thrust", (2,)), ("torque", (1, 2)), ("external_force", (3, 0)), ("payload_force", (1,))],
+)
+def test_a_nan_in_an_array_already_of_the_kernels_type_is_named_and_nothing_steps(name, index):
+    """Such arrays are checked by the compiled step, not converted; the error is the same."""
+    sim = build()
+    inputs = {
+        "thrust": np.full(4, 40.0),
+        "torque": np.zeros((4, 3)),
+        "external_force": np.zeros((4, 3)),
+        "payload_force": np.zeros(3),
+    }
+    inputs[name][index] = np.nan
+    where = ", ".join(map(str, index))
+    with pytest.raises(ConfigError, match=rf"{name}\[{where}\]: must be finite"):
+        sim.step(**inputs)
+    assert sim.state.step == 0 and np.isfinite(sim.state.uav_pos).all()
+
+
 def test_divergence_names_the_step_and_the_quantity():
     sim = build()
     with pytest.raises(SimulationDiverged, match=r"diverged at step 1 \(t = 0.001 s\): UAV "):

@@ -26,6 +26,7 @@ from tetherlift.sim.translation import translation_step
 
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
 STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
+INPUT_NONFINITE = int(LoopStatus.INPUT_NONFINITE)
 UAV_POSITION = int(LoopStatus.UAV_POSITION_NONFINITE)
 UAV_VELOCITY = int(LoopStatus.UAV_VELOCITY_NONFINITE)
 UAV_ATTITUDE = int(LoopStatus.UAV_ATTITUDE_NONFINITE)
@@ -199,11 +200,27 @@ def advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps):
     return 0
 
 
+@kernel
+def _all_finite(values) -> bool:
+    """Whether every entry of ``values`` (1-D) is finite."""
+    for k in range(values.shape[0]):  # noqa: SIM110 (a generator in all() is slow in numba)
+        if not math.isfinite(values[k]):
+            return False
+    return True
+
+
 @njit(cache=True)  # a structref's fields are read through numba's runtime
 def advance_bound_kernel(bound, thrust, torque, f_ext, n_steps):
     """:func:`advance_kernel` on the simulator's (model, state, workspace) bound once by
-    :func:`tetherlift.binding.bind` (a Python call then unboxes only its inputs)."""
+    :func:`tetherlift.binding.bind` (a Python call then unboxes only its inputs). Returns
+    INPUT_NONFINITE, having stepped nothing, if an input (or the workspace's held payload
+    push and kinematic accelerations) is not finite."""
     model, st, ws = bound.args
+    for values in (thrust.ravel(), torque.ravel(), f_ext.ravel()):
+        if not _all_finite(values):
+            return INPUT_NONFINITE
+    if not (_all_finite(ws.payload_push) and _all_finite(ws.accel_held.ravel())):
+        return INPUT_NONFINITE
     return advance_kernel(model, st, ws, thrust, torque, f_ext, n_steps)
 
 

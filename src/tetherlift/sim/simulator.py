@@ -24,6 +24,7 @@ from tetherlift.sim.attitude import pack_attitude, unpack_attitude
 from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
 from tetherlift.sim.kernel import (
     CUT_LENGTH_M,
+    INPUT_NONFINITE,
     STATUS_TENSION_SOLVE,
     advance_bound_kernel,
     advance_series_kernel,
@@ -309,9 +310,14 @@ class Simulator:
         """Bind (model, state, workspace) for the held-input step (after the model changes)."""
         self._bound = bind((self.model, self._state, self._ws))
 
-    def _inputs(self, steps, thrust, torque, external_force, payload_force, uav_accel):
+    def _inputs(
+        self, steps, thrust, torque, external_force, payload_force, uav_accel, checked=False
+    ):
         """The inputs as arrays: each held (its own shape) or, with ``steps``, one row per step
-        (a leading axis of ``steps``). Returns them and whether any changes per step."""
+        (a leading axis of ``steps``). Returns them and whether any changes per step. An
+        array already of the kernels' shape and type is taken as it is, its values checked by
+        the kernel (INPUT_NONFINITE), unless ``checked``: every input converted and checked
+        here, naming the one that is wrong."""
         n = self.n
         given = (
             ("thrust", thrust, (n,)),
@@ -330,13 +336,17 @@ class Simulator:
                 and value.shape == shape
                 and value.dtype == np.float64
                 and value.flags.c_contiguous
-                and np.isfinite(value).all()
+                and not checked
             ):
                 arrays.append(value)
                 continue
             per_step = steps is not None and np.ndim(value) == len(shape) + 1
             arrays.append(as_array(name, value, ((steps, *shape) if per_step else shape)))
             series |= per_step
+        if series and not checked:  # the series kernel checks nothing: check all here
+            return self._inputs(
+                steps, thrust, torque, external_force, payload_force, uav_accel, True
+            )
         if uav_accel is not None and not self.kinematic.any() and np.any(arrays[4] != 0.0):
             raise ConfigError("uav_accel: only kinematic UAVs follow it (Simulator(kinematic=))")
         return arrays, series
@@ -413,11 +423,17 @@ class Simulator:
                 status = advance_series_kernel(self.model, self._state, ws, *rows, n_steps)
             else:
                 thrust, torque, force, push, accel = arrays
-                ws.payload_push[:] = push
-                ws.accel_held[:] = accel
+                if payload_force is not None:
+                    ws.payload_push[:] = push
+                if uav_accel is not None:
+                    ws.accel_held[:] = accel
                 status = advance_bound_kernel(self._bound, thrust, torque, force, n_steps)
         finally:  # these inputs last for this call only
-            ws.payload_push[:] = 0.0
-            ws.accel_held[:] = 0.0
+            if payload_force is not None:
+                ws.payload_push[:] = 0.0
+            if uav_accel is not None:
+                ws.accel_held[:] = 0.0
+        if status == INPUT_NONFINITE:  # name the input (this raises)
+            self._inputs(n_steps, thrust, torque, external_force, payload_force, uav_accel, True)
         self.check_status(status)
         return TrueState.snapshot(self._state, self._layout)
