@@ -143,7 +143,7 @@ def wind() -> None:
 def speed() -> None:
     """The benchmarks, on this machine."""
     rows = []
-    commands = [["bench", target] for target in ("sim", "loop", "env")]
+    commands = [["bench", "sim"], ["bench", "loop"], ["bench", "env", "--num-envs", "64"]]
     for command in commands:
         for line in _run(command).splitlines():
             if line.startswith("{"):

@@ -50,7 +50,7 @@ from gymnasium import spaces
 from numba.typed import List
 
 from tetherlift.binding import bind
-from tetherlift.contracts import LoopStatus
+from tetherlift.contracts import STATUS_OK, STATUS_REPLAN
 from tetherlift.env.corrected import CorrectedPlanner
 from tetherlift.env.readout import (
     CONTACTS,
@@ -287,7 +287,7 @@ class TransportEnv(gymnasium.Env):
     def route_on(self, status: int) -> int:
         """After the loop ran with ``status``: route and run on to the step's end while the
         planner asks; returns the last status."""
-        while status == LoopStatus.REPLAN:
+        while status == STATUS_REPLAN:
             self.planner.replan(self.loop.signals.obs)
             status = self._advance(self._rows.goal_step[self._row] - int(self._state.step[0]))
         return status
@@ -306,7 +306,7 @@ class TransportEnv(gymnasium.Env):
         """Row ``k``'s reward, terminated, truncated and info, as scored."""
         rows = self._rows
         t = rows.terms[k].tolist()
-        if rows.status[k] != LoopStatus.OK:
+        if int(rows.status[k]) != STATUS_OK:  # an IntEnum against numpy costs 5 us
             info = {"time_s": t[TIME], "diverged": diverged_message(rows.status[k], t[TIME])}
         else:
             info = {

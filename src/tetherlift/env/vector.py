@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 from numba.typed import List
 
 from tetherlift.binding import bind
-from tetherlift.contracts import LoopStatus
+from tetherlift.contracts import STATUS_OK, STATUS_REPLAN
 from tetherlift.env.readout import (
     CONTACTS,
     DISTANCE,
@@ -112,7 +112,7 @@ class TransportVectorEnv(VectorEnv):
         steps = self._steps
         apply_actions(self._scored, self._offsets, actions, 0, first.control_steps, restart, steps)
         first.loop.run_batch(self._bounds, NEVER, steps, rows.status)
-        for k in np.flatnonzero(rows.status == LoopStatus.REPLAN):
+        for k in np.flatnonzero(rows.status == STATUS_REPLAN):
             rows.status[k] = self.envs[k].route_on(rows.status[k])
         readout_all(self._reads)
         score(self._scored, first.spread_weight, first.contact_penalty)
@@ -143,7 +143,7 @@ class TransportVectorEnv(VectorEnv):
         environments ``stepped``, the time alone for those that restart."""
         rows = self._rows
         t = rows.terms
-        diverged = stepped & (rows.status != LoopStatus.OK)
+        diverged = stepped & (rows.status != STATUS_OK)
         scored = stepped & ~diverged
         infos = {"time_s": t[:, TIME].copy(), "_time_s": np.ones(self.num_envs, dtype=np.bool_)}
         values = {
