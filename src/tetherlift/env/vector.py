@@ -81,7 +81,7 @@ class TransportVectorEnv(VectorEnv):
         self._scored = bind(self._rows)
         for k, env in enumerate(self.envs):
             env.output_into(self._rows, k)
-        self._bounds = self._reads = None
+        self._bounds = self._reads = self._offsets = None
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=np.bool_)
 
