@@ -1,14 +1,17 @@
 """The figures of a run, matching the paper's Figs. 6-10.
 
 * ``fig6_formation.png``: the formation (UAVs, their polygon, the payload) at snapshots, with
-  the obstacles where they were at each snapshot, the UAVs' paths, and a red cross where each
-  contact episode began (UAV-cylinder, UAV-UAV, cable-cylinder, payload-cylinder).
+  the obstacles where they were at each snapshot, the UAVs' tracks, and a red cross where each
+  contact episode began (UAV-cylinder, UAV-UAV, cable-cylinder, payload-cylinder). A colour
+  bar gives each snapshot's time; the times are also written where they do not crowd.
 * ``fig7_polygon.png``: the UAVs' convex polygon at the snapshots and the payload's path.
+  Both plan views keep their legend below the axes, over nothing drawn.
 * ``fig8_distances.png``: UAV distances d_ij (true) against the desired d_ij^d.
-* ``fig9_tensions.png``: cable tension magnitudes, true and estimated.
+* ``fig9_tensions.png``: cable tension magnitudes, true (wide, pale) and estimated (dashed
+  on top), so that an accurate estimate does not hide the truth.
 * ``fig10_cost.png``: J1 [N^2] (of the estimated tensions, and of the true ones) on one axis;
   J2 [m^2/s] and its spacing and obstacle parts (they rise when a potential activates) on
-  another.
+  another; a term that stays zero (a planner that does not report it) is named, not drawn.
 
 The figures scale with the team: past ``MAX_LINES`` pairs or cables, Figs. 8 and 9 draw the
 spread over the team (its median, the 10-90 % band and the extremes) instead of one line
@@ -25,6 +28,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
@@ -39,6 +44,7 @@ from tetherlift.scenarios.config import Scenario
 SNAPSHOTS = 8
 MAX_LINES = 10  # one line per pair or cable up to this many, then the team's spread
 MAX_POINTS = 2000  # time samples drawn per series at most
+LABEL_GAP = 0.06  # a snapshot's time label needs this share of the plan's span to the others
 
 
 def save_figure(fig: Figure, path: Path) -> None:
@@ -56,45 +62,64 @@ def _snapshot_rows(log: RunLog) -> np.ndarray:
 
 
 def _plan_view(ax, log: RunLog, scenario: Scenario, with_obstacles: bool) -> None:
+    """The snapshots in plan view, each coloured by its time (a colour bar says which), the
+    times written where they do not crowd each other, and the target."""
     rows = _snapshot_rows(log)
-    colours = plt.cm.viridis(np.linspace(0.0, 1.0, len(rows)))
-    for k, colour in zip(rows, colours, strict=True):
+    times = log.time[rows]
+    norm = Normalize(float(times[0]), float(max(times[-1], times[0] + 1e-9)))
+    cmap = plt.cm.viridis
+    anchors = []
+    span = np.ptp(log.uav_pos[rows, :, :2].reshape(-1, 2), axis=0).max() + 1e-9
+    for k, t in zip(rows, times, strict=True):
+        colour = cmap(norm(t))
         xy = log.uav_pos[k, :, :2]
         hull = convex_hull(xy)
         ax.add_patch(Polygon(hull, closed=True, fill=False, ec=colour, lw=1.2))
         ax.plot(*xy.T, "o", color=colour, ms=4)
         ax.plot(*log.payload_pos[k, :2], "s", color=colour, ms=4)
-        ax.annotate(f"{log.time[k]:.0f} s", xy[np.argmax(xy[:, 1])], fontsize=7, color=colour)
+        anchor = xy[np.argmax(xy[:, 1])]
+        if all(np.linalg.norm(anchor - a) > LABEL_GAP * span for a in anchors):
+            anchors.append(anchor)  # a snapshot too close to a labelled one: its colour says
+            ax.annotate(f"{t:.0f} s", anchor, fontsize=7, color=colour)
         if with_obstacles:
             for j, spec in enumerate(scenario.obstacles):
                 centre = log.obstacle_center[k, j]
                 ax.add_patch(Circle(centre, spec.radius, color=colour, alpha=0.25, lw=0))
     ax.plot(*scenario.goal[:2], "*", color="crimson", ms=12, label="target")
+    what = "snapshots: polygon, UAVs, payload" + (", cylinders" if with_obstacles else "")
+    bar = ax.figure.colorbar(ScalarMappable(norm, cmap), ax=ax, shrink=0.6, pad=0.02)
+    bar.set_label(f"time [s] ({what})", fontsize=8)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
 
 
+def _legend_below(ax) -> None:
+    """The axes' legend under them, where it covers nothing drawn."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8)
+
+
 def plot_formation(log: RunLog, scenario: Scenario) -> Figure:
-    fig, ax = plt.subplots(figsize=(6, 8))
+    fig, ax = plt.subplots(figsize=(6.5, 8.5))
     paths = log.uav_pos[_drawn_rows(log), :, :2]
-    ax.plot(paths[..., 0], paths[..., 1], lw=0.6, color="0.6")
+    tracks = ax.plot(paths[..., 0], paths[..., 1], lw=0.6, color="0.6")
+    tracks[0].set_label("UAV tracks")
     _plan_view(ax, log, scenario, with_obstacles=True)
     starts = np.array([e.xy for e in contact_events(log, scenario) if e.first]).reshape(-1, 2)
     if len(starts):
         ax.plot(*starts.T, "x", color="red", ms=8, mew=2, label=f"contacts ({len(starts)})")
-        ax.legend(loc="lower right", fontsize=8)
+    _legend_below(ax)
     ax.set_title(f"{scenario.name}\nformation (o UAVs, squares payload), obstacles", fontsize=10)
     return fig
 
 
 def plot_polygon(log: RunLog, scenario: Scenario) -> Figure:
-    fig, ax = plt.subplots(figsize=(6, 8))
+    fig, ax = plt.subplots(figsize=(6.5, 8.5))
     path_xy = log.payload_pos[_drawn_rows(log), :2]
-    ax.plot(*path_xy.T, color="k", lw=1.0, label="payload")
+    ax.plot(*path_xy.T, color="k", lw=1.0, label="payload's path")
     _plan_view(ax, log, scenario, with_obstacles=False)
-    ax.legend(loc="lower right")
+    _legend_below(ax)
     ax.set_title(f"{scenario.name}\nthe UAVs' convex polygon and the payload", fontsize=10)
     return fig
 
@@ -160,10 +185,10 @@ def plot_tensions(log: RunLog, scenario: Scenario) -> Figure:
     n = true.shape[1]
     if n <= MAX_LINES:
         colours = plt.cm.tab10(np.arange(n) % 10)
-        for i in range(n):
-            ax.plot(t, true[:, i], color=colours[i], lw=1.0, label=f"cable {i + 1}")
-            ax.plot(t, estimate[:, i], color=colours[i], lw=0.8, ls="--")
-        title = "Cable tensions: true (solid) and estimated (dashed)"
+        for i in range(n):  # the truth wide and pale under the estimate, both visible
+            ax.plot(t, true[:, i], color=colours[i], lw=3.0, alpha=0.35, label=f"cable {i + 1}")
+            ax.plot(t, estimate[:, i], color=colours[i], lw=0.9, ls="--")
+        title = "Cable tensions: true (wide, pale) and estimated (dashed)"
     else:
         envelope(ax, t, np.percentile(true, ENVELOPE, axis=1), "tab:blue", "true")
         envelope(
@@ -185,8 +210,10 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
     j1_true = tension_j1(gamma)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     j1_est = cost[:, CostTerm.J1_EST]
-    floor = 1e-7 * max(float(np.max(j1_est, initial=0.0)), 1e-12)  # seven decades shown
-    top.semilogy(t, np.maximum(j1_est, floor), lw=1.0, label="J1 of the estimated tensions")
+    j1_top = max(float(np.max(j1_est, initial=0.0)), float(np.max(j1_true, initial=0.0)))
+    floor = 1e-7 * max(j1_top, 1e-12)  # seven decades shown
+    if np.any(j1_est > 0.0):  # a planner that balances no estimate reports none
+        top.semilogy(t, np.maximum(j1_est, floor), lw=1.0, label="J1 of the estimated tensions")
     top.semilogy(t, np.maximum(j1_true, floor), lw=0.8, ls="--", label="J1 of the true tensions")
     top.set_ylabel("J1 [N^2]")
     top.set_title("Planning cost: tension sharing J1 (top), formation J2 (bottom)")
@@ -197,8 +224,15 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
         (CostTerm.J2_OBSTACLES, "obstacles"),
         (CostTerm.J2_TARGET, "target"),
     )
+    silent = []  # terms this planner does not report, or that stayed zero: named, not drawn
     for part, label in parts:
+        if not np.any(cost[:, part] > 0.0):
+            silent.append(label)
+            continue
         bottom.semilogy(t, np.maximum(cost[:, part], floor), lw=0.8, ls=":", label=f"J2, {label}")
+    if silent:
+        note = f"zero throughout (not drawn): {', '.join(silent)}"
+        bottom.text(0.01, 0.03, note, transform=bottom.transAxes, fontsize=8, color="0.3")
     bottom.set_ylabel("J2 [m^2/s]")
     bottom.set_xlabel("t [s]")
     for ax in (top, bottom):
