@@ -75,7 +75,8 @@ def test_run_writes_metrics_log_and_figures(tmp_path, capsys):
         assert count == 0 and not any(table[f"contacts_{kind}"].to_numpy())
     clearance = table["clearance_uav_obstacle"].to_numpy()
     assert clearance.min() == metrics["min_obstacle_clearance_m"]
-    for name in ("fig6_formation", "fig7_polygon", "fig8_distances", "fig9_tensions", "fig10_cost"):
+    figures = ("fig6_formation", "fig7_polygon", "fig8_distances", "fig9_tensions")
+    for name in (*figures, "fig10_cost", "fig11_power"):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert "payload inside the polygon" in capsys.readouterr().out
 

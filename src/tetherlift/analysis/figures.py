@@ -12,6 +12,8 @@
 * ``fig10_cost.png``: J1 [N^2] (of the estimated tensions, and of the true ones) on one axis;
   J2 [m^2/s] and its spacing and obstacle parts (they rise when a potential activates) on
   another; a term that stays zero (a planner that does not report it) is named, not drawn.
+* ``fig11_power.png``: each UAV's rotor power (W) and the usable energy left in its battery
+  (Wh), with the team's endurance (:mod:`tetherlift.analysis.endurance`).
 
 The figures scale with the team: past ``MAX_LINES`` pairs or cables, Figs. 8 and 9 draw the
 spread over the team (its median, the 10-90 % band and the extremes) instead of one line
@@ -32,8 +34,15 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
+from scipy.integrate import cumulative_trapezoid
 
 from tetherlift.analysis.contacts import contact_events
+from tetherlift.analysis.endurance import (
+    BATTERY_RESERVE,
+    airframe_energy,
+    endurance_metrics,
+    power_w,
+)
 from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
 from tetherlift.analysis.metrics import tension_j1
 from tetherlift.contracts import CostTerm
@@ -241,12 +250,42 @@ def plot_cost(log: RunLog, scenario: Scenario) -> Figure:
     return fig
 
 
+def plot_power(log: RunLog, scenario: Scenario) -> Figure:
+    rows = _drawn_rows(log)
+    t = log.time[rows]
+    power = power_w(log, scenario)
+    _, battery, _ = airframe_energy(scenario)
+    used_wh = cumulative_trapezoid(power, log.time, axis=0, initial=0.0) / 3600.0
+    left = battery * (1.0 - BATTERY_RESERVE) - used_wh  # (K, n) Wh
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    n = power.shape[1]
+    if n <= MAX_LINES:
+        colours = plt.cm.tab10(np.arange(n) % 10)
+        for i in range(n):
+            top.plot(t, power[rows, i], color=colours[i], lw=0.9, label=f"UAV {i + 1}")
+            bottom.plot(t, left[rows, i], color=colours[i], lw=0.9)
+    else:
+        envelope(top, t, np.percentile(power[rows], ENVELOPE, axis=1), "tab:blue", "UAVs")
+        envelope(bottom, t, np.percentile(left[rows], ENVELOPE, axis=1), "tab:blue", "UAVs")
+    team = endurance_metrics(log, scenario)["team_endurance_s"]
+    told = "-" if team is None else f"{team / 60.0:.1f} min more at the mean power"
+    top.set_title(f"Rotor power and usable energy left (team endurance: {told})")
+    top.set_ylabel("power [W]")
+    bottom.set_ylabel("usable energy left [Wh]")
+    bottom.set_xlabel("t [s]")
+    top.legend(ncol=4 if n <= MAX_LINES else 2, fontsize=7)
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return fig
+
+
 FIGURES = {
     "fig6_formation.png": plot_formation,
     "fig7_polygon.png": plot_polygon,
     "fig8_distances.png": plot_distances,
     "fig9_tensions.png": plot_tensions,
     "fig10_cost.png": plot_cost,
+    "fig11_power.png": plot_power,
 }
 
 

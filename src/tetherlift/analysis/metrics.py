@@ -58,6 +58,10 @@ carried).
   ``mean_thrust_N``: the largest and the mean commanded thrust of any UAV;
   ``thrust_impulse_Ns``: the team's commanded thrust integrated over the flight (the effort
   the compare table ranks planners by).
+* ``energy_used_wh``, ``mean_power_w``, ``endurance_s`` (one per UAV) and
+  ``team_endurance_s`` (the shortest): the rotors' power by momentum theory from the
+  commanded thrust, and the flight time the battery has left
+  (:mod:`tetherlift.analysis.endurance`).
 """
 
 from __future__ import annotations
@@ -67,6 +71,7 @@ import math
 import numpy as np
 
 from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
+from tetherlift.analysis.endurance import endurance_metrics
 from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import ConditionMargins
 from tetherlift.estimation.loss_monitor import LossCause
@@ -281,6 +286,7 @@ def compute_metrics(
         "max_thrust_N": float(log.thrust.max()),
         "mean_thrust_N": float(log.thrust.mean()),
         "thrust_impulse_Ns": float(log.thrust.sum() * sample_s),
+        **endurance_metrics(log, scenario),
         "payload_swing_max_deg": float(swing.max()),
         "payload_swing_rms_deg": float(np.sqrt(np.mean(swing**2))),
         "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),

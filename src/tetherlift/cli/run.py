@@ -53,6 +53,7 @@ SUMMARY = (
     ("tracking_rms_m", "tracking RMS [m]", "{:.4f}"),
     ("estimator_rms_N", "estimator RMS [N]", "{:.4f}"),
     ("max_tension_N", "max tension [N]", "{:.2f}"),
+    ("team_endurance_s", "team endurance left [min]", lambda s: f"{s / 60.0:.1f}"),
     ("slack_events", "slack events", "{}"),
     ("wall_time_s", "wall time [s]", "{:.2f}"),
     ("real_time_factor", "real-time factor", "{:.0f}x"),

@@ -71,6 +71,10 @@ class UavSpec(StrictModel):
     body_radius: Positive = 0.3
     thrust_to_weight: Annotated[float, Field(gt=1.0, allow_inf_nan=False)] = 4.0
     torque_max: tuple[Positive, Positive, Positive] = (5.0, 5.0, 2.0)
+    # endurance (tetherlift.analysis.endurance): None takes the default from the mass
+    rotor_disc_area_m2: Positive | None = None  # all its rotors' discs together
+    battery_wh: Positive | None = None
+    figure_of_merit: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 0.7
 
 
 class PayloadSpec(StrictModel):
