@@ -35,6 +35,7 @@ COLUMNS = (
     ("max_thrust_N", "peak thrust [N]"),
     ("mean_thrust_N", "mean thrust [N]"),
     ("thrust_impulse_Ns", "thrust impulse [N s]"),
+    ("team_endurance_s", "team endurance [s]"),
     ("payload_swing_max_deg", "swing max [deg]"),
     ("payload_swing_rms_deg", "swing RMS [deg]"),
 )
@@ -101,6 +102,7 @@ SUMMARISED = (
     ("payload_swing_rms_deg", "swing RMS [deg]"),
     ("max_tension_N", "peak tension [N]"),
     ("arrival_time_s", "arrival [s]"),
+    ("team_endurance_s", "team endurance [s]"),
 )
 
 
