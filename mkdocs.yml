@@ -29,6 +29,7 @@ nav:
       - 1,000 random missions: results/random.md
       - Field teams in wind: results/wind.md
       - Speed: results/speed.md
+      - A learned correction: results/learning.md
   - API reference:
       - reference/index.md
       - Simulator: reference/simulator.md

@@ -44,8 +44,15 @@ def _run(arguments: list[str]) -> str:
     return done.stdout
 
 
-def _page(name: str, title: str, commands: list[list[str]], body: str, about: str) -> None:
-    shown = "\n".join(f"    tetherlift {shlex.join(c)}" for c in commands)
+def _page(
+    name: str,
+    title: str,
+    commands: list[list[str]],
+    body: str,
+    about: str,
+    program: str = "tetherlift",
+) -> None:
+    shown = "\n".join(f"    {program} {shlex.join(c)}" for c in commands)
     day = datetime.date.today().isoformat()
     header = (
         f"# {title}\n\n{about}\n\nWritten by `make results` on {day}, at commit "
@@ -164,6 +171,36 @@ def speed() -> None:
     _page("speed", "Speed", commands, "\n".join(lines), about)
 
 
+def learning() -> None:
+    """The training example: the planner alone and corrected on its held-out missions."""
+    command = ["examples/train_correction.py"]
+    done = subprocess.run([sys.executable, *command], cwd=ROOT, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"results: python {shlex.join(command)} failed:\n{done.stderr}")
+    figures = json.loads(done.stdout.splitlines()[0])
+    alone, corrected = figures["planner_alone_returns"], figures["with_correction_returns"]
+    lines = ["| held-out seed | planner alone | corrected |", "|---:|---:|---:|"]
+    for seed, a, c in zip(figures["held_out_seeds"], alone, corrected, strict=True):
+        lines.append(f"| {seed} | {_cell(a)} | {_cell(c)} |")
+    lines.append(
+        f"| mean | {_cell(figures['planner_alone_return'])} | "
+        f"{_cell(figures['with_correction_return'])} |"
+    )
+    route, tension, damping = figures["params_route_tension_damping"]
+    lines += [
+        "",
+        f"Better on {figures['missions_better']} of {len(alone)} held-out missions. The "
+        f"correction found: route {route}, tension {tension}, damping {damping} (fractions "
+        "of the planner's acceleration limit; `examples/train_correction.py` says what each "
+        "does).",
+    ]
+    about = (
+        "The training example (CMA-ES on four generated missions) against the planner alone: "
+        "each held-out mission's return, the environment's reward summed over its episode."
+    )
+    _page("learning", "A learned correction", [command], "\n".join(lines), about, "python")
+
+
 WRITERS = {
     "builtins": builtins,
     "compare": compare,
@@ -171,6 +208,7 @@ WRITERS = {
     "random": random,
     "wind": wind,
     "speed": speed,
+    "learning": learning,
 }
 
 
