@@ -181,10 +181,10 @@ def learning() -> None:
     alone, corrected = figures["planner_alone_returns"], figures["with_correction_returns"]
     lines = ["| held-out seed | planner alone | corrected |", "|---:|---:|---:|"]
     for seed, a, c in zip(figures["held_out_seeds"], alone, corrected, strict=True):
-        lines.append(f"| {seed} | {_cell(a)} | {_cell(c)} |")
+        lines.append(f"| {seed} | {a:.1f} | {c:.1f} |")
     lines.append(
-        f"| mean | {_cell(figures['planner_alone_return'])} | "
-        f"{_cell(figures['with_correction_return'])} |"
+        f"| mean | {figures['planner_alone_return']:.1f} | "
+        f"{figures['with_correction_return']:.1f} |"
     )
     route, tension, damping = figures["params_route_tension_damping"]
     lines += [
