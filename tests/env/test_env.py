@@ -147,3 +147,15 @@ def test_without_a_scenario_each_seed_draws_its_mission_and_the_same_seed_the_sa
         TransportEnv(fault="rotor_loss")
     with pytest.raises(ConfigError, match="only without a scenario"):
         TransportEnv("paper-sim-4uav", layout="cup")
+
+
+def test_a_generated_mission_without_cylinders_renders_and_its_slots_are_zeros():
+    env = TransportEnv(render_mode="rgb_array", layout="clear")
+    for seed in range(60):  # a clear layout has none to three cylinders
+        obs, _ = env.reset(seed=seed)
+        if not env.mission.obstacles:
+            break
+    assert not env.mission.obstacles
+    assert env.render().shape[2] == 3  # no cylinder to be touching
+    obs, *_ = env.step(np.zeros((4, 3), np.float32))
+    assert obs.shape == (9 * 4 + 5 * 8,) and np.all(obs[9 * 4 :] == 0.0)

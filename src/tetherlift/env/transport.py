@@ -209,7 +209,8 @@ class TransportEnv(gymnasium.Env):
         else:  # nothing flown yet: the team's view is where it starts, at rest
             self.loop.signals.obs.uav_pos[:] = self.loop.base
         total = round(self.mission.duration / dt)
-        self.bound = self.loop.bound_arguments(make_log(1, self.n, self.m), total - start_step)
+        log = make_log(1, self.n, len(self.mission.obstacles))  # never written (NEVER)
+        self.bound = self.loop.bound_arguments(log, total - start_step)
         limit = self.planner.gains.max_accel_m_s2
         self.max_offset = float(limit if self._max_offset is None else self._max_offset)
         rows, k = self._rows, self._row
@@ -245,7 +246,7 @@ class TransportEnv(gymnasium.Env):
             sc = self.mission
             points = [*np.asarray(sc.uavs)[:, :2], np.asarray(sc.goal)[:2]]
             points += [np.asarray(w)[:2] for w in sc.waypoints]
-            points += [st.obstacle_center[k] for k in range(self.m)]
+            points += list(st.obstacle_center)  # the mission's cylinders
             reach = max([float(np.max(sc.cables.lengths)), *(o.radius for o in sc.obstacles)])
             low = np.min(points, axis=0) - reach - 1.0
             high = np.max(points, axis=0) + reach + 1.0
@@ -254,7 +255,8 @@ class TransportEnv(gymnasium.Env):
             weight = self.loop.sim.payload.mass * GRAVITY_M_S2
             self._view = (figure, PlanView(figure.add_subplot(), sc, low, high, weight))
         figure, view = self._view
-        touching = st.uav_clearance.min(axis=1) < 0.0 if self.m else np.zeros(self.n, bool)
+        cylinders = st.uav_clearance.shape[1]  # the mission's, not the observation's slots
+        touching = st.uav_clearance.min(axis=1) < 0.0 if cylinders else np.zeros(self.n, bool)
         view.draw(
             float(st.time[0]),
             st.uav_pos[:, :2],
