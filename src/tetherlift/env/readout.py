@@ -44,17 +44,14 @@ class EpisodeRows(NamedTuple):
 
 def make_rows(count: int, size: int) -> EpisodeRows:
     """:class:`EpisodeRows` for ``count`` environments of observations of ``size``."""
-    f = np.zeros
+    shapes = {"observation": (count, size), "terms": (count, TERMS)}
+    dtypes = {"end_step": np.int64, "goal_step": np.int64, "status": np.int64}
+    dtypes |= {"terminated": np.bool_, "truncated": np.bool_}
     return EpisodeRows(
-        f((count, size)),
-        f((count, TERMS)),
-        *(f(count) for _ in range(2)),
-        f(count, dtype=np.int64),
-        *(f(count) for _ in range(3)),
-        f(count, dtype=np.int64),
-        f(count, dtype=np.int64),
-        *(f(count) for _ in range(2)),
-        *(f(count, dtype=np.bool_) for _ in range(2)),
+        **{
+            name: np.zeros(shapes.get(name, count), dtype=dtypes.get(name, np.float64))
+            for name in EpisodeRows._fields
+        }
     )
 
 

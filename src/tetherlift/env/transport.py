@@ -146,6 +146,7 @@ class TransportEnv(gymnasium.Env):
         self.loop = None
         self._view = None
         self.output_into(make_rows(1, size), 0)
+        self._steps = np.zeros(1, dtype=np.int64)  # the control steps an apply asks for
         self.metadata = {
             **self.metadata,
             "render_fps": 1.0 / (self.mission.dt * self.control_steps),
@@ -218,7 +219,6 @@ class TransportEnv(gymnasium.Env):
         self._offsets = List([self.planner.offset])
         rows.cruise_step[k] = self.planner.gains.approach_speed_m_s * dt * self.control_steps
         rows.end_step[k] = total
-        self._steps = np.zeros(1, dtype=np.int64)
         rows.tolerance[k] = self.mission.target_tolerance
         rows.settle[k] = self.mission.settle_speed
         signals, st = self.loop.signals, self.loop.sim.live_state

@@ -369,14 +369,6 @@ class ClosedLoop:
         end_step = int(self.sim.live_state.step[0]) + horizon_steps
         return bind(self._arguments(end_step, log))
 
-    def bound(self, log: LogArrays, log_every: int, horizon_steps: int):
-        """A function ``advance(n_steps) -> status`` that runs steps on arguments bound once
-        (:meth:`bound_arguments`), for a learning environment's short batches. It neither
-        routes nor raises: the caller reads the status."""
-        args = self.bound_arguments(log, horizon_steps)
-        run_bound = self._runner.run_bound
-        return lambda n_steps: run_bound(args, log_every, n_steps)
-
     @property
     def run_bound(self):
         """``run_bound(bound, log_every, n_steps) -> status``: this loop's steps on arguments

@@ -266,7 +266,7 @@ class Simulator:
     @property
     def state(self) -> TrueState:
         """A snapshot of the current true state."""
-        return TrueState.snapshot(self._state, self._layout)
+        return TrueState.snapshot(self._layout)
 
     @property
     def arrays(self) -> tuple[ModelArrays, StateArrays]:
@@ -436,4 +436,4 @@ class Simulator:
         if status == INPUT_NONFINITE:  # name the input (this raises)
             self._inputs(n_steps, thrust, torque, external_force, payload_force, uav_accel, True)
         self.check_status(status)
-        return TrueState.snapshot(self._state, self._layout)
+        return TrueState.snapshot(self._layout)

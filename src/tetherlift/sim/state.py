@@ -12,7 +12,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from tetherlift.sim.layout import StateArrays, StateLayout
+from tetherlift.sim.layout import StateLayout
 
 
 class PayloadContact(IntEnum):
@@ -71,8 +71,8 @@ class TrueState:
         self._copies, self._places, self._views = copies, places, {}
 
     @classmethod
-    def snapshot(cls, st: StateArrays, layout: StateLayout) -> TrueState:
-        """Copy the packed state (``st``, laid out as ``layout``) into a new snapshot."""
+    def snapshot(cls, layout: StateLayout) -> TrueState:
+        """Copy the packed state laid out as ``layout`` (its buffers) into a new snapshot."""
         return cls(tuple(b.copy() for b in layout.buffers), layout.places)
 
     def _view(self, name: str) -> np.ndarray:
