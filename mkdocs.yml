@@ -30,6 +30,7 @@ nav:
       - Field teams in wind: results/wind.md
       - Speed: results/speed.md
       - A learned correction: results/learning.md
+      - "Fig. 4: c and the team term's range": results/fig4.md
   - API reference:
       - reference/index.md
       - Simulator: reference/simulator.md

@@ -9,6 +9,7 @@ on two cores) keep their raw output under ``results/`` so that a rerun resumes.
 from __future__ import annotations
 
 import argparse
+import csv
 import datetime
 import json
 import shlex
@@ -16,7 +17,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tetherlift.scenarios.config import builtin_names
+import numpy as np
+
+from tetherlift.plan.formation import start_ring
+from tetherlift.scenarios.config import builtin_names, load_scenario
+from tetherlift.studies.split_study import MISSION, OFFSETS_M, formation_reach_m
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = ROOT / "docs" / "results"
@@ -171,6 +176,63 @@ def speed() -> None:
     _page("speed", "Speed", commands, "\n".join(lines), about)
 
 
+def _holds_from(rows: list[dict], key: str) -> str:
+    """The smallest ``key`` from which no run of ``rows`` (sorted by it) splits, or "none"."""
+    values = [row[key] for row in rows]
+    for k, value in enumerate(values):
+        if all(row["split_share"] == 0.0 for row in rows[k:]):
+            return f"{value:g}"
+    return "none"
+
+
+def fig4() -> None:
+    """The Fig. 4 study: splits against c and against the team term's range, both forms."""
+    out = PAGES / "fig4"
+    command = ["fig4", "--jobs", "2", "--out", str(out.relative_to(ROOT))]
+    _run(command)
+    with (out / "fig4_split.csv").open() as f:
+        rows = [
+            {k: v if k in ("sweep", "team_term") else float(v) for k, v in row.items()}
+            for row in csv.DictReader(f)
+        ]
+    keys = ["team_term", "c", "team_range_m", "range_over_reach", "split_share"]
+    keys += ["mean_obstacle_in_polygon_s", "collision_share", "reached_share"]
+    lines = ["![Fig. 4 measured](fig4/fig4_split.png)", ""]
+    lines += ["From which value on no run splits:", ""]
+    lines += ["| team term | against c (default range) | against range / reach, at c |"]
+    lines.append("|---|---|---|")
+    for form in dict.fromkeys(row["team_term"] for row in rows):
+        by_c = [row for row in rows if row["sweep"] == "c" and row["team_term"] == form]
+        by_range = [row for row in rows if row["sweep"] == "range" and row["team_term"] == form]
+        ranges = ", ".join(
+            f"{_holds_from([r for r in by_range if r['c'] == c], 'range_over_reach')} at {c:g}"
+            for c in dict.fromkeys(r["c"] for r in by_range)
+        )
+        lines.append(f"| {form} | c = {_holds_from(by_c, 'c')} | {ranges} |")
+    for sweep, title in (("c", "Against c"), ("range", "Against the team term's range")):
+        lines += ["", f"## {title}", "", "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+        lines += [
+            "| " + " | ".join(_cell(row[k]) for k in keys) + " |"
+            for row in rows
+            if row["sweep"] == sweep
+        ]
+    mission = load_scenario(MISSION)
+    half_width = start_ring(np.asarray(mission.uavs, dtype=float))[1]
+    about = (
+        f"The paper's Fig. 4 measured on `{MISSION}` (a 4-UAV formation of reach "
+        f"{formation_reach_m(mission):.2f} m and half-width {half_width:.2f} m; a "
+        f"{mission.obstacles[0].radius:g} m cylinder on the route, "
+        f"{len(OFFSETS_M)} lateral offsets per point): how "
+        "often the cylinder passes between the UAVs (`split_share`) and for how long "
+        "(`mean_obstacle_in_polygon_s`), for the printed centroid form of the team's obstacle "
+        "term and this package's footprint form. `range_over_reach` is the team term's range "
+        "over the formation's reach (its farthest UAV from the centroid); `planner.gains` "
+        "explains each form's default range. `tetherlift fig4 --help` and "
+        "`tetherlift.studies.split_study` say how the runs are made."
+    )
+    _page("fig4", "Fig. 4: c and the team term's range", [command], "\n".join(lines), about)
+
+
 def learning() -> None:
     """The training example: the planner alone and corrected on its held-out missions."""
     command = ["examples/train_correction.py"]
@@ -209,6 +271,7 @@ WRITERS = {
     "wind": wind,
     "speed": speed,
     "learning": learning,
+    "fig4": fig4,
 }
 
 

@@ -25,8 +25,11 @@ OFFSET = np.array([0.4, -0.7])  # the payload's estimated xy offset from the cen
 TEAM = UavTeam.build(4, mass=4.0)
 
 
-def params():
-    return make_planner_params(PlannerGains(), TEAM, START, 1e-3).params
+def params(footprint=True, **gains):
+    """The packed gains of the footprint form (``footprint``) or the printed centroid form."""
+    return make_planner_params(
+        PlannerGains(team_footprint=footprint, **gains), TEAM, START, 1e-3
+    ).params
 
 
 def j2_and_gradient(pp, pos, parts=None):
@@ -80,12 +83,14 @@ def numeric_gradient(f, pos, h=1e-6):
     return out
 
 
+@pytest.mark.parametrize("footprint", [True, False])
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-2.5, 2.5), min_size=12, max_size=12))
-def test_cost_gradient_matches_finite_differences(offsets):
+@given(offsets=st.lists(st.floats(-2.5, 2.5), min_size=12, max_size=12))
+def test_cost_gradient_matches_finite_differences(footprint, offsets):
     """Every term is the exact gradient of its potential, except the footprint's, whose part
-    that sums to zero over the team (its shape) is applied at 1/n of its weight."""
-    pp = params()
+    that sums to zero over the team (its shape) is applied at 1/n of its weight (the centroid
+    form has no such part)."""
+    pp = params(footprint)
     pos = START + np.array(offsets).reshape(4, 3)
     _, grad = j2_and_gradient(pp, pos)
     total = numeric_gradient(lambda p: j2_and_gradient(pp, p)[0], pos)
@@ -96,12 +101,14 @@ def test_cost_gradient_matches_finite_differences(offsets):
     np.testing.assert_allclose(grad, expected, rtol=1e-5, atol=1e-5 * scale)
 
 
+@pytest.mark.parametrize("footprint", [True, False])
 @settings(max_examples=40, deadline=None)
-@given(st.floats(0.2, 3.0), st.floats(-20.0, 20.0), st.floats(-20.0, 20.0))
-def test_skipping_far_cylinders_changes_nothing(scale, shift_x, shift_y):
+@given(scale=st.floats(0.2, 3.0), shift_x=st.floats(-20.0, 20.0), shift_y=st.floats(-20.0, 20.0))
+def test_skipping_far_cylinders_changes_nothing(footprint, scale, shift_x, shift_y):
     """cost_gradient skips a cylinder out of reach of the whole team; its obstacle part still
-    equals every term summed without the skip (each UAV's and the footprint's)."""
-    pp = params()
+    equals every term summed without the skip (each UAV's and the team's, whose range is
+    longer in the centroid form)."""
+    pp = params(footprint)
     pos = START * np.array([scale, scale, 1.0]) + np.array([shift_x, shift_y, 0.0])
     parts = np.zeros(3)
     j2_and_gradient(pp, pos, parts)
@@ -111,6 +118,22 @@ def test_skipping_far_cylinders_changes_nothing(scale, shift_x, shift_y):
             gap = np.linalg.norm(pos[i, :2] - OBSTACLE_CENTER[k]) - OBSTACLE_RADIUS[k] - 0.3
             own += (1.0 - pp.c) * repulsion(gap, pp.obstacle_range, pp.obstacle_gain)[0]
     assert parts[1] == pytest.approx(own + footprint_value(pp, pos), rel=1e-12, abs=1e-12)
+
+
+def test_the_team_terms_range_reaches_as_far_past_the_formations_edge_in_both_forms():
+    """The footprint's clearance counts the formation's extent, the centroid's does not: by
+    default the centroid form's range adds the start formation's reach, so both see a
+    cylinder at the same distance from the formation's edge. A range given is kept."""
+    xy = START[:, :2] - START[:, :2].mean(axis=0)
+    reach = np.linalg.norm(xy, axis=1).max()
+    footprint, centroid = params(True), params(False)
+    assert footprint.team_obstacle_range == footprint.obstacle_range
+    assert centroid.obstacle_range == footprint.obstacle_range
+    assert centroid.team_obstacle_range == pytest.approx(centroid.obstacle_range + reach)
+    assert centroid.team_obstacle_gain > footprint.team_obstacle_gain  # same push at mid-range
+    given_range = params(False, team_obstacle_range_m=2.0, obstacle_range_m=1.0)
+    assert (given_range.team_obstacle_range, given_range.obstacle_range) == (2.0, 1.0)
+    assert params(False, obstacle_range_m=1.0).team_obstacle_range == pytest.approx(1.0 + reach)
 
 
 def test_every_term_of_j2_is_exercised_by_the_gradient_check():

@@ -283,20 +283,27 @@ def test_the_paper_mission_holds_up_under_motion_capture_noise_and_delay():
     assert m["estimator_rms_N"] < 0.02 * scenario.payload.mass * GRAVITY_M_S2
 
 
-def test_fig4_the_papers_centroid_term_splits_round_a_slim_cylinder_and_the_footprint_does_not(
-    tmp_path,
-):
-    """The split metric sees the failure it is named after: the printed (3) keeps only the
-    centroid off the cylinder, which then passes between the UAVs over the cables."""
+def test_fig4_c_keeps_the_team_whole_only_if_the_centroid_term_reaches_past_its_edge(tmp_path):
+    """The split metric sees the failure it is named after. The printed (3) keeps only the
+    centroid off the cylinder: with a range short of the formation's edge (half its reach)
+    the cylinder passes between the UAVs, over the cables, even at the paper's c; at the
+    default range (the formation's reach added) a small c splits and a large one does not
+    (the paper's Fig. 4). The footprint form never splits."""
     from tetherlift.studies.split_study import split_study, write_split_study
 
-    rows = split_study(c_values=(0.5,), offsets_m=(0.4,))
-    by_term = {r["team_term"]: r for r in rows}
-    assert by_term["centroid (paper)"]["split_share"] == 1.0
-    assert by_term["centroid (paper)"]["collision_share"] == 1.0
-    assert by_term["footprint"]["split_share"] == 0.0
-    assert by_term["footprint"]["collision_share"] == 0.0
-    assert by_term["footprint"]["reached_share"] == 1.0
+    rows = split_study(
+        c_values=(0.1, 0.9), offsets_m=(0.4,), range_fractions=(0.5, 1.5), range_c_values=(0.5,)
+    )
+    split = {(r["sweep"], r["team_term"], r["c"], r["range_over_reach"]): r for r in rows}
+    centroid = {k[2:]: r["split_share"] for k, r in split.items() if k[1] == "centroid (paper)"}
+    default = rows[0]["range_over_reach"]
+    assert default > 1.0
+    assert centroid == {(0.1, default): 1.0, (0.9, default): 0.0, (0.5, 0.5): 1.0, (0.5, 1.5): 0.0}
+    assert split[("c", "centroid (paper)", 0.1, default)]["collision_share"] == 1.0
+    footprint = [r for r in rows if r["team_term"] == "footprint"]
+    assert len(footprint) == 4
+    assert all(r["split_share"] == r["collision_share"] == 0.0 for r in footprint)
+    assert all(r["reached_share"] == 1.0 for r in footprint)
     for path in write_split_study(rows, tmp_path):
         assert path.stat().st_size > 100
 

@@ -69,7 +69,9 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", default=None, help="output directory (default results/NAME-sweep)")
     sweep.add_argument("--jobs", type=int, default=1, help="parallel processes")
     fig4 = sub.add_parser(
-        "fig4", help="measure the paper's Fig. 4: how often a slim cylinder splits the team, vs c"
+        "fig4",
+        help="measure the paper's Fig. 4: how often a slim cylinder splits the team, against c "
+        "and against the team term's range",
     )
     fig4.add_argument("--out", default="results/fig4", help="output directory")
     fig4.add_argument("--jobs", type=int, default=1, help="parallel processes")

@@ -206,7 +206,7 @@ def cost_gradient(
     for k in range(obstacle_radius.shape[0]):
         qx, qy = swept_center(obstacle_center, obstacle_velocity, k, pp.obstacle_horizon, cx, cy)
         far = math.sqrt((qx - cx) ** 2 + (qy - cy) ** 2) - obstacle_radius[k] - reach - margin
-        if far >= pp.obstacle_range:
+        if far >= max(pp.obstacle_range, pp.team_obstacle_range):
             continue
         # Each UAV's own obstacle potential, weight (1 - c).
         for i in range(n):

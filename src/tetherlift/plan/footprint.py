@@ -135,7 +135,9 @@ def footprint_term(pp, pos, offset, qx, qy, radius, margin, weight, grad, soft):
     else:
         ux, uy = dx / dist, dy / dist
     if not pp.team_footprint:  # the printed (3): the centroid's own clearance
-        value, slope = repulsion(dist - radius - margin, pp.obstacle_range, pp.obstacle_gain)
+        value, slope = repulsion(
+            dist - radius - margin, pp.team_obstacle_range, pp.team_obstacle_gain
+        )
         for i in range(n):
             grad[i, 0] -= weight * slope * ux / n
             grad[i, 1] -= weight * slope * uy / n
@@ -152,7 +154,9 @@ def footprint_term(pp, pos, offset, qx, qy, radius, margin, weight, grad, soft):
         soft[j] = math.exp((soft[j] - top) / tau)
         total += soft[j]
     extent = top + tau * math.log(total)
-    value, slope = repulsion(dist - radius - extent - margin, pp.obstacle_range, pp.obstacle_gain)
+    value, slope = repulsion(
+        dist - radius - extent - margin, pp.team_obstacle_range, pp.team_obstacle_gain
+    )
     if value == 0.0 and slope == 0.0:
         return 0.0
     # d rho / d p_i = (-u + (I - u u^T) s / |q - w_c|) / n - (sigma_i - sigma_U / n) u with

@@ -16,6 +16,8 @@ max_speed_m_s           2 x cruise                                   2.96 m/s
 max_accel_m_s2          min(0.15 g, 0.25 (thrust/weight - 1) g)      1.47 m/s^2
 target_knee_m           0.5 R                                        3.5 m
 obstacle_range_m        0.45 R, at least 2 body radii                3.1 m
+team_obstacle_range_m   footprint form: obstacle_range_m             3.1 m
+                        centroid form: that plus the reach           12.0 m
 obstacle_push_m_s       25 x cruise                                  37 m/s
 spacing_push_m_s        25 x cruise                                  37 m/s
 spacing_spring_per_s    8 x cruise / R                               1.7 1/s
@@ -89,6 +91,14 @@ class PlannerGains:
     spacing_push_m_s : |grad| of the inner wall of V_ij halfway between contact and d_min, m/s.
     spacing_spring_per_s : stiffness of V_ij beyond d_max (|grad| per metre of stretch), 1/s.
     obstacle_range_m : clearance at which V_obs activates, m.
+    team_obstacle_range_m : clearance at which the team's V_obs (the c-weighted term of (3))
+        activates, m. By default ``obstacle_range_m`` for the footprint form, whose clearance
+        already counts the formation's extent; for the centroid form, ``obstacle_range_m``
+        plus the start formation's reach (its farthest UAV from the centroid), so that, as
+        with the footprint, the term sees a cylinder that comes within ``obstacle_range_m``
+        of the formation's edge. With a range below the formation's half-width, a slim
+        cylinder gets between the UAVs before the printed (3) sees it, whatever c is
+        (``tetherlift fig4``).
     obstacle_push_m_s : |grad V_obs| at half that clearance, m/s.
     obstacle_horizon_s : a moving cylinder is avoided as the path it sweeps over this time.
     share_speed_m_s : the largest steady speed F1 alone may ask of a UAV. ``0``: no cap.
@@ -127,6 +137,7 @@ class PlannerGains:
     spacing_push_m_s: float | None = None
     spacing_spring_per_s: float | None = None
     obstacle_range_m: float | None = None
+    team_obstacle_range_m: float | None = None
     obstacle_push_m_s: float | None = None
     obstacle_horizon_s: float | None = None
     share_speed_m_s: float | None = None
@@ -164,6 +175,7 @@ class PlannerGains:
             "spacing_push_m_s",
             "spacing_spring_per_s",
             "obstacle_range_m",
+            "team_obstacle_range_m",
             "obstacle_push_m_s",
             "share_gain_m_s",
             "max_speed_m_s",
@@ -225,6 +237,7 @@ class TeamScale(NamedTuple):
     """What the derived defaults are made of, from the team's own start."""
 
     radius_m: float  # RMS xy distance of the start formation from its centroid (>= 4 bodies)
+    reach_m: float  # the largest xy distance of a UAV from that centroid
     body_radius_m: float  # the largest body radius
     weight_n: float  # the lightest UAV's weight
     thrust_to_weight: float  # the smallest thrust limit over weight
@@ -234,9 +247,12 @@ def team_scale(team: UavTeam, start_positions) -> TeamScale:
     """The :class:`TeamScale` of a team starting (at rest) at ``start_positions`` (n, 3) m."""
     body = float(np.max(team.body_radius))
     spread = formation_radius_m(start_positions)
+    xy = np.asarray(start_positions, dtype=float).reshape(-1, 3)[:, :2]
+    reach = float(np.max(np.linalg.norm(xy - xy.mean(axis=0), axis=1)))
     weight = team.mass * GRAVITY_M_S2
     return TeamScale(
         radius_m=max(spread, 4.0 * body),
+        reach_m=reach,
         body_radius_m=body,
         weight_n=float(np.min(weight)),
         thrust_to_weight=float(np.min(team.thrust_max / weight)),
@@ -251,13 +267,19 @@ def resolve_gains(gains: PlannerGains, scale: TeamScale) -> PlannerGains:
         if gains.approach_speed_m_s is None
         else gains.approach_speed_m_s
     )
+    obstacle_range = (
+        max(0.45 * radius, 2.0 * scale.body_radius_m)
+        if gains.obstacle_range_m is None
+        else gains.obstacle_range_m
+    )
     derived = {
         "approach_speed_m_s": cruise,
         "max_speed_m_s": 2.0 * cruise,
         "max_accel_m_s2": GRAVITY_M_S2
         * min(MAX_ACCEL_G, 0.25 * max(scale.thrust_to_weight - 1.0, 0.04)),
         "target_knee_m": 0.5 * radius,
-        "obstacle_range_m": max(0.45 * radius, 2.0 * scale.body_radius_m),
+        "obstacle_range_m": obstacle_range,
+        "team_obstacle_range_m": obstacle_range + (0.0 if gains.team_footprint else scale.reach_m),
         "obstacle_push_m_s": 25.0 * cruise,
         "spacing_push_m_s": 25.0 * cruise,
         "spacing_spring_per_s": 8.0 * cruise / radius,
@@ -291,8 +313,10 @@ class PlannerParams(NamedTuple):
     spacing_spring: float  # 1/(m s)
     spacing_rest: np.ndarray  # (n, n) m, each pair's horizontal distance at the start
     spacing_shape: float  # 1/(m s), the weak spring towards it
-    obstacle_range: float  # m
+    obstacle_range: float  # m, each UAV's own V_obs
     obstacle_gain: float  # m^3/s
+    team_obstacle_range: float  # m, the team's V_obs (of the footprint or the centroid)
+    team_obstacle_gain: float  # m^3/s
     obstacle_horizon: float  # s
     footprint_softness: float  # m, temperature of the footprint's soft support function
     team_footprint: bool  # False: the team term sees the centroid alone (the printed (3))
@@ -368,6 +392,8 @@ def make_planner_params(
         spacing_shape=SHAPE_SPRING_FRACTION * float(g.spacing_spring_per_s),
         obstacle_range=float(g.obstacle_range_m),
         obstacle_gain=_repulsion_gain(g.obstacle_push_m_s, g.obstacle_range_m),
+        team_obstacle_range=float(g.team_obstacle_range_m),
+        team_obstacle_gain=_repulsion_gain(g.obstacle_push_m_s, g.team_obstacle_range_m),
         obstacle_horizon=float(g.obstacle_horizon_s),
         footprint_softness=FOOTPRINT_SOFTNESS * scale.radius_m,
         team_footprint=bool(g.team_footprint),
