@@ -31,6 +31,7 @@ nav:
       - Speed: results/speed.md
       - A learned correction: results/learning.md
       - "Fig. 4: c and the team term's range": results/fig4.md
+      - "The lab transport's timing": results/experiment.md
   - API reference:
       - reference/index.md
       - Simulator: reference/simulator.md

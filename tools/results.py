@@ -233,6 +233,25 @@ def fig4() -> None:
     _page("fig4", "Fig. 4: c and the team term's range", [command], "\n".join(lines), about)
 
 
+def experiment() -> None:
+    """The lab transport's timing against the paper's, and the variant that flies it."""
+    command = ["experiment"]
+    body = _run(command)
+    about = (
+        "The paper's lab transport (Section VI: three stages, from 35.5 s to 65 s) against "
+        "the built-in `paper-experiment-3uav`, timed from the planner's start (after the "
+        "take-off and the hold) to `arrival_time_s`. Its stages: until the obstacle part of "
+        "J2 first rises above zero, until it last does, and the final approach. The paper "
+        "gives neither its target potential nor a speed; this package derives the cruise "
+        "speed from the team's size (`planner.gains`), and `tetherlift experiment` searches "
+        "the cruise speed that takes the paper's time. The first stage is empty here because "
+        "the ground robot drives from the take-off on: when the transport starts it is "
+        "already within range of the team's footprint (the paper does not say when its robot "
+        "started). The last line is the command that flies the paper's timing."
+    )
+    _page("experiment", "The lab transport's timing", [command], body, about)
+
+
 def learning() -> None:
     """The training example: the planner alone and corrected on its held-out missions."""
     command = ["examples/train_correction.py"]
@@ -272,6 +291,7 @@ WRITERS = {
     "speed": speed,
     "learning": learning,
     "fig4": fig4,
+    "experiment": experiment,
 }
 
 

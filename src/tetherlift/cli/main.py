@@ -75,6 +75,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     fig4.add_argument("--out", default="results/fig4", help="output directory")
     fig4.add_argument("--jobs", type=int, default=1, help="parallel processes")
+    sub.add_parser(
+        "experiment",
+        help="the paper's lab transport (29.5 s) against the built-in experiment: its stages, "
+        "and the cruise speed that flies the paper's timing",
+    )
     comp = sub.add_parser(
         "compare",
         help="fly scenarios under several planners and controllers, tabulate them",
@@ -274,6 +279,10 @@ def _dispatch(args) -> int:
             from tetherlift.cli import fig4
 
             return fig4.run(args.out, args.jobs)
+        if args.command == "experiment":
+            from tetherlift.cli import experiment
+
+            return experiment.run()
         if args.command == "compare":
             from tetherlift.cli import compare
 
