@@ -57,6 +57,29 @@ def test_the_vector_env_steps_as_gymnasiums_sync_vector_env_over_single_envs():
     assert ended == 2 * count  # every environment ended twice, and restarted
 
 
+def test_the_first_batched_run_is_announced_once(monkeypatch):
+    """The batched loop compiles apart from the single one: its first run goes through the
+    compile notice (which speaks only if it is slow), later ones do not."""
+    from contextlib import contextmanager
+
+    import tetherlift.loop.closed_loop as closed_loop
+
+    announced = []
+
+    @contextmanager
+    def notice(what, record):
+        announced.append((what, record.name))
+        yield
+
+    monkeypatch.setattr(closed_loop, "compile_notice", notice)
+    monkeypatch.setattr(closed_loop, "_BATCH_RUN_BEFORE", set())
+    env = TransportVectorEnv(2, scenario=short_noisy_mission())
+    env.reset(seed=1)
+    for _ in range(3):
+        env.step(np.zeros(env.action_space.shape, np.float32))
+    assert announced == [("the batched closed loop", "compile_seconds_batch")]
+
+
 def test_seeds_and_bad_arguments():
     scenario = short_noisy_mission()
     env = TransportVectorEnv(2, scenario=scenario)

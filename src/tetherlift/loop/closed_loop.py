@@ -54,6 +54,7 @@ PlannerChoice = Callable[[PlannerContext], object] | None
 ControllerChoice = Callable[[ControllerContext], object] | None
 
 _RUN_BEFORE: set = set()  # the loop runners this process has run (compiled or loaded) once
+_BATCH_RUN_BEFORE: set = set()  # the same for their batched runs
 
 
 def _build_planner(planner: PlannerChoice, context: PlannerContext):
@@ -380,8 +381,19 @@ class ClosedLoop:
         """``run_batch(bounds, log_every, n_steps, status)``: many loops that fly this loop's
         plug-ins, each from its :meth:`bound_arguments` (a numba typed List of one type),
         ``n_steps[k]`` (int64) steps for loop k, in parallel over numba's threads;
-        ``status[k]`` (int64) is loop k's status (None for the loop in Python)."""
-        return self._runner.run_batch
+        ``status[k]`` (int64) is loop k's status (None for the loop in Python). Its first
+        call in a process, which compiles it or loads it from the cache, is announced if
+        slow (:func:`~tetherlift.jit.compile_notice`)."""
+        runner = self._runner
+        if runner.run_batch is None or runner in _BATCH_RUN_BEFORE:
+            return runner.run_batch
+
+        def first_run(bounds, log_every, n_steps, status):
+            with compile_notice("the batched closed loop", cache_dir() / "compile_seconds_batch"):
+                runner.run_batch(bounds, log_every, n_steps, status)
+            _BATCH_RUN_BEFORE.add(runner)
+
+        return first_run
 
     def part(self, name: str, horizon_steps: int):
         """A function ``call(n_steps) -> status`` that calls one box of the loop alone
