@@ -46,6 +46,8 @@ class LoopStatus(IntEnum):
     PAYLOAD_POSITION_NONFINITE = 5
     PAYLOAD_VELOCITY_NONFINITE = 6
     CABLE_TENSION_NONFINITE = 7
+    PAYLOAD_ATTITUDE_NONFINITE = 8  # a rigid payload's quaternion
+    PAYLOAD_RATES_NONFINITE = 9  # a rigid payload's body rates
     TENSION_SOLVE = 100  # the simulator's cable tension solve failed
     INPUT_NONFINITE = 101  # an input given to the simulator from Python was not finite
     CONTROL_NONFINITE = 200  # the controller's command (or its inputs) was not finite

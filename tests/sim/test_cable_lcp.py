@@ -18,24 +18,65 @@ def dense_reference(q, d, WL, b):
     return x, A
 
 
+def packed(q, WL):
+    """The solver's (n, 6) Jacobian and (6, 6) inverse mass for k = 3 or 6 columns."""
+    k = q.shape[1]
+    J, W = np.zeros((len(q), 6)), np.zeros((6, 6))
+    J[:, :k], W[:k, :k] = q, WL
+    return J, k, W
+
+
 def solve(q, d, WL, b, cand=None):
     n = len(b)
     cand = np.ones(n, bool) if cand is None else cand
     x, w = np.zeros(n), np.zeros(n)
+    J, k, W = packed(q, WL)
     pivots = solve_cable_lcp(
         cand,
-        q,
+        J,
+        k,
         d,
-        WL,
+        W,
         b,
         x,
         w,
         np.zeros(n, bool),
-        np.zeros((3, 3)),
+        np.zeros((6, 6)),
+        np.zeros((2, 6)),
         np.zeros((n, n + 1)),
         np.zeros(n, np.int64),
     )
     return x, w, pivots
+
+
+@settings(max_examples=100, deadline=None)
+@given(n=st.integers(3, 40), seed=st.integers(0, 2**32 - 1), grounded=st.booleans())
+def test_a_rigid_payloads_six_rows_match_the_dense_qp(n, seed, grounded):
+    """A rigid payload: each cable's row is (q_i, rho_i x q_i), its inverse mass the 6 x 6
+    block of 1/m and the world-frame inverse inertia (a UAV on the ground: the dense path)."""
+    rng = np.random.default_rng(seed)
+    q = rng.normal(size=(n, 3))
+    q[:, 2] = np.abs(q[:, 2]) + 0.1
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    rho = rng.normal(size=(n, 3)) * rng.uniform(0.05, 2.0)
+    rows = np.hstack([q, np.cross(rho, q)])
+    d = 1.0 / rng.uniform(0.5, 10.0, n)
+    if grounded:
+        d[rng.integers(n)] = 0.0
+    half = rng.normal(size=(3, 3))
+    inertia = half @ half.T + 0.1 * np.eye(3)
+    WL = np.zeros((6, 6))
+    WL[:3, :3] = np.eye(3) / rng.uniform(0.1, 20.0)
+    WL[3:, 3:] = np.linalg.inv(inertia)
+    b = rng.normal(size=n) * rng.uniform(0.1, 100.0)
+    x, _, pivots = solve(rows, d, WL, b)
+    assert pivots >= 0
+    A = np.diag(d) + rows @ WL @ rows.T + (1e-12 * np.eye(n) if grounded else 0.0)
+    L = np.linalg.cholesky(A)
+    ref, _ = nnls(L.T, np.linalg.solve(L, b), maxiter=10_000)
+    scale = np.abs(ref).max() + np.abs(b).max() / max(d.max(), 1e-300)
+    np.testing.assert_allclose(x, ref, atol=1e-8 * scale)
+    assert np.all(x >= 0.0)
 
 
 @settings(max_examples=150, deadline=None)
@@ -91,7 +132,8 @@ def test_non_candidates_get_zero_and_delassus_product_matches_matrix():
     x, _, _ = solve(q, d, WL, b, cand)
     assert x[1] == 0.0 and x[4] == 0.0
     out = np.zeros(6)
-    apply_delassus(q, d, WL, x, out)
+    J, k, W = packed(q, WL)
+    apply_delassus(J, k, d, W, x, out, np.zeros((2, 6)))
     np.testing.assert_allclose(out, (np.diag(d) + q @ WL @ q.T) @ x, rtol=1e-14, atol=1e-14)
 
 

@@ -21,6 +21,7 @@ from tetherlift.sim.params import (
     Faults,
     Ground,
     Payload,
+    RigidPayload,
     Wind,
 )
 from tetherlift.sim.simulator import Simulator
@@ -37,6 +38,7 @@ __all__ = [
     "Ground",
     "Payload",
     "PayloadContact",
+    "RigidPayload",
     "Simulator",
     "TrueState",
     "UavTeam",

@@ -20,6 +20,7 @@ from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
 from tetherlift.cylinders import obstacle_centers
 from tetherlift.jit import kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
+from tetherlift.sim.cable_geometry import anchor_points
 from tetherlift.sim.obstacles import obstacle_report
 from tetherlift.sim.random_stream import normal
 from tetherlift.sim.translation import translation_step
@@ -33,6 +34,8 @@ UAV_ATTITUDE = int(LoopStatus.UAV_ATTITUDE_NONFINITE)
 UAV_BODY_RATES = int(LoopStatus.UAV_BODY_RATES_NONFINITE)
 PAYLOAD_POSITION = int(LoopStatus.PAYLOAD_POSITION_NONFINITE)
 PAYLOAD_VELOCITY = int(LoopStatus.PAYLOAD_VELOCITY_NONFINITE)
+PAYLOAD_ATTITUDE = int(LoopStatus.PAYLOAD_ATTITUDE_NONFINITE)
+PAYLOAD_RATES = int(LoopStatus.PAYLOAD_RATES_NONFINITE)
 CABLE_TENSION = int(LoopStatus.CABLE_TENSION_NONFINITE)
 
 
@@ -57,6 +60,11 @@ def _first_nonfinite(st):
             return PAYLOAD_POSITION
         if not math.isfinite(st.payload_vel[c]):
             return PAYLOAD_VELOCITY
+        if not math.isfinite(st.payload_omega[c]):
+            return PAYLOAD_RATES
+    for c in range(4):
+        if not math.isfinite(st.payload_quat[c]):
+            return PAYLOAD_ATTITUDE
     return 0
 
 
@@ -71,10 +79,18 @@ def refresh_reports(model, st):
         model.obstacle_velocity,
         st.obstacle_center,
     )
+    anchor_points(
+        model.payload_rigid,
+        st.payload_pos,
+        st.payload_rotation,
+        model.payload_attach,
+        st.cable_anchor,
+    )
     obstacle_report(
         st.uav_pos,
         model.body_radius,
         st.payload_pos,
+        st.cable_anchor,
         st.obstacle_center,
         model.obstacle_radius,
         st.uav_clearance,

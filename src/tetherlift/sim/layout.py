@@ -31,6 +31,14 @@ class ModelArrays(NamedTuple):
     torque_max: np.ndarray  # (n, 3) N m, body frame
     payload_mass: float  # kg
     payload_drag: float  # N s/m, linear air drag on the payload
+    payload_rigid: bool  # a rigid body (6 DOF), or a point mass (3 DOF: the rest unused)
+    payload_inertia: np.ndarray  # (3, 3) kg m^2, about the centre of mass, body frame
+    payload_inv_inertia: np.ndarray  # (3, 3) 1/(kg m^2), its inverse
+    payload_angular_drag: float  # N m s/rad, air drag on the body's turning (-drag omega)
+    payload_attach: np.ndarray  # (n, 3) m, cable i's attachment point, body frame (0: point)
+    payload_corners: np.ndarray  # (c, 3) m, the body's floor contact points, body frame
+    contact_stiffness: float  # N/m, a rigid body's floor contact per corner (penalty)
+    contact_damping: float  # N s/m, its damping per corner
     cable_model: int  # 0 = inextensible, 1 = elastic
     cable_length: np.ndarray  # (n,) m
     cable_stiffness: np.ndarray  # (n,) N/m (elastic model)
@@ -65,8 +73,12 @@ class StateArrays(NamedTuple):
     quat: np.ndarray  # (n, 4) unit quaternion (w, x, y, z), body to world
     body_rate: np.ndarray  # (n, 3) rad/s, body frame
     rotation: np.ndarray  # (n, 3, 3) body to world
-    payload_pos: np.ndarray  # (3,) m
+    payload_pos: np.ndarray  # (3,) m, the centre of mass
     payload_vel: np.ndarray  # (3,) m/s
+    payload_quat: np.ndarray  # (4,) unit quaternion (w, x, y, z), body to world (rigid body)
+    payload_omega: np.ndarray  # (3,) rad/s, angular velocity, body frame (rigid body)
+    payload_rotation: np.ndarray  # (3, 3) body to world (rigid body; identity otherwise)
+    cable_anchor: np.ndarray  # (n, 3) m, where cable i holds the payload (its attachment)
     tension: np.ndarray  # (n, 3) N, T_i from the payload towards UAV i (pulls UAV i by -T_i)
     taut: np.ndarray  # (n,) bool
     impulse: np.ndarray  # (n,) N s, cable impulse applied at the end of the last step
@@ -104,8 +116,18 @@ class Workspace(NamedTuple):
     force: np.ndarray  # (n, 3) N, non-cable force on each UAV
     payload_force: np.ndarray  # (3,) N, non-cable force on the payload held over the step
     stage_payload_force: np.ndarray  # (3,) N, the same plus drag at an RK4 stage
-    WL: np.ndarray  # (3, 3) 1/kg, payload inverse mass in the current contact mode
-    q: np.ndarray  # (n, 3)
+    WL: np.ndarray  # (6, 6) payload inverse mass (contact mode) and inertia (rigid body)
+    q: np.ndarray  # (n, 3) unit vectors, cable anchor to UAV
+    J: np.ndarray  # (n, 6) the payload's Jacobian rows of the cables (cable_geometry)
+    apos: np.ndarray  # (n, 3) m, the cables' anchors at the current stage
+    avel: np.ndarray  # (n, 3) m/s, their velocities
+    rho: np.ndarray  # (n, 3) m, their world-frame arms from the centre of mass
+    afree: np.ndarray  # (6,) the payload's acceleration without cable tension (world frame)
+    prot0: np.ndarray  # (7,) the payload's quaternion and body rates at the step start
+    sprot: np.ndarray  # (7,) the same at an RK4 stage
+    kprot: np.ndarray  # (4, 7) their derivatives at the stages
+    srot: np.ndarray  # (3, 3) the payload's rotation at the current stage
+    pquat: np.ndarray  # (1, 4) a quaternion being turned (projections)
     r: np.ndarray  # (n,)
     rdot: np.ndarray  # (n,)
     comp: np.ndarray  # (n,) 1/kg
@@ -115,7 +137,8 @@ class Workspace(NamedTuple):
     slack: np.ndarray  # (n,)
     cand: np.ndarray  # (n,) bool
     active: np.ndarray  # (n,) bool
-    G: np.ndarray  # (3, 3)
+    G: np.ndarray  # (6, 6)
+    z: np.ndarray  # (2, 6)
     dense: np.ndarray  # (n, n + 1)
     index: np.ndarray  # (n,) int64
     taut_prev: np.ndarray  # (n,) bool, cable taut at the end of the previous sub-step
@@ -145,8 +168,18 @@ def make_workspace(n: int) -> Workspace:
         force=f((n, 3)),
         payload_force=f(3),
         stage_payload_force=f(3),
-        WL=f((3, 3)),
+        WL=f((6, 6)),
         q=f((n, 3)),
+        J=f((n, 6)),
+        apos=f((n, 3)),
+        avel=f((n, 3)),
+        rho=f((n, 3)),
+        afree=f(6),
+        prot0=f(7),
+        sprot=f(7),
+        kprot=f((4, 7)),
+        srot=np.eye(3),
+        pquat=f((1, 4)),
         r=f(n),
         rdot=f(n),
         comp=f(n),
@@ -156,7 +189,8 @@ def make_workspace(n: int) -> Workspace:
         slack=f(n),
         cand=np.zeros(n, dtype=np.bool_),
         active=np.zeros(n, dtype=np.bool_),
-        G=f((3, 3)),
+        G=f((6, 6)),
+        z=f((2, 6)),
         dense=f((n, n + 1)),
         index=np.zeros(n, dtype=np.int64),
         taut_prev=np.zeros(n, dtype=np.bool_),
@@ -182,6 +216,10 @@ def state_shapes(n: int, m: int) -> dict[str, tuple[tuple[int, ...], type]]:
         "rotation": ((n, 3, 3), f),
         "payload_pos": ((3,), f),
         "payload_vel": ((3,), f),
+        "payload_quat": ((4,), f),
+        "payload_omega": ((3,), f),
+        "payload_rotation": ((3, 3), f),
+        "cable_anchor": ((n, 3), f),
         "tension": ((n, 3), f),
         "taut": ((n,), b),
         "impulse": ((n,), f),
@@ -226,5 +264,7 @@ def make_state(n: int, m: int) -> tuple[StateArrays, StateLayout]:
     }
     arrays["quat"][:, 0] = 1.0
     arrays["rotation"][:] = np.eye(3)
+    arrays["payload_quat"][0] = 1.0
+    arrays["payload_rotation"][:] = np.eye(3)
     arrays["rng"][0] = 1
     return StateArrays(**arrays), StateLayout(buffers, places)

@@ -21,10 +21,11 @@ def segment_point_distance_2d(ax, ay, bx, by, px, py):
 
 @kernel
 def obstacle_report(
-    uav_pos, body_radius, payload_pos, centers, radius, clearance, cable_hits, payload_hits
+    uav_pos, body_radius, payload_pos, anchors, centers, radius, clearance, cable_hits, payload_hits
 ):
     """Clearance (n, m) m of each UAV's body sphere to each cylinder surface (negative inside),
-    and whether each cable segment (n, m) or the payload (m,) lies inside a cylinder (in xy)."""
+    and whether each cable segment (n, m: from its UAV to its anchor on the payload,
+    ``anchors`` (n, 3) m) or the payload's centre (m,) lies inside a cylinder (in xy)."""
     n = uav_pos.shape[0]
     m = centers.shape[0]
     for k in range(m):
@@ -36,7 +37,7 @@ def obstacle_report(
             clearance[i, k] = math.sqrt(ux * ux + uy * uy) - rk - body_radius[i]
             cable_hits[i, k] = (
                 segment_point_distance_2d(
-                    payload_pos[0], payload_pos[1], uav_pos[i, 0], uav_pos[i, 1], cx, cy
+                    anchors[i, 0], anchors[i, 1], uav_pos[i, 0], uav_pos[i, 1], cx, cy
                 )
                 < rk
             )

@@ -51,6 +51,94 @@ class Payload:
         object.__setattr__(self, "mass", float(m))
         object.__setattr__(self, "drag", float(c))
 
+    def with_mass(self, mass: float) -> Payload:
+        """The same payload with another mass (cargo picked up or dropped)."""
+        return Payload(mass, self.drag)
+
+
+@dataclass(frozen=True)
+class RigidPayload:
+    """A rigid-body payload (6 DOF): a box of ``size`` (3,) m centred on its centre of mass,
+    with each cable tied at its own point on it.
+
+    Attributes
+    ----------
+    mass : kg.
+    inertia : (3, 3) kg m^2 about the centre of mass, body frame (symmetric, positive
+        definite, each principal moment at most the sum of the other two), or its three
+        principal moments; ``None`` is the solid box's, ``mass (b^2 + c^2) / 12`` and so on.
+    attachments : (n, 3) m, where cable i is tied, body frame (one row per cable).
+    size : (3,) m, the box's edges along the body axes: it rests on and lifts off the floor
+        at its 8 corners.
+    drag : N s/m, linear air drag on its centre of mass (as :class:`Payload`'s).
+    angular_drag : N m s/rad, air drag on its turning, ``-angular_drag omega`` (0: none).
+    """
+
+    mass: float
+    attachments: np.ndarray
+    size: np.ndarray
+    inertia: np.ndarray | None = None
+    drag: float = 0.0
+    angular_drag: float = 0.0
+
+    def __post_init__(self) -> None:
+        m = as_array("payload.mass", self.mass, ())
+        require_positive("payload.mass", m)
+        size = as_array("payload.size", self.size, (3,))
+        require_positive("payload.size", size)
+        try:
+            n = len(self.attachments)
+        except TypeError:
+            raise ConfigError(
+                f"payload.attachments: expected one [x, y, z] per cable, got {self.attachments!r}"
+            ) from None
+        attach = as_array("payload.attachments", self.attachments, (n, 3))
+        if self.inertia is None:
+            a, b, c = size**2
+            inertia = float(m) / 12.0 * np.diag([b + c, a + c, a + b])
+        else:
+            given = np.asarray(self.inertia, dtype=object)
+            shape = (3,) if given.ndim == 1 else (3, 3)
+            inertia = as_array("payload.inertia", self.inertia, shape)
+            inertia = np.diag(inertia) if shape == (3,) else inertia
+        if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=1e-15):
+            raise ConfigError(f"payload.inertia: must be symmetric, got {inertia.tolist()}")
+        moments = np.linalg.eigvalsh(inertia)
+        if moments[0] <= 0.0:
+            raise ConfigError(
+                f"payload.inertia: must be positive definite, got moments {moments.tolist()}"
+            )
+        if moments[2] > moments[0] + moments[1] * (1.0 + 1e-9):
+            raise ConfigError(
+                f"payload.inertia: principal moments {moments.tolist()} break the triangle "
+                "inequality (no rigid body has them)"
+            )
+        for name in ("drag", "angular_drag"):
+            value = as_array(f"payload.{name}", getattr(self, name), ())
+            require_non_negative(f"payload.{name}", value)
+            object.__setattr__(self, name, float(value))
+        object.__setattr__(self, "mass", float(m))
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "attachments", attach)
+        object.__setattr__(self, "inertia", inertia)
+
+    @property
+    def corners(self) -> np.ndarray:
+        """(8, 3) m, the box's corners in the body frame."""
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        return 0.5 * signs * self.size
+
+    def with_mass(self, mass: float) -> RigidPayload:
+        """The same body with another mass (its inertia scaled with it)."""
+        return RigidPayload(
+            mass,
+            self.attachments,
+            self.size,
+            self.inertia * (float(mass) / self.mass),
+            self.drag,
+            self.angular_drag,
+        )
+
 
 MASS_RATIO_LIMIT = 1e6  # n * (heaviest UAV / payload) up to which tensions solve to 1e-5
 

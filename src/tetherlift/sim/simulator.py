@@ -19,7 +19,7 @@ from tetherlift.binding import bind
 from tetherlift.contracts import LoopStatus
 from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError, SimulationDiverged
-from tetherlift.rotations import quat_from_euler
+from tetherlift.rotations import quat_from_euler, rotation_from_quat
 from tetherlift.sim.attitude import pack_attitude, unpack_attitude
 from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
 from tetherlift.sim.kernel import (
@@ -39,6 +39,7 @@ from tetherlift.sim.params import (
     Faults,
     Ground,
     Payload,
+    RigidPayload,
     Wind,
     check_mass_ratio,
 )
@@ -52,6 +53,7 @@ log = logging.getLogger(__name__)
 STABLE_OMEGA_H = 0.5  # RK4 sub-steps keep (fastest cable mode) x (sub-step) below this
 CAPTURE_GAP_M = 1e-4  # a cable this close to its length is a tension candidate
 STABILIZATION_PER_STEP = 0.2  # Baumgarte rate x sub-step
+CONTACT_OMEGA_H = 0.3  # a rigid payload's floor contact: its natural frequency x sub-step
 TAUT_REPORT_TOL_M = 1e-7
 
 
@@ -60,10 +62,14 @@ class Simulator:
 
     Parameters
     ----------
-    team, payload, cables : the physical parameters (see :mod:`tetherlift.sim.params`).
+    team, payload, cables : the physical parameters (see :mod:`tetherlift.sim.params`); the
+        payload a point mass (:class:`Payload`) or a rigid body (:class:`RigidPayload`).
     uav_positions : (n, 3) m, initial UAV centres.
-    payload_position : (3,) m, initial payload position; ``None`` hangs it at rest at the
-        lowest point the cables allow.
+    payload_position : (3,) m, initial payload position (a rigid body's centre of mass);
+        ``None`` puts it at the lowest point the cables allow (a rigid body at its start
+        attitude).
+    payload_euler : (3,) rad, a rigid payload's initial ZYX Euler angles (default level).
+    payload_omega : (3,) rad/s, its initial body rates (default zero).
     uav_velocities, payload_velocity : initial velocities, m/s (default zero).
     uav_euler : (n, 3) rad initial ZYX Euler angles (default level).
     ground : a floor, or ``None``.
@@ -84,11 +90,13 @@ class Simulator:
     def __init__(
         self,
         team: UavTeam,
-        payload: Payload,
+        payload: Payload | RigidPayload,
         cables: Cables,
         uav_positions,
         payload_position=None,
         *,
+        payload_euler=None,
+        payload_omega=None,
         uav_velocities=None,
         payload_velocity=None,
         uav_euler=None,
@@ -123,6 +131,20 @@ class Simulator:
             if self.kinematic.shape != (n,):
                 raise ConfigError(f"kinematic: one flag per UAV ({n}), got {kinematic!r}")
         check_mass_ratio(team.mass, payload.mass, self.kinematic)
+        self.rigid = isinstance(payload, RigidPayload)
+        if self.rigid and payload.attachments.shape[0] != n:
+            raise ConfigError(
+                f"payload.attachments: {payload.attachments.shape[0]} attachment points for "
+                f"{n} cables; need one per cable"
+            )
+        if not self.rigid and (payload_euler is not None or payload_omega is not None):
+            raise ConfigError("payload_euler: a point-mass payload has no attitude")
+        peuler = as_array("payload_euler", 0.0 if payload_euler is None else payload_euler, (3,))
+        pomega = as_array("payload_omega", 0.0 if payload_omega is None else payload_omega, (3,))
+        pquat = np.array(quat_from_euler(*peuler))
+        protation = np.eye(3)
+        rotation_from_quat(*pquat, protation)
+        self._start_arms = (protation @ payload.attachments.T).T if self.rigid else np.zeros((n, 3))
         self.team, self.payload, self.cables, self.ground = team, payload, cables, ground
         self.faults, self.wind = faults, wind
         self.obstacles = tuple(obstacles)
@@ -137,8 +159,11 @@ class Simulator:
         if np.any(np.abs(euler[:, 1]) >= 0.5 * math.pi - 1e-6):
             raise ConfigError("uav_euler: pitch must be inside (-pi/2, pi/2)")
         ppos = self._feasible_start(pos, payload_position, float(start_tolerance_m))
+        lowest = ppos[2:3]
+        if self.rigid:
+            lowest = ppos[2:3] + np.min((protation @ payload.corners.T)[2])
         if ground is not None:
-            for name, z in (("uav_positions", pos[:, 2]), ("payload_position", ppos[2:3])):
+            for name, z in (("uav_positions", pos[:, 2]), ("payload_position", lowest)):
                 below = np.flatnonzero(z < ground.height - 1e-9)
                 if below.size:
                     raise ConfigError(
@@ -154,6 +179,10 @@ class Simulator:
         st.uav_vel[:] = vel
         st.payload_pos[:] = ppos
         st.payload_vel[:] = pvel
+        if self.rigid:
+            st.payload_quat[:] = pquat
+            st.payload_omega[:] = pomega
+            st.payload_rotation[:] = protation
         st.wind[:] = self.model.wind_mean
         st.rng[0] = stream_state(self.wind.seed if self.wind is not None else 0)
         st.euler[:] = euler
@@ -163,14 +192,18 @@ class Simulator:
         unpack_attitude(
             int(att), self._ws.att_y, st.euler, st.euler_rate, st.quat, st.body_rate, st.rotation
         )
-        r = np.linalg.norm(pos - ppos, axis=1)
+        refresh_reports(self.model, st)  # the cables' anchors first
+        r = np.linalg.norm(pos - st.cable_anchor, axis=1)
         st.taut[:] = r >= cables.length - TAUT_REPORT_TOL_M
-        refresh_reports(self.model, st)
         self._zeros = {shape: np.zeros(shape) for shape in ((n,), (n, 3), (3,))}
 
     # ------------------------------------------------------------------ construction
-    def _feasible_start(self, pos: np.ndarray, payload_position, tol: float) -> np.ndarray:
+    def _feasible_start(self, uav_pos: np.ndarray, payload_position, tol: float) -> np.ndarray:
+        """The payload's start: each cable holds it at its anchor, the centre of mass plus
+        its arm at the start attitude, so the centre is found as a point mass held by UAVs
+        moved by minus the arms."""
         lengths = self.cables.length
+        pos = uav_pos - self._start_arms
         if payload_position is None:
             return lowest_feasible_point(pos, lengths)
         ppos = as_array("payload_position", payload_position, (3,))
@@ -216,6 +249,10 @@ class Simulator:
         obs = self.obstacles
         tracks = CylinderTracks.of(obs)
         ground = self.ground
+        payload = self.payload
+        h = dt / substeps
+        omega = CONTACT_OMEGA_H / h
+        inertia = payload.inertia if self.rigid else np.eye(3)
         return ModelArrays(
             dt=dt,
             substeps=int(substeps),
@@ -228,8 +265,16 @@ class Simulator:
             thrust_min=team.thrust_min,
             thrust_max=team.thrust_max,
             torque_max=team.torque_max,
-            payload_mass=self.payload.mass,
-            payload_drag=self.payload.drag,
+            payload_mass=payload.mass,
+            payload_drag=payload.drag,
+            payload_rigid=self.rigid,
+            payload_inertia=np.array(inertia, dtype=float),
+            payload_inv_inertia=np.linalg.inv(inertia),
+            payload_angular_drag=payload.angular_drag if self.rigid else 0.0,
+            payload_attach=payload.attachments.copy() if self.rigid else np.zeros((team.n, 3)),
+            payload_corners=payload.corners if self.rigid else np.zeros((0, 3)),
+            contact_stiffness=payload.mass * omega * omega / 4.0,  # about four corners rest
+            contact_damping=payload.mass * omega / 2.0,  # so critically damped
             cable_model=int(cables.model),
             cable_length=cables.length.copy(),  # a cut cable's grows out of reach
             cable_stiffness=cables.stiffness,
@@ -289,20 +334,26 @@ class Simulator:
         """(n,) N: the thrust of each UAV, level, that carries its own weight and its share of
         the payload's in the current geometry: its weight plus the vertical part of its
         cable's tension, the tensions being the non-negative ones of least norm that hold the
-        payload's weight (slack cables carry none). The thrusts sum to the whole system's
+        payload's weight (and, for a rigid body, whose torques about its centre of mass
+        cancel; slack cables carry none). The thrusts sum to the whole system's
         weight when the taut cables can hold the payload at rest (otherwise the shares are
         the least-squares ones). ``team.weight`` is the UAVs' weight alone."""
         st = self._state
-        span = st.uav_pos - st.payload_pos
+        span = st.uav_pos - st.cable_anchor
         length = np.linalg.norm(span, axis=1)
         taut = length >= self.cables.length - TAUT_REPORT_TOL_M
         share = np.zeros(self.n)
         if taut.any():
-            directions = (span[taut] / length[taut, None]).T  # (3, k), payload to UAV
-            weight = np.array([0.0, 0.0, self.payload.mass * GRAVITY_M_S2])
-            tension = np.linalg.pinv(directions) @ weight
+            directions = (span[taut] / length[taut, None]).T  # (3, k), anchor to UAV
+            rows = directions
+            weight = np.zeros(6 if self.rigid else 3)
+            weight[2] = self.payload.mass * GRAVITY_M_S2
+            if self.rigid:  # and the torques about the centre of mass balance
+                arms = (st.cable_anchor - st.payload_pos)[taut]
+                rows = np.vstack([directions, np.cross(arms, directions.T).T])
+            tension = np.linalg.pinv(rows) @ weight
             if np.any(tension < 0.0):  # the least-norm solution pushes on a cable
-                tension = nnls(directions, weight)[0]
+                tension = nnls(rows, weight)[0]
             share[taut] = tension * directions[2]
         return self.team.weight + share
 
@@ -356,7 +407,7 @@ class Simulator:
 
         With elastic cables the number of sub-steps is recomputed for the new mass.
         """
-        payload = Payload(mass_kg, self.payload.drag)
+        payload = self.payload.with_mass(mass_kg)
         check_mass_ratio(self.team.mass, payload.mass, self.kinematic)
         self.payload = payload
         self.model = self._pack_model(self.model.dt)

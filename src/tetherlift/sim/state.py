@@ -39,7 +39,12 @@ class TrueState:
     quat : (n, 4) (w, x, y, z), body to world
     body_rate : (n, 3) rad/s, body frame
     rotation : (n, 3, 3) body to world
-    payload_pos, payload_vel : (3,) m, m/s
+    payload_pos, payload_vel : (3,) m, m/s, the payload's centre of mass
+    payload_quat : (4,) (w, x, y, z), a rigid payload's attitude, body to world
+    payload_omega : (3,) rad/s, its body rates (body frame)
+    payload_rotation : (3, 3) its rotation, body to world (identity for a point mass)
+    cable_anchor : (n, 3) m, where each cable holds the payload (the point mass itself, or
+        its attachment point on the rigid body)
     tension : (n, 3) N, T_i pointing from the payload to UAV i (the cable pulls UAV i with
         -T_i and the payload with +T_i); the RK4-weighted mean over the last step
     taut : (n,) bool
@@ -62,7 +67,8 @@ class TrueState:
 
     FIELDS = (  # the arrays a snapshot has, by their StateArrays names
         *("uav_pos", "uav_vel", "euler", "euler_rate", "quat", "body_rate", "rotation"),
-        *("payload_pos", "payload_vel", "tension", "taut", "impulse", "uav_on_ground"),
+        *("payload_pos", "payload_vel", "payload_quat", "payload_omega", "payload_rotation"),
+        *("cable_anchor", "tension", "taut", "impulse", "uav_on_ground"),
         *("thrust_applied", "torque_applied", "obstacle_center", "uav_clearance"),
         *("cable_hits", "payload_hits", "wind", "cable_cut"),
     )

@@ -1,9 +1,19 @@
-"""Translational dynamics of the UAVs and the payload, coupled through the cables.
+"""Translational dynamics of the UAVs and the payload, coupled through the cables, and the
+payload's rotation when it is a rigid body.
 
 Equations (world frame, z up, T_i pointing from the payload to UAV i, ``lam_i = |T_i|``)::
 
     m_i  a_i = u_i b_i + m_i g + f_ext_i - lam_i q_i          (UAV i, b_i = R_i e3)
     m_L  a_L = m_L g + f_contact + sum_i lam_i q_i             (payload)
+    I_L omega' = tau_contact - omega x I_L omega + sum_i rho_i x lam_i q_i   (rigid payload)
+
+A rigid payload's cable i is attached at ``s_i`` in its body frame, at the arm
+``rho_i = R_L s_i`` from its centre of mass (:mod:`tetherlift.sim.cable_geometry`); the
+cable problem is then the same with the payload's 6-row Jacobian ``(q_i, rho_i x q_i)`` and
+its 6 x 6 inverse mass and world-frame inverse inertia ``R_L I_L^-1 R_L^T``
+(:mod:`tetherlift.sim.cable_lcp`), and its attitude, a unit quaternion with body rates, is
+integrated with the rest (Euler's equation in the body frame, the quaternion renormalised
+after each step). A point mass is the same with ``rho_i = 0`` and 3 rows.
 
 Inextensible cables: a cable within ``capture_gap_m`` of its length is a candidate for the
 unilateral constraint ``phi_i = r_i - l_i <= 0`` (``r_i = |p_i - p_L|``). Its distance
@@ -33,7 +43,11 @@ Kinematic UAVs (``model.uav_inv_mass`` 0) follow the acceleration ``ws.accel_hel
 the cables pull: thrust and extra force do not move them, and the cable problem sees them as
 infinitely heavy (a UAV held still, or flown along a given trajectory).
 
-Floor: the payload in contact either sticks (payload inverse mass W_L = 0, when the needed
+Floor: a rigid payload touches it at the corners of its box (``payload_corners``), each a
+stiff spring-damper below the floor (``contact_stiffness``, ``contact_damping``, from its
+mass and the step: a resting body sinks about a tenth of a millimetre) with regularised
+Coulomb friction; a body lifted off the floor leaves it when every corner is above it. A
+point-mass payload in contact either sticks (payload inverse mass W_L = 0, when the needed
 friction is within the Coulomb cone), slides (W_L = diag(1, 1, 0)/m_L with kinetic friction
 mu N opposing the sliding velocity, N taken from the sticking trial at the step start), or
 lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands still
@@ -42,10 +56,17 @@ lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands 
 
 import math
 
-from tetherlift.jit import kernel
-from tetherlift.sim.cable_geometry import cable_geometry, is_movable
+from tetherlift.jit import inline_kernel, kernel
+from tetherlift.rotations import rotation_from_quat
+from tetherlift.sim.cable_geometry import (
+    cable_anchors,
+    cable_geometry,
+    cable_jacobian,
+    is_movable,
+)
 from tetherlift.sim.cable_lcp import solve_cable_lcp
 from tetherlift.sim.params import CableModel
+from tetherlift.sim.payload_body import set_payload_attitude, world_inverse_inertia
 from tetherlift.sim.projection import project_cables
 from tetherlift.sim.state import PayloadContact
 
@@ -57,17 +78,24 @@ CONTACT_STICKING = int(PayloadContact.STICKING)
 CONTACT_TOL_M = 1e-9
 CONTACT_TOL_VEL = 1e-6
 STICK_SPEED = 1e-4  # m/s: below this sliding speed the payload may stick
+FRICTION_SPEED = 0.01  # m/s: a rigid payload's corner friction is regularised below this
 
 
-@kernel
-def _set_payload_inverse_mass(WL, mode, payload_mass):
-    for a in range(3):
-        for c in range(3):
+@inline_kernel
+def _set_payload_inverse_mass(WL, mode, model, rotation):
+    """The payload's inverse mass in its contact mode (and a rigid body's inverse inertia at
+    ``rotation``) into ``WL`` (6, 6)."""
+    mass, rigid, inv_inertia = model.payload_mass, model.payload_rigid, model.payload_inv_inertia
+    for a in range(6):
+        for c in range(6):
             WL[a, c] = 0.0
-    if mode == CONTACT_FREE:
-        WL[0, 0] = WL[1, 1] = WL[2, 2] = 1.0 / payload_mass
+    inv = 1.0 / mass
+    if mode == CONTACT_FREE or rigid:
+        WL[0, 0] = WL[1, 1] = WL[2, 2] = inv
     elif mode == CONTACT_SLIDING:
-        WL[0, 0] = WL[1, 1] = 1.0 / payload_mass
+        WL[0, 0] = WL[1, 1] = inv
+    if rigid:
+        world_inverse_inertia(inv_inertia, rotation, WL)
 
 
 @kernel
@@ -84,16 +112,96 @@ def _uav_forces(model, thrust, bdir, f_ext, landed, force, comp):
 
 
 @kernel
-def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, cand, ws, lam):
+def _rigid_body_free(model, ppos, pvel, quat, omega_body, payload_force, ws):
+    """A rigid payload at an RK4 stage: its rotation ``ws.srot``, the inverse inertia in
+    ``ws.WL``, and its acceleration without cable tension ``ws.afree`` (world frame: linear
+    m/s^2, then angular rad/s^2) under ``payload_force`` (3,) N, the floor's corner contacts,
+    the angular drag and the gyroscopic term."""
+    R = ws.srot
+    norm = math.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)
+    rotation_from_quat(quat[0] / norm, quat[1] / norm, quat[2] / norm, quat[3] / norm, R)
+    world_inverse_inertia(model.payload_inv_inertia, R, ws.WL)
+    w0, w1, w2 = omega_body[0], omega_body[1], omega_body[2]
+    ww0 = R[0, 0] * w0 + R[0, 1] * w1 + R[0, 2] * w2
+    ww1 = R[1, 0] * w0 + R[1, 1] * w1 + R[1, 2] * w2
+    ww2 = R[2, 0] * w0 + R[2, 1] * w1 + R[2, 2] * w2
+    f0, f1, f2 = payload_force[0], payload_force[1], payload_force[2]
+    t0 = t1 = t2 = 0.0  # world-frame torque about the centre of mass
+    if model.ground_enabled:
+        zg = model.ground_height
+        mu = model.ground_friction
+        corners = model.payload_corners
+        for c in range(corners.shape[0]):
+            r0 = R[0, 0] * corners[c, 0] + R[0, 1] * corners[c, 1] + R[0, 2] * corners[c, 2]
+            r1 = R[1, 0] * corners[c, 0] + R[1, 1] * corners[c, 1] + R[1, 2] * corners[c, 2]
+            r2 = R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
+            depth = zg - (ppos[2] + r2)
+            if depth <= 0.0:
+                continue
+            v0 = pvel[0] + ww1 * r2 - ww2 * r1
+            v1 = pvel[1] + ww2 * r0 - ww0 * r2
+            v2 = pvel[2] + ww0 * r1 - ww1 * r0
+            normal = max(0.0, model.contact_stiffness * depth - model.contact_damping * v2)
+            slip = math.sqrt(v0 * v0 + v1 * v1 + FRICTION_SPEED * FRICTION_SPEED)
+            c0 = -mu * normal * v0 / slip
+            c1 = -mu * normal * v1 / slip
+            f0 += c0
+            f1 += c1
+            f2 += normal
+            t0 += r1 * normal - r2 * c1
+            t1 += r2 * c0 - r0 * normal
+            t2 += r0 * c1 - r1 * c0
+    inv_m = 1.0 / model.payload_mass
+    ws.afree[0] = f0 * inv_m
+    ws.afree[1] = f1 * inv_m
+    ws.afree[2] = f2 * inv_m
+    # body frame: tau_b = R^T tau - drag omega - omega x I omega; alpha = R I^-1 tau_b
+    inertia = model.payload_inertia
+    h0 = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
+    h1 = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
+    h2 = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
+    drag = model.payload_angular_drag
+    b0 = R[0, 0] * t0 + R[1, 0] * t1 + R[2, 0] * t2 - drag * w0 - (w1 * h2 - w2 * h1)
+    b1 = R[0, 1] * t0 + R[1, 1] * t1 + R[2, 1] * t2 - drag * w1 - (w2 * h0 - w0 * h2)
+    b2 = R[0, 2] * t0 + R[1, 2] * t1 + R[2, 2] * t2 - drag * w2 - (w0 * h1 - w1 * h0)
+    inv = model.payload_inv_inertia
+    a0 = inv[0, 0] * b0 + inv[0, 1] * b1 + inv[0, 2] * b2
+    a1 = inv[1, 0] * b0 + inv[1, 1] * b1 + inv[1, 2] * b2
+    a2 = inv[2, 0] * b0 + inv[2, 1] * b1 + inv[2, 2] * b2
+    for a in range(3):
+        ws.afree[3 + a] = R[a, 0] * a0 + R[a, 1] * a1 + R[a, 2] * a2
+    cable_anchors(True, ppos, pvel, R, omega_body, model.payload_attach, ws.apos, ws.avel, ws.rho)
+
+
+@kernel
+def _point_mass_free(ppos, pvel, payload_force, ws):
+    """A point-mass payload: its acceleration without cable tension ``ws.afree`` (the first
+    3) under ``payload_force`` (3,) N in the contact mode of ``ws.WL``, and the cables'
+    anchors at the payload."""
+    WL = ws.WL
+    for a in range(3):
+        ws.afree[a] = (
+            WL[a, 0] * payload_force[0] + WL[a, 1] * payload_force[1] + WL[a, 2] * payload_force[2]
+        )
+    no_arms = ws.rho  # a point mass has no attachment points: unread
+    cable_anchors(False, ppos, pvel, ws.srot, pvel, no_arms, ws.apos, ws.avel, ws.rho)
+
+
+@kernel
+def cable_tensions(model, pos, vel, force, landed, cand, ws, lam, omega_body):
     """Tension magnitudes lam (n,) N at one instant, for either cable model.
 
-    ``force`` (n, 3) and ``payload_force`` (3,) are the non-cable forces (N); ``ws.WL`` is the
-    payload's inverse mass in the current contact mode. Returns the LCP pivot count (-1 if the
-    pivot limit was hit); 0 for elastic cables.
+    ``force`` (n, 3) N is the non-cable force on each UAV; the payload's side is in the
+    workspace: the anchors ``ws.apos``, ``ws.avel``, arms ``ws.rho``, its acceleration without
+    tension ``ws.afree`` and inverse mass ``ws.WL`` (see :func:`_point_mass_free` and
+    :func:`_rigid_body_free`), with ``omega_body`` (3,) rad/s its body rates (rigid body).
+    Returns the LCP pivot count (-1 if the pivot limit was hit); 0 for elastic cables.
     """
     n = pos.shape[0]
     q, r, rdot = ws.q, ws.r, ws.rdot
-    cable_geometry(pos, vel, ppos, pvel, q, r, rdot)
+    rigid = model.payload_rigid
+    cable_geometry(pos, vel, ws.apos, ws.avel, q, r, rdot)
+    cable_jacobian(q, ws.rho, rigid, ws.J)
     if model.cable_model == ELASTIC:
         for i in range(n):
             stretch = r[i] - model.cable_length[i]
@@ -104,10 +212,13 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
             else:
                 lam[i] = 0.0
         return 0
-    WL = ws.WL
-    wf0 = WL[0, 0] * payload_force[0] + WL[0, 1] * payload_force[1] + WL[0, 2] * payload_force[2]
-    wf1 = WL[1, 0] * payload_force[0] + WL[1, 1] * payload_force[1] + WL[1, 2] * payload_force[2]
-    wf2 = WL[2, 0] * payload_force[0] + WL[2, 1] * payload_force[1] + WL[2, 2] * payload_force[2]
+    k = 6 if model.payload_rigid else 3  # the payload's DOFs
+    R = ws.srot
+    w0 = w1 = w2 = 0.0
+    if rigid:  # world-frame angular velocity, for the anchors' centripetal acceleration
+        w0 = R[0, 0] * omega_body[0] + R[0, 1] * omega_body[1] + R[0, 2] * omega_body[2]
+        w1 = R[1, 0] * omega_body[0] + R[1, 1] * omega_body[1] + R[1, 2] * omega_body[2]
+        w2 = R[2, 0] * omega_body[0] + R[2, 1] * omega_body[1] + R[2, 2] * omega_body[2]
     any_cand = False
     for i in range(n):
         ws.comp[i] = 0.0 if landed[i] else model.uav_inv_mass[i]
@@ -116,16 +227,25 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
             ws.rhs[i] = 0.0
             continue
         q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
-        dv0 = vel[i, 0] - pvel[0]
-        dv1 = vel[i, 1] - pvel[1]
-        dv2 = vel[i, 2] - pvel[2]
+        dv0 = vel[i, 0] - ws.avel[i, 0]
+        dv1 = vel[i, 1] - ws.avel[i, 1]
+        dv2 = vel[i, 2] - ws.avel[i, 2]
         centripetal = (dv0 * dv0 + dv1 * dv1 + dv2 * dv2 - rdot[i] * rdot[i]) / max(r[i], 1e-12)
+        free = 0.0
+        for a in range(k):
+            free += ws.J[i, a] * ws.afree[a]
+        if rigid:  # the anchor's own centripetal acceleration, omega x (omega x rho)
+            r0, r1, r2 = ws.rho[i, 0], ws.rho[i, 1], ws.rho[i, 2]
+            c0 = w1 * r2 - w2 * r1
+            c1 = w2 * r0 - w0 * r2
+            c2 = w0 * r1 - w1 * r0
+            free += q0 * (w1 * c2 - w2 * c1) + q1 * (w2 * c0 - w0 * c2) + q2 * (w0 * c1 - w1 * c0)
         alpha = model.stabilization_rate
         held = ws.accel_held  # a kinematic UAV's own acceleration (0 for the others)
         ws.rhs[i] = (
             ws.comp[i] * (q0 * force[i, 0] + q1 * force[i, 1] + q2 * force[i, 2])
             + (q0 * held[i, 0] + q1 * held[i, 1] + q2 * held[i, 2])
-            - (q0 * wf0 + q1 * wf1 + q2 * wf2)
+            - free
             + centripetal
             + 2.0 * alpha * rdot[i]
             + alpha * alpha * (r[i] - model.cable_length[i])
@@ -136,23 +256,37 @@ def cable_tensions(model, pos, vel, ppos, pvel, force, payload_force, landed, ca
             lam[i] = 0.0
         return 0
     return solve_cable_lcp(
-        cand, q, ws.comp, WL, ws.rhs, lam, ws.slack, ws.active, ws.G, ws.dense, ws.index
+        cand,
+        ws.J,
+        k,
+        ws.comp,
+        ws.WL,
+        ws.rhs,
+        lam,
+        ws.slack,
+        ws.active,
+        ws.G,
+        ws.z,
+        ws.dense,
+        ws.index,
     )
 
 
 @kernel
-def _accelerations(model, force, payload_force, landed, ws, lam, acc, pacc):
-    """UAV accelerations acc (n, 3) and payload acceleration pacc (3,), m/s^2."""
+def _accelerations(model, force, landed, ws, lam, acc, pacc, prot, dprot):
+    """UAV accelerations acc (n, 3) and payload acceleration pacc (3,), m/s^2; for a rigid
+    payload at the stage quaternion and body rates ``prot`` (7,), their derivatives
+    ``dprot`` (7,)."""
     n = force.shape[0]
     q = ws.q
-    s0 = payload_force[0]
-    s1 = payload_force[1]
-    s2 = payload_force[2]
+    k = 6 if model.payload_rigid else 3  # the payload's DOFs
+    s = ws.z[0]  # sum_i lam_i J_i
+    for a in range(k):
+        s[a] = 0.0
     for i in range(n):
         li = lam[i]
-        s0 += li * q[i, 0]
-        s1 += li * q[i, 1]
-        s2 += li * q[i, 2]
+        for a in range(k):
+            s[a] += li * ws.J[i, a]
         if landed[i]:
             acc[i, 0] = acc[i, 1] = acc[i, 2] = 0.0
         else:  # a kinematic UAV has inv 0 and follows its held acceleration
@@ -162,7 +296,34 @@ def _accelerations(model, force, payload_force, landed, ws, lam, acc, pacc):
             acc[i, 2] = (force[i, 2] - li * q[i, 2]) * inv + ws.accel_held[i, 2]
     WL = ws.WL
     for a in range(3):
-        pacc[a] = WL[a, 0] * s0 + WL[a, 1] * s1 + WL[a, 2] * s2
+        pacc[a] = ws.afree[a] + WL[a, 0] * s[0] + WL[a, 1] * s[1] + WL[a, 2] * s[2]
+    if not model.payload_rigid:
+        return
+    alpha = ws.z[1]
+    for a in range(3):
+        alpha[a] = ws.afree[3 + a]
+        for c in range(3):
+            alpha[a] += WL[3 + a, 3 + c] * s[3 + c]
+    R = ws.srot
+    w, x, y, z = prot[0], prot[1], prot[2], prot[3]
+    o0, o1, o2 = prot[4], prot[5], prot[6]
+    dprot[0] = 0.5 * (-x * o0 - y * o1 - z * o2)
+    dprot[1] = 0.5 * (w * o0 + y * o2 - z * o1)
+    dprot[2] = 0.5 * (w * o1 - x * o2 + z * o0)
+    dprot[3] = 0.5 * (w * o2 + x * o1 - y * o0)
+    for a in range(3):  # omega_b' = R^T alpha (world)
+        dprot[4 + a] = R[0, a] * alpha[0] + R[1, a] * alpha[1] + R[2, a] * alpha[2]
+
+
+@inline_kernel
+def payload_side(model, st, ppos, pvel, prot, payload_force, ws):
+    """The payload's side of the cable problem at one instant (anchors, arms, inverse mass,
+    acceleration without tension: see :func:`cable_tensions`), a rigid body at the
+    quaternion and body rates ``prot`` (7,)."""
+    if model.payload_rigid:
+        _rigid_body_free(model, ppos, pvel, prot[:4], prot[4:], payload_force, ws)
+    else:
+        _point_mass_free(ppos, pvel, payload_force, ws)
 
 
 @kernel
@@ -192,15 +353,24 @@ def _select_contacts(model, st, thrust, f_ext, ws):
     ws.payload_force[0] = ws.payload_push[0]
     ws.payload_force[1] = ws.payload_push[1]
     ws.payload_force[2] = ws.payload_push[2] - mL * model.gravity
-    cable_geometry(pos, vel, ppos, pvel, ws.q, ws.r, ws.rdot)
+    _pack_payload_rotation(st.payload_quat, st.payload_omega, ws.prot0)
+    if model.payload_rigid:  # its corners touch the floor as springs: no mode to choose
+        st.payload_contact[0] = _rigid_contact(model, st)
+        _set_payload_inverse_mass(ws.WL, CONTACT_FREE, model, st.payload_rotation)
+        payload_side(model, st, ppos, pvel, ws.prot0, ws.payload_force, ws)
+        cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
+        cable_jacobian(ws.q, ws.rho, True, ws.J)
+        _tension_candidates(model, landed, ws)
+        return
     mode = CONTACT_FREE
     if model.ground_enabled and ppos[2] <= zg + CONTACT_TOL_M and pvel[2] <= CONTACT_TOL_VEL:
         # Trial: the payload held still by the floor.
-        _set_payload_inverse_mass(ws.WL, CONTACT_STICKING, mL)
+        _set_payload_inverse_mass(ws.WL, CONTACT_STICKING, model, st.payload_rotation)
+        _point_mass_free(ppos, pvel, ws.payload_force, ws)
+        cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
+        cable_jacobian(ws.q, ws.rho, False, ws.J)
         _tension_candidates(model, landed, ws)
-        cable_tensions(
-            model, pos, vel, ppos, pvel, ws.force, ws.payload_force, landed, ws.cand, ws, ws.lam
-        )
+        cable_tensions(model, pos, vel, ws.force, landed, ws.cand, ws, ws.lam, pvel)
         f0 = ws.payload_force[0]
         f1 = ws.payload_force[1]
         f2 = ws.payload_force[2]
@@ -226,33 +396,68 @@ def _select_contacts(model, st, thrust, f_ext, ws):
                     ws.payload_force[0] = -mu * normal * f0 / pull
                     ws.payload_force[1] = -mu * normal * f1 / pull
     st.payload_contact[0] = mode
-    _set_payload_inverse_mass(ws.WL, mode, mL)
+    _set_payload_inverse_mass(ws.WL, mode, model, st.payload_rotation)
+    _point_mass_free(ppos, pvel, ws.payload_force, ws)
+    cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
+    cable_jacobian(ws.q, ws.rho, False, ws.J)
     _tension_candidates(model, landed, ws)
+
+
+@kernel
+def _rigid_contact(model, st):
+    """A rigid payload's contact with the floor at the step start: STICKING if a corner is
+    at or below it and the body is still, SLIDING if one is and it moves, else AIRBORNE."""
+    if not model.ground_enabled:
+        return CONTACT_FREE
+    R = st.payload_rotation
+    corners = model.payload_corners
+    for c in range(corners.shape[0]):
+        z = st.payload_pos[2]
+        z += R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
+        if z <= model.ground_height + CONTACT_TOL_M:
+            v = st.payload_vel
+            still = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < STICK_SPEED * STICK_SPEED
+            return CONTACT_STICKING if still else CONTACT_SLIDING
+    return CONTACT_FREE
+
+
+@kernel
+def _pack_payload_rotation(quat, omega, prot):
+    """The payload's quaternion ``quat`` (4,) and body rates ``omega`` (3,) into ``prot``
+    (7,)."""
+    for a in range(4):
+        prot[a] = quat[a]
+    for a in range(3):
+        prot[4 + a] = omega[a]
 
 
 @kernel
 def _tension_candidates(model, landed, ws):
     """Cables that may carry tension this step: within capture_gap_m of their length and not
-    held still at both ends. Needs ws.q, ws.r, ws.rdot."""
+    held still at both ends. Needs ws.q, ws.r, ws.rdot and ws.J."""
     n = ws.r.shape[0]
+    k = 6 if model.payload_rigid else 3  # the payload's DOFs
     for i in range(n):
         comp = 0.0 if landed[i] else model.uav_inv_mass[i]
         ws.cand[i] = (
             model.cable_model == INEXTENSIBLE
             and ws.r[i] >= model.cable_length[i] - model.capture_gap_m
-            and is_movable(ws.q, i, comp, ws.WL)
+            and is_movable(ws.J, k, i, comp, ws.WL)
         )
 
 
 @kernel
 def _enforce_floor(model, st, sliding_vel_before):
-    """Keep bodies above the floor; stop a sliding payload whose friction reversed it."""
+    """Keep bodies above the floor; stop a sliding payload whose friction reversed it. (A
+    rigid payload's corners are held by their contact springs instead.)"""
     zg = model.ground_height
     n = st.uav_pos.shape[0]
     for i in range(n):
         if st.uav_pos[i, 2] < zg and model.uav_inv_mass[i] > 0.0:  # kinematic: as it is told
             st.uav_pos[i, 2] = zg
             st.uav_vel[i, 0] = st.uav_vel[i, 1] = st.uav_vel[i, 2] = 0.0
+    if model.payload_rigid:
+        return
     if st.payload_pos[2] < zg:
         st.payload_pos[2] = zg
         if st.payload_vel[2] < 0.0:
@@ -263,9 +468,10 @@ def _enforce_floor(model, st, sliding_vel_before):
             st.payload_vel[0] = st.payload_vel[1] = 0.0
 
 
-@kernel
+@inline_kernel  # inlined into the step: a call copied its three big tuples (1.5 times slower)
 def translation_step(model, st, thrust, f_ext, h, ws):
-    """Advance UAV and payload positions and velocities by ``h`` seconds with RK4, in place.
+    """Advance UAV and payload positions and velocities (and a rigid payload's attitude and
+    body rates) by ``h`` seconds with RK4, in place.
 
     ``thrust`` (n,) N is the saturated collective thrust, ``ws.thrust_dir`` (4, n, 3) the thrust
     directions at the RK4 stage points, ``f_ext`` (n, 3) N extra world-frame forces on the UAVs.
@@ -275,6 +481,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
     n = st.uav_pos.shape[0]
     _select_contacts(model, st, thrust, f_ext, ws)
     landed = st.uav_on_ground
+    rigid = model.payload_rigid
     for i in range(n):
         for c in range(3):
             ws.pos0[i, c] = st.uav_pos[i, c]
@@ -294,29 +501,23 @@ def translation_step(model, st, thrust, f_ext, h, ws):
         for c in range(3):
             ws.spl[0, c] = ws.pl0[0, c] + a * ws.kpl[s - 1, 0, c] if s else ws.pl0[0, c]
             ws.spl[1, c] = ws.pl0[1, c] + a * ws.kpl[s - 1, 1, c] if s else ws.pl0[1, c]
+        if rigid:
+            for c in range(7):
+                ws.sprot[c] = ws.prot0[c] + a * ws.kprot[s - 1, c] if s else ws.prot0[c]
         _uav_forces(model, thrust, ws.thrust_dir[s], f_ext, landed, ws.force, ws.comp)
         for c in range(3):
             airspeed = st.wind[c] - ws.spl[1, c]
             ws.stage_payload_force[c] = ws.payload_force[c] + model.payload_drag * airspeed
+        payload_side(model, st, ws.spl[0], ws.spl[1], ws.sprot, ws.stage_payload_force, ws)
         if (
             cable_tensions(
-                model,
-                ws.spos,
-                ws.svel,
-                ws.spl[0],
-                ws.spl[1],
-                ws.force,
-                ws.stage_payload_force,
-                landed,
-                ws.cand,
-                ws,
-                ws.lam,
+                model, ws.spos, ws.svel, ws.force, landed, ws.cand, ws, ws.lam, ws.sprot[4:]
             )
             < 0
         ):
             status = -1
         _accelerations(
-            model, ws.force, ws.stage_payload_force, landed, ws, ws.lam, ws.kvel[s], ws.kpl[s, 1]
+            model, ws.force, landed, ws, ws.lam, ws.kvel[s], ws.kpl[s, 1], ws.sprot, ws.kprot[s]
         )
         for i in range(n):
             ws.lam_avg[i] += weights[s] * ws.lam[i]
@@ -351,6 +552,19 @@ def translation_step(model, st, thrust, f_ext, h, ws):
             + weights[2] * ws.kpl[2, 1, c]
             + weights[3] * ws.kpl[3, 1, c]
         )
+    if rigid:
+        for c in range(7):
+            value = ws.prot0[c] + h * (
+                weights[0] * ws.kprot[0, c]
+                + weights[1] * ws.kprot[1, c]
+                + weights[2] * ws.kprot[2, c]
+                + weights[3] * ws.kprot[3, c]
+            )
+            if c < 4:
+                st.payload_quat[c] = value
+            else:
+                st.payload_omega[c - 4] = value
+        set_payload_attitude(st.payload_quat, st.payload_rotation)
     if model.ground_enabled:
         _enforce_floor(model, st, ws.pl0[1])
     if model.cable_model == INEXTENSIBLE:
