@@ -49,6 +49,9 @@ class LogArrays(NamedTuple):
     torque: np.ndarray  # (K, n, 3) N m, commanded, body frame
     payload_pos: np.ndarray  # (K, 3) m, true
     payload_vel: np.ndarray  # (K, 3) m/s, true
+    payload_quat: np.ndarray  # (K, 4) (w, x, y, z), true attitude of a rigid payload
+    payload_omega: np.ndarray  # (K, 3) rad/s, its body rates (body frame)
+    cable_anchor: np.ndarray  # (K, n, 3) m, where each cable holds the payload, true
     taut: np.ndarray  # (K, n) bool
     cable_cut: np.ndarray  # (K, n) bool, the cable has snapped or been released (a fault)
     impulse: np.ndarray  # (K, n) N s, slack-to-taut impulse at the end of the step
@@ -84,6 +87,9 @@ def make_log(rows: int, n: int, m: int) -> LogArrays:
         torque=f((rows, n, 3)),
         payload_pos=f((rows, 3)),
         payload_vel=f((rows, 3)),
+        payload_quat=f((rows, 4)),
+        payload_omega=f((rows, 3)),
+        cable_anchor=f((rows, n, 3)),
         taut=np.zeros((rows, n), dtype=np.bool_),
         cable_cut=np.zeros((rows, n), dtype=np.bool_),
         impulse=f((rows, n)),
@@ -119,6 +125,7 @@ def write_log_row(log, st, signals, planning):
             log.torque[row, i, c] = cmd.torque[i, c]
             log.tension[row, i, c] = st.tension[i, c]
             log.tension_est[row, i, c] = cable.tension[i, c]
+            log.cable_anchor[row, i, c] = st.cable_anchor[i, c]
             log.saturated[row, i, c] = ctrl.saturated[i, c]
         log.thrust[row, i] = cmd.thrust[i]
         log.fix_age[row, i] = health.fix_age_s[i]
@@ -131,6 +138,9 @@ def write_log_row(log, st, signals, planning):
         log.payload_pos[row, c] = st.payload_pos[c]
         log.payload_vel[row, c] = st.payload_vel[c]
         log.payload_est[row, c] = plan.payload_est[c]
+        log.payload_omega[row, c] = st.payload_omega[c]
+    for c in range(4):
+        log.payload_quat[row, c] = st.payload_quat[c]
     for k in range(obs.obstacle_center.shape[0]):
         log.obstacle_center[row, k, 0] = obs.obstacle_center[k, 0]
         log.obstacle_center[row, k, 1] = obs.obstacle_center[k, 1]
@@ -165,6 +175,9 @@ class RunLog:
     torque: np.ndarray
     payload_pos: np.ndarray
     payload_vel: np.ndarray
+    payload_quat: np.ndarray
+    payload_omega: np.ndarray
+    cable_anchor: np.ndarray
     taut: np.ndarray
     cable_cut: np.ndarray
     impulse: np.ndarray

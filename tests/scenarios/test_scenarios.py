@@ -18,6 +18,7 @@ BUILTINS = [
     "paper-experiment-3uav",
     "paper-sim-4uav",
     "paper-sim-8uav",
+    "rigid-beam-4uav",
     "slim-cylinder-4uav",
 ]
 
@@ -65,6 +66,18 @@ def minimal():
         (
             lambda d: d.update(planner={"spacing_min_m": -1.0}),
             "planner.spacing_min_m: must be > 0 m, got -1.0",
+        ),
+        (
+            lambda d: d["payload"].update(size=[1.0, 1.0, 1.0]),
+            "payload.size: only a rigid payload has it (model: rigid)",
+        ),
+        (
+            lambda d: d["payload"].update(model="rigid", size=[1.0, 1.0, 1.0]),
+            "payload.attachments: a rigid payload needs it",
+        ),
+        (
+            lambda d: d["payload"].update(model="rigid", size=[1, 1, 1], attachments=[[0, 0, 0]]),
+            "payload.attachments: 1 attachment points for 3 UAVs; need one per cable",
         ),
     ],
 )
@@ -416,3 +429,28 @@ def test_a_team_that_loses_a_uavs_rotors_sets_the_payload_down_on_its_floor():
     flown_on = fly(scenario, loop)
     m = compute_metrics(flown_on.log, scenario, flown_on.wall_time_s, flown_on.waypoints)
     assert m["outcome"] != "landed_safely" and m["final_distance_to_target_m"] < 2.1
+
+
+def test_the_rigid_beam_flies_near_level_and_the_tilt_metric_sees_an_uneven_hang():
+    """The built-in beam: the paper's planner, knowing nothing of the body, keeps it within
+    10 degrees of level. The same beam on cables of two lengths hangs tilted, and the tilt
+    metric says so; a point mass has no tilt."""
+    scenario = load_scenario("rigid-beam-4uav")
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    assert m["outcome"] == "reached"
+    assert m["payload_tilt_max_deg"] < 10.0 and m["payload_tilt_rms_deg"] < 5.0
+    assert m["payload_rate_rms_deg_s"] > 0.0
+    data = scenario.model_dump()
+    data["cables"]["lengths"] = [3.0, 2.4, 2.4, 3.0]  # the -x end hangs higher
+    data["duration"] = 12.0
+    uneven = validate_scenario(data)
+    flight = fly(uneven)
+    tilted = compute_metrics(flight.log, uneven, flight.wall_time_s, flight.waypoints)
+    beam = flight.log.payload_quat[0]
+    assert tilted["payload_tilt_max_deg"] > 8.0
+    assert np.degrees(2 * np.arcsin(np.hypot(beam[1], beam[2]))) > 8.0  # from the start
+    point = load_scenario("paper-sim-4uav")
+    flight = fly(point.model_copy(update={"duration": 2.0}))
+    plain = compute_metrics(flight.log, point, flight.wall_time_s, flight.waypoints)
+    assert plain["payload_tilt_max_deg"] is None

@@ -76,8 +76,13 @@ def kkt_pose():
 
 
 def test_the_hanging_beam_settles_at_the_kkt_pose_with_its_tensions():
+    """From level it settles (damped) where the KKT solution hangs it; left to itself the
+    simulator starts it there, at rest."""
     x, anchors, tension = kkt_pose()
-    sim = held(beam(drag=3.0, angular_drag=1.0))
+    at_rest = held(beam())
+    np.testing.assert_allclose(at_rest.state.payload_pos, x[:3], atol=1e-6)
+    np.testing.assert_allclose(at_rest.state.cable_anchor, anchors, atol=1e-6)
+    sim = held(beam(drag=3.0, angular_drag=1.0), payload_euler=[0.0, 0.0, 0.0])
     state = sim.advance(60_000, np.zeros(4))
     assert np.abs(state.payload_vel).max() < 1e-7 and np.abs(state.payload_omega).max() < 1e-7
     np.testing.assert_allclose(state.payload_pos, x[:3], atol=1e-6)

@@ -4,10 +4,11 @@ The cylinders are vertical and unbounded in height, so every clearance is measur
 plane (m, negative when intersecting):
 
 * ``uav_obstacle`` (K, n, m): UAV body (a disc of ``body_radius``) to cylinder surface;
-* ``cable_obstacle`` (K, n, m): cable i, the segment from UAV i to the payload (a slack
-  cable hangs in the vertical plane through its ends, so its xy trace is the same
-  segment), to cylinder surface;
-* ``payload_obstacle`` (K, m): the payload (a point mass) to cylinder surface;
+* ``cable_obstacle`` (K, n, m): cable i, the segment from UAV i to its anchor on the
+  payload (a slack cable hangs in the vertical plane through its ends, so its xy trace is
+  the same segment), to cylinder surface;
+* ``payload_obstacle`` (K, m): the payload to cylinder surface: a point mass's point, a
+  rigid box's xy outline (its edges' shadow; negative with the cylinder's axis inside it);
 * ``uav_uav`` (K, P): the gap between two UAV bodies, for the P pairs that come within
   touching or are the closest of some sample (``uav_uav_pairs`` (P, 2), from 0; see
   :func:`~tetherlift.analysis.geometry.near_pairs`): every contact and every sample's least
@@ -23,6 +24,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from tetherlift.analysis.geometry import inside_hulls, near_pairs
 from tetherlift.runlog import RunLog
@@ -46,10 +48,41 @@ def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.nd
     return np.linalg.norm(closest_on_segment(a, b, p) - p, axis=-1)
 
 
+BOX_EDGES = [(a, b) for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
+
+
+def payload_corners(log: RunLog, scenario: Scenario) -> np.ndarray:
+    """A rigid payload's 8 corners over time (K, 8, 3) m, world frame (corner c has the sign
+    of bit 2, 1, 0 of c on x, y, z); the payload's point (K, 1, 3) for a point mass."""
+    if scenario.payload.model != "rigid":
+        return log.payload_pos[:, None, :]
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    corners = 0.5 * signs * np.asarray(scenario.payload.size)
+    rotation = Rotation.from_quat(log.payload_quat, scalar_first=True).as_matrix()
+    return log.payload_pos[:, None, :] + np.einsum("kab,cb->kca", rotation, corners)
+
+
+def payload_clearance(log: RunLog, scenario: Scenario, radius: np.ndarray) -> np.ndarray:
+    """(K, m) m: the payload to each cylinder's surface in xy (see the module docstring)."""
+    centre = log.obstacle_center  # (K, m, 2)
+    corners = payload_corners(log, scenario)[..., :2]
+    if corners.shape[1] == 1:
+        return np.linalg.norm(corners - centre, axis=-1) - radius
+    gap = np.full(centre.shape[:2], np.inf)
+    for a, b in BOX_EDGES:
+        gap = np.minimum(
+            gap, segment_point_distance(corners[:, a, None], corners[:, b, None], centre)
+        )
+    for j in range(centre.shape[1]):
+        inside = inside_hulls(corners, centre[:, j])
+        gap[:, j] = np.where(inside, -gap[:, j], gap[:, j])
+    return gap - radius
+
+
 def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     """Every clearance of the module docstring, keyed by kind, and ``uav_uav_pairs``."""
     uav = log.uav_pos[:, :, None, :2]  # (K, n, 1, 2)
-    payload = log.payload_pos[:, None, None, :2]  # (K, 1, 1, 2)
+    anchor = log.cable_anchor[:, :, None, :2]  # (K, n, 1, 2)
     centre = log.obstacle_center[:, None, :, :]  # (K, 1, m, 2)
     radius = np.array([o.radius for o in scenario.obstacles], dtype=float)
     body = scenario.airframe_array("body_radius")  # (n,) m
@@ -59,9 +92,9 @@ def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
         "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body[:, None],
         "uav_uav": separation - body[pairs[:, 0]] - body[pairs[:, 1]],
         "cable_obstacle": np.where(
-            log.cable_cut[:, :, None], np.inf, segment_point_distance(uav, payload, centre) - radius
+            log.cable_cut[:, :, None], np.inf, segment_point_distance(uav, anchor, centre) - radius
         ),  # a cut cable hits nothing
-        "payload_obstacle": np.linalg.norm(payload[:, 0] - centre[:, 0], axis=-1) - radius,
+        "payload_obstacle": payload_clearance(log, scenario, radius),
     }
 
 
@@ -124,7 +157,8 @@ def contact_events(log: RunLog, scenario: Scenario) -> list[ContactEvent]:
                 xy = uav[k, index[1]]
             elif kind == "cable_obstacle":
                 i, j = index[1], index[2]
-                xy = closest_on_segment(uav[k, i], payload[k], log.obstacle_center[k, j])
+                anchor = log.cable_anchor[k, i, :2]
+                xy = closest_on_segment(uav[k, i], anchor, log.obstacle_center[k, j])
             elif kind == "payload_obstacle":
                 xy = payload[k]
             else:

@@ -32,7 +32,7 @@ import pyarrow.parquet as pq
 import yaml
 
 from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
-from tetherlift.analysis.metrics import payload_swing_deg, tension_j1
+from tetherlift.analysis.metrics import payload_swing_deg, payload_tilt_deg, tension_j1
 from tetherlift.contracts import PLANNER_COST_TERMS
 from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
@@ -116,6 +116,9 @@ def uav_columns(log: RunLog) -> list[Column]:
         *entity_columns(log.euler, EULER, "*", "rad", "true attitude (ZYX Euler)"),
         *entity_columns(log.euler_d, EULER, "*_ref", "rad", "desired attitude (ZYX Euler)"),
         *entity_columns(log.tension, XYZ, "tension_*", "N", "true cable tension, payload to UAV"),
+        *entity_columns(
+            log.cable_anchor, XYZ, "anchor_*", "m", "where the cable holds the payload"
+        ),
         *entity_columns(log.tension_est, XYZ, "tension_est_*", "N", "the controller's estimate"),
         Column("thrust", "N", "commanded collective thrust", long_values(log.thrust)),
         *entity_columns(log.torque, XYZ, "torque_*", "N m", "commanded torque, body frame"),
@@ -149,6 +152,26 @@ def system_columns(log: RunLog, scenario: Scenario) -> list[Column]:
         ),
         Column(
             "payload_swing", "deg", "off the centroid's downward vertical", payload_swing_deg(log)
+        ),
+        *entity_columns(
+            log.payload_quat[:, None],
+            ("w", "x", "y", "z"),
+            "payload_q*",
+            "1",
+            "payload attitude (rigid body), body to world quaternion",
+        ),
+        *entity_columns(
+            log.payload_omega[:, None],
+            XYZ,
+            "payload_rate_*",
+            "rad/s",
+            "payload body rates (rigid body)",
+        ),
+        Column(
+            "payload_tilt",
+            "deg",
+            "payload body z axis off the vertical (rigid body)",
+            payload_tilt_deg(log),
         ),
         Column("J1_true", "N^2", "J1 of the true tensions", tension_j1(gamma)),
         Column("planning", "1", "the planner was in charge", log.planning),

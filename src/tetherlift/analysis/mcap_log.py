@@ -216,9 +216,13 @@ def scene_update(log: RunLog, scenario: Scenario, k: int, tension_max_N: float) 
         entities.append(uav_entity(t, i, log.uav_pos[k, i], log.euler[k, i], bodies[i]))
         if not log.cable_cut[k, i]:
             rgba = tension_rgba(gamma[i], tension_max_N)
-            end = log.payload_pos[k]
+            end = log.cable_anchor[k, i]
             entities.append(line_entity(t, f"cable{i + 1}", log.uav_pos[k, i], end, rgba))
-    cube = {"pose": pose(log.payload_pos[k]), "size": vector([max(body, 0.05)] * 3)}
+    if scenario.payload.model == "rigid":  # the box at its attitude
+        cube = {"pose": pose(log.payload_pos[k], log.payload_quat[k])}
+        cube["size"] = vector(scenario.payload.size)
+    else:
+        cube = {"pose": pose(log.payload_pos[k]), "size": vector([max(body, 0.05)] * 3)}
     cube["color"] = color(0.9, 0.6, 0.1)
     entities.append(entity(t, "payload", cubes=[cube]))
     top = scene_top_m(log.uav_pos[:, :, 2])

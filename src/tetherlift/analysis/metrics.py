@@ -49,6 +49,9 @@ carried).
   see :mod:`tetherlift.control.gains`; ``None`` for another controller).
 * ``payload_swing_max_deg``, ``payload_swing_rms_deg``: the payload's swing angle about the
   formation's centroid (:func:`payload_swing_deg`) over the planned flight.
+* ``payload_tilt_max_deg``, ``payload_tilt_rms_deg``: a rigid payload's tilt, the angle of
+  its body z axis from the vertical, and ``payload_rate_rms_deg_s`` the RMS of its
+  angular speed, over the planned flight (``None`` for a point mass).
 * ``uavs_lost``: each UAV the team called lost (its number, when, why) and flew on without
   (:mod:`tetherlift.estimation.loss_monitor`); the centroid, the swing and the payload's
   polygon are those of the UAVs still in the team.
@@ -212,6 +215,23 @@ def payload_in_hull(log: RunLog) -> np.ndarray:
     return inside_hulls(xy, log.payload_pos[:, :2])
 
 
+def payload_tilt_deg(log: RunLog) -> np.ndarray:
+    """(K,) deg: the angle of a rigid payload's body z axis from the world's vertical."""
+    x, y = log.payload_quat[:, 1], log.payload_quat[:, 2]
+    return np.degrees(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
+
+
+def payload_attitude_metrics(log: RunLog, scenario: Scenario, planned: np.ndarray) -> dict:
+    """The rigid payload's tilt and angular speed over the planned flight (module doc)."""
+    keys = ("payload_tilt_max_deg", "payload_tilt_rms_deg", "payload_rate_rms_deg_s")
+    if scenario.payload.model != "rigid":
+        return dict.fromkeys(keys)
+    tilt = payload_tilt_deg(log)[planned]
+    rate = np.degrees(np.linalg.norm(log.payload_omega[planned], axis=1))
+    rms = [float(np.sqrt(np.mean(v**2))) for v in (tilt, rate)]
+    return dict(zip(keys, (float(tilt.max()), *rms), strict=True))
+
+
 def compute_metrics(
     log: RunLog,
     scenario: Scenario,
@@ -289,6 +309,7 @@ def compute_metrics(
         **endurance_metrics(log, scenario),
         "payload_swing_max_deg": float(swing.max()),
         "payload_swing_rms_deg": float(np.sqrt(np.mean(swing**2))),
+        **payload_attitude_metrics(log, scenario, planned),
         "slack_events": int(np.sum(log.taut[:-1] & ~log.taut[1:])),
         "collisions": sum(episodes.values()),
         "collisions_by_kind": episodes,

@@ -93,7 +93,7 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
     strips, colours, lengths = [], [], []
     for k in rows:
         live = np.flatnonzero(~log.cable_cut[k])
-        strips += [np.stack([log.uav_pos[k, i], log.payload_pos[k]]) for i in live]
+        strips += [np.stack([log.uav_pos[k, i], log.cable_anchor[k, i]]) for i in live]
         colours.append((255 * tension_rgba(gamma[k, live], highest)).round().astype(np.uint8))
         lengths.append(len(live))
     rr.send_columns(
@@ -104,18 +104,36 @@ def write_replay(path: Path, log: RunLog, scenario: Scenario) -> Path:
         ).partition(lengths),
         recording=rec,
     )
-    rr.send_columns(
-        "world/payload",
-        indexes=time_column,
-        columns=rr.Points3D.columns(positions=log.payload_pos[rows]),
-        recording=rec,
-    )
-    rr.log(
-        "world/payload",
-        rr.Points3D.from_fields(radii=max(body, 0.05), colors=[230, 150, 25]),
-        static=True,
-        recording=rec,
-    )
+    if scenario.payload.model == "rigid":  # the box, moved and turned
+        rr.send_columns(
+            "world/payload",
+            indexes=time_column,
+            columns=rr.Transform3D.columns(
+                translation=log.payload_pos[rows],
+                quaternion=log.payload_quat[rows][:, [1, 2, 3, 0]],
+            ),
+            recording=rec,
+        )
+        half = 0.5 * np.asarray(scenario.payload.size)
+        rr.log(
+            "world/payload",
+            rr.Boxes3D(half_sizes=[half], colors=[230, 150, 25]),
+            static=True,
+            recording=rec,
+        )
+    else:
+        rr.send_columns(
+            "world/payload",
+            indexes=time_column,
+            columns=rr.Points3D.columns(positions=log.payload_pos[rows]),
+            recording=rec,
+        )
+        rr.log(
+            "world/payload",
+            rr.Points3D.from_fields(radii=max(body, 0.05), colors=[230, 150, 25]),
+            static=True,
+            recording=rec,
+        )
     rr.log(
         "world/payload_trail",
         rr.LineStrips3D([log.payload_pos[rows]], colors=[230, 150, 25, 120]),

@@ -143,6 +143,12 @@ class Scenario(StrictModel):
                 f"cables.lengths: {len(self.cables.lengths)} cables for {len(self.uavs)} UAVs; "
                 "need one per UAV"
             )
+        attachments = self.payload.attachments
+        if attachments is not None and len(attachments) != len(self.uavs):
+            raise ValueError(
+                f"payload.attachments: {len(attachments)} attachment points for "
+                f"{len(self.uavs)} UAVs; need one per cable"
+            )
         self._check_sizes()
         self._check_start()
         try:

@@ -23,7 +23,7 @@ from tetherlift.scenarios.config import Scenario
 from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.scenarios.phases import plan_start_s, takeoff_reference
 from tetherlift.scenarios.preflight import preflight_notices
-from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, Simulator, Wind
+from tetherlift.sim import Cables, Cylinder, Faults, Ground, Payload, RigidPayload, Simulator, Wind
 
 CHUNK_S = 1.0
 
@@ -73,11 +73,25 @@ def build_simulator(scenario: Scenario) -> Simulator:
         raise ConfigError(text) from None
 
 
+def _payload(spec) -> Payload | RigidPayload:
+    """The simulator's payload of a scenario's ``payload`` section."""
+    if spec.model == "point":
+        return Payload(spec.mass, spec.drag_n_s_m)
+    return RigidPayload(
+        spec.mass,
+        spec.attachments,
+        spec.size,
+        spec.inertia,
+        spec.drag_n_s_m,
+        spec.angular_drag_n_m_s,
+    )
+
+
 def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simulator:
     n, wind = len(scenario.uavs), scenario.wind
     return Simulator(
         team,
-        Payload(scenario.payload.mass, scenario.payload.drag_n_s_m),
+        _payload(scenario.payload),
         Cables.build(
             scenario.cables.lengths,
             model=scenario.cables.model,
@@ -85,6 +99,7 @@ def _simulator(scenario: Scenario, team, obstacles, ground, rotors, cut) -> Simu
         ),
         uav_positions=np.array(scenario.uavs),
         payload_position=scenario.payload.position,
+        payload_euler=scenario.payload.euler,
         ground=ground,
         obstacles=obstacles,
         attitude_model=scenario.attitude_model,

@@ -78,9 +78,39 @@ class UavSpec(StrictModel):
 
 
 class PayloadSpec(StrictModel):
+    """The payload: a point mass (``model: point``, the paper's) or a rigid body
+    (``model: rigid``): a box of ``size`` [x, y, z] m about its centre of mass, each cable
+    tied at its point of ``attachments`` ([x, y, z] m in the body frame, one per cable, in
+    the UAVs' order), with ``inertia`` (three principal moments or a 3 x 3 matrix, kg m^2,
+    body frame; default the solid box's), a start attitude ``euler`` (roll, pitch, yaw rad;
+    default level) and an ``angular_drag_n_m_s``."""
+
+    model: Literal["point", "rigid"] = "point"
     mass: Positive
-    position: Vec3 | None = None  # None: hanging at rest below the UAVs
+    position: Vec3 | None = None  # None: hanging at rest below the UAVs (the centre of mass)
     drag_n_s_m: NonNegative = 0.0  # linear air drag, force -drag (v - wind)
+    size: Vec3 | None = None
+    attachments: list[Vec3] | None = None
+    inertia: Vec3 | tuple[Vec3, Vec3, Vec3] | None = None
+    euler: Vec3 | None = None
+    angular_drag_n_m_s: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _rigid_only(self) -> PayloadSpec:
+        rigid_fields = ("size", "attachments", "inertia", "euler")
+        if self.model == "point":
+            for name in rigid_fields:
+                if getattr(self, name) is not None:
+                    raise ValueError(f"{name}: only a rigid payload has it (model: rigid)")
+            if self.angular_drag_n_m_s:
+                raise ValueError("angular_drag_n_m_s: only a rigid payload has it (model: rigid)")
+            return self
+        for name in ("size", "attachments"):
+            if getattr(self, name) is None:
+                raise ValueError(f"{name}: a rigid payload needs it")
+        if any(v <= 0.0 for v in self.size):
+            raise ValueError(f"size: every edge must be > 0 m, got {list(self.size)}")
+        return self
 
 
 class CableSpec(StrictModel):

@@ -75,7 +75,8 @@ def _free_fall_notice(scenario: Scenario, sim: Simulator) -> list[str]:
     state = sim.state
     if scenario.ground is not None and state.payload_pos[2] <= scenario.ground.height + 1e-6:
         return []  # resting on the ground
-    rest = lowest_feasible_point(state.uav_pos, sim.cables.length)
+    arms = state.cable_anchor - state.payload_pos  # a rigid payload's, at its start attitude
+    rest = lowest_feasible_point(state.uav_pos - arms, sim.cables.length)
     drop = float(state.payload_pos[2] - rest[2])
     if drop <= FREE_FALL_M:
         return []

@@ -6,13 +6,17 @@ of n balls, a convex set. Two questions about it are answered here without the d
 * the nearest feasible point to a requested start (the Euclidean projection onto the
   intersection), used to repair starts that the paper's rounded numbers over-stretch by
   millimetres;
-* the lowest feasible point, where a payload hanging from UAVs held still comes to rest.
+* the lowest feasible point, where a payload hanging from UAVs held still comes to rest;
+* for a rigid payload, its hanging pose: the lowest centre of mass over its position and
+  attitude with every attachment point inside its cable's ball.
 
-Both are small convex programs, solved with scipy's SLSQP.
+The first two are small convex programs, the third a small smooth one from the level pose;
+all are solved with scipy's SLSQP.
 """
 
 import numpy as np
 from scipy.optimize import minimize
+from scipy.spatial.transform import Rotation
 from threadpoolctl import threadpool_limits
 
 from tetherlift.errors import ConfigError
@@ -77,3 +81,32 @@ def lowest_feasible_point(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
     radii = np.asarray(radii, dtype=float)
     start = nearest_feasible_point(centers.mean(axis=0), centers, radii)
     return _slsqp(lambda x: x[2], lambda x: np.array([0.0, 0.0, 1.0]), start, centers, radii)
+
+
+def hanging_pose(centers: np.ndarray, radii: np.ndarray, attachments: np.ndarray, level_start):
+    """The pose of a rigid payload hanging at rest from UAVs held still at ``centers`` (n, 3)
+    m on cables of ``radii`` (n,) m tied at ``attachments`` (n, 3) m (body frame): its centre
+    of mass (3,) m and attitude quaternion (4,) (w, x, y, z), found from the level pose with
+    its centre at ``level_start`` (3,) m."""
+    centers = np.asarray(centers, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    attachments = np.asarray(attachments, dtype=float)
+
+    def reach(x):  # >= 0: every attachment within its cable's length of its UAV
+        anchors = x[:3] + Rotation.from_rotvec(x[3:]).apply(attachments)
+        return radii**2 - np.sum((centers - anchors) ** 2, axis=1)
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        res = minimize(
+            lambda x: x[2],
+            np.r_[level_start, 0.0, 0.0, 0.0],
+            jac=lambda x: np.eye(6)[2],
+            constraints={"type": "ineq", "fun": reach},
+            method="SLSQP",
+            options={"ftol": 1e-15, "maxiter": 500},
+        )
+    x = np.asarray(res.x, dtype=float)
+    if np.min(reach(x)) < -1e-9:  # no better pose found: the level one is feasible
+        return np.asarray(level_start, dtype=float), np.array([1.0, 0.0, 0.0, 0.0])
+    w_last = Rotation.from_rotvec(x[3:]).as_quat()
+    return x[:3], np.r_[w_last[3], w_last[:3]]

@@ -21,7 +21,7 @@ from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.rotations import quat_from_euler, rotation_from_quat
 from tetherlift.sim.attitude import pack_attitude, unpack_attitude
-from tetherlift.sim.feasible import lowest_feasible_point, nearest_feasible_point
+from tetherlift.sim.feasible import hanging_pose, lowest_feasible_point, nearest_feasible_point
 from tetherlift.sim.kernel import (
     CUT_LENGTH_M,
     INPUT_NONFINITE,
@@ -66,8 +66,8 @@ class Simulator:
         payload a point mass (:class:`Payload`) or a rigid body (:class:`RigidPayload`).
     uav_positions : (n, 3) m, initial UAV centres.
     payload_position : (3,) m, initial payload position (a rigid body's centre of mass);
-        ``None`` puts it at the lowest point the cables allow (a rigid body at its start
-        attitude).
+        ``None`` hangs it at rest at the lowest point the cables allow (a rigid body in its
+        hanging pose, or at ``payload_euler`` if given).
     payload_euler : (3,) rad, a rigid payload's initial ZYX Euler angles (default level).
     payload_omega : (3,) rad/s, its initial body rates (default zero).
     uav_velocities, payload_velocity : initial velocities, m/s (default zero).
@@ -159,6 +159,10 @@ class Simulator:
         if np.any(np.abs(euler[:, 1]) >= 0.5 * math.pi - 1e-6):
             raise ConfigError("uav_euler: pitch must be inside (-pi/2, pi/2)")
         ppos = self._feasible_start(pos, payload_position, float(start_tolerance_m))
+        if self.rigid and payload_position is None and payload_euler is None:
+            ppos, pquat = hanging_pose(pos, cables.length, payload.attachments, ppos)
+            rotation_from_quat(*pquat, protation)
+            self._start_arms = (protation @ payload.attachments.T).T
         lowest = ppos[2:3]
         if self.rigid:
             lowest = ppos[2:3] + np.min((protation @ payload.corners.T)[2])
