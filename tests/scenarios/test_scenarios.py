@@ -454,3 +454,25 @@ def test_the_rigid_beam_flies_near_level_and_the_tilt_metric_sees_an_uneven_hang
     flight = fly(point.model_copy(update={"duration": 2.0}))
     plain = compute_metrics(flight.log, point, flight.wall_time_s, flight.waypoints)
     assert plain["payload_tilt_max_deg"] is None
+
+
+def test_generated_rigid_missions_start_taut_and_level_and_fly():
+    """A rigid plate under a generated team: reproducible, each cable tied at the edge of
+    its top towards its UAV, every cable taut at the level start; one such mission flies."""
+    scenario = random_scenario(0, payload="rigid")
+    assert scenario == random_scenario(0, payload="rigid")
+    assert scenario.cables == random_scenario(0).cables  # drawn as for the point mass
+    spec = scenario.payload
+    attach = np.array(spec.attachments)
+    assert np.allclose(np.max(np.abs(attach[:, :2]), axis=1), 0.5 * spec.size[0])
+    from tetherlift.scenarios.mission import build_simulator
+
+    state = build_simulator(scenario).state
+    span = np.linalg.norm(np.array(scenario.uavs) - state.cable_anchor, axis=1)
+    np.testing.assert_allclose(span, scenario.cables.lengths, atol=1e-9)
+    assert np.allclose(state.payload_quat, [1.0, 0.0, 0.0, 0.0])
+    flight = fly(scenario)
+    m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
+    assert m["outcome"] == "reached" and m["payload_tilt_max_deg"] < 10.0
+    with pytest.raises(ConfigError, match="payload: 'point' or 'rigid'"):
+        random_scenario(0, payload="box")

@@ -14,6 +14,10 @@ Every draw has a **class** of team (its scale) and a **layout** of cylinders:
   ``cup`` (an arc of cylinders opening towards the team, a local minimum of the potentials)
   and ``traffic`` (cylinders crossing the route, timed to meet the team).
 
+With ``payload="rigid"`` the payload is a rigid square plate (side R, a tenth of R thick)
+level below the ring, each cable tied at the edge of its top face towards its UAV (which
+starts just high enough for it to be taut); the team is told nothing of it.
+
 Lengths scale with the ring radius R: the target is 8-15 R away, cylinders are sized and
 placed in units of R. The duration allows for the route at the planner's default cruise
 speed (0.18 sqrt(g R)) with a margin, and the arrival tolerance is a tenth of R. The seed
@@ -130,6 +134,7 @@ def random_scenario(
     layout: str | None = None,
     fault: str = "none",
     uav_count: int | None = None,
+    payload: str = "point",
 ) -> Scenario:
     """A random feasible scenario; the same arguments give the same scenario. ``fault`` adds
     one of FAULTS: ``dropout`` (10 % of the motion-capture frames lost), ``outliers`` (1 % of
@@ -137,7 +142,9 @@ def random_scenario(
     (a UAV of at least four releases its cable 30-60 % of the way), ``rotor_loss`` (a UAV of
     at least five loses its rotors there) or ``pickup`` (the payload's mass doubles there).
     A fault class flies lab sensors seeded by ``seed``.
-    ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms."""
+    ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms.
+    ``payload`` is ``point`` (the paper's) or ``rigid`` (a plate, see the module docstring;
+    everything else is drawn as for the point mass)."""
     team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
     layout = LAYOUTS[(seed // 3) % 4] if layout is None else layout
     if team_class not in CLASSES:
@@ -146,6 +153,8 @@ def random_scenario(
         raise ConfigError(f"layout: one of {', '.join(LAYOUTS)}, got {layout!r}")
     if fault not in FAULTS:
         raise ConfigError(f"fault: one of {', '.join(FAULTS)}, got {fault!r}")
+    if payload not in ("point", "rigid"):
+        raise ConfigError(f"payload: 'point' or 'rigid', got {payload!r}")
     rng = np.random.default_rng(seed)
     (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
     n = int(rng.integers(3, 17))
@@ -168,11 +177,26 @@ def random_scenario(
     # cable to be taut: the payload hangs at the centre of the formation, on every cable
     xy = np.stack([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
     altitude = PAYLOAD_START_M + np.sqrt(lengths**2 - radius**2)
+    body = {}
+    if payload == "rigid":  # a plate, each cable tied at the edge of its top towards its UAV
+        half = 0.5 * ring
+        edge = xy / np.max(np.abs(xy), axis=1, keepdims=True) * half
+        top = 0.05 * ring
+        attachments = np.column_stack([edge, np.full(n, top)])
+        reach = np.linalg.norm(xy - edge, axis=1)
+        altitude = PAYLOAD_START_M + top + np.sqrt(lengths**2 - reach**2)
+        body = {
+            "model": "rigid",
+            "size": [ring, ring, 2.0 * top],
+            "attachments": attachments.tolist(),
+            "position": [0.0, 0.0, PAYLOAD_START_M],
+            "euler": [0.0, 0.0, 0.0],
+        }
     uavs = np.column_stack([xy, altitude])
     height = float(altitude.mean())
     # the static tensions of a point mass on more than three cables are not unique (the
     # simulator may load three): those UAVs alone must lift it with margin
-    payload = float(rng.uniform(0.15, 0.5) * 3 * mass * (thrust_to_weight - 1.0))
+    payload_kg = float(rng.uniform(0.15, 0.5) * 3 * mass * (thrust_to_weight - 1.0))
     cruise = 0.18 * math.sqrt(GRAVITY_M_S2 * ring)
     distance = float(rng.uniform(8.0, 15.0) * ring)
     heading = rng.uniform(0.0, 2.0 * np.pi)
@@ -195,14 +219,14 @@ def random_scenario(
             "duration": 1.6 * distance / cruise + 20.0 * ring / cruise + 10.0,
             "uav": uav,
             "uavs": uavs.tolist(),
-            "payload": {"mass": payload},
+            "payload": {"mass": payload_kg, **body},
             "cables": {"lengths": lengths.tolist()},
             "obstacles": obstacles,
             "target": target,
             "target_tolerance": 0.1 * ring,
             "settle_speed": 0.05 * cruise,
             "hold": 3.0,
-            **_fault(fault, seed, n, 3.0, distance / cruise, payload),
+            **_fault(fault, seed, n, 3.0, distance / cruise, payload_kg),
         },
         source=f"random-{seed}",
     )
