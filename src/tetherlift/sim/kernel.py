@@ -18,7 +18,7 @@ from numba import njit
 
 from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
 from tetherlift.cylinders import obstacle_centers
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
 from tetherlift.sim.cable_geometry import anchor_points
 from tetherlift.sim.obstacles import obstacle_report
@@ -39,7 +39,7 @@ PAYLOAD_RATES = int(LoopStatus.PAYLOAD_RATES_NONFINITE)
 CABLE_TENSION = int(LoopStatus.CABLE_TENSION_NONFINITE)
 
 
-@kernel
+@inline_kernel
 def _first_nonfinite(st):
     """0 if the state is finite, else the LoopStatus of the first quantity that is not."""
     n = st.uav_pos.shape[0]
@@ -68,7 +68,7 @@ def _first_nonfinite(st):
     return 0
 
 
-@kernel
+@inline_kernel
 def refresh_reports(model, st):
     """Recompute the obstacle centres and the clearance and intersection reports."""
     obstacle_centers(

@@ -326,7 +326,7 @@ def payload_side(model, st, ppos, pvel, prot, payload_force, ws):
         _point_mass_free(ppos, pvel, payload_force, ws)
 
 
-@kernel
+@inline_kernel  # inlined into the step (its tuples' copies cost more than its work)
 def _select_contacts(model, st, thrust, f_ext, ws):
     """Choose the floor contact of every UAV and of the payload for this step (see module doc).
 
