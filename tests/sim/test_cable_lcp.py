@@ -41,7 +41,7 @@ def solve(q, d, WL, b, cand=None):
         x,
         w,
         np.zeros(n, bool),
-        np.zeros((6, 6)),
+        np.zeros((6, 7)),
         np.zeros((2, 6)),
         np.zeros((n, n + 1)),
         np.zeros(n, np.int64),

@@ -26,38 +26,39 @@ by block principal pivoting with a fall-back to Murty's least-index rule, which 
 such matrices.
 """
 
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 
 MAX_PIVOTS = 200
 
 
 @kernel
-def solve_small(G, z, k):
-    """Solve the k x k system G r = z (k <= 6) by Gaussian elimination with partial
-    pivoting, in place: G is overwritten and z holds r on return."""
-    for col in range(k):
+def eliminate(aug, m):
+    """Solve the m x m system held with its right-hand side in ``aug`` (m, >= m + 1) by
+    Gaussian elimination with partial pivoting, in place: column m holds the solution on
+    return."""
+    for col in range(m):
         piv = col
-        best = abs(G[col, col])
-        for r in range(col + 1, k):
-            if abs(G[r, col]) > best:
-                best = abs(G[r, col])
+        best = abs(aug[col, col])
+        for r in range(col + 1, m):
+            if abs(aug[r, col]) > best:
+                best = abs(aug[r, col])
                 piv = r
         if piv != col:
-            for c in range(k):
-                G[col, c], G[piv, c] = G[piv, c], G[col, c]
-            z[col], z[piv] = z[piv], z[col]
-        inv = 1.0 / G[col, col]
-        for r in range(col + 1, k):
-            f = G[r, col] * inv
+            for c in range(m + 1):
+                tmp = aug[col, c]
+                aug[col, c] = aug[piv, c]
+                aug[piv, c] = tmp
+        inv = 1.0 / aug[col, col]
+        for r in range(col + 1, m):
+            f = aug[r, col] * inv
             if f != 0.0:
-                for c in range(col, k):
-                    G[r, c] -= f * G[col, c]
-                z[r] -= f * z[col]
-    for r in range(k - 1, -1, -1):
-        acc = z[r]
-        for c in range(r + 1, k):
-            acc -= G[r, c] * z[c]
-        z[r] = acc / G[r, r]
+                for c in range(col, m + 1):
+                    aug[r, c] -= f * aug[col, c]
+    for r in range(m - 1, -1, -1):
+        acc = aug[r, m]
+        for c in range(r + 1, m):
+            acc -= aug[r, c] * aug[c, m]
+        aug[r, m] = acc / aug[r, r]
 
 
 @kernel
@@ -121,11 +122,11 @@ def _solve_active_woodbury3(active, q, d, WL, b, x, G):
 
 @kernel
 def _solve_active_woodbury(active, J, k, d, WL, b, x, G, z):
-    """x_S = A_SS^-1 b_S for the active set S (all d_i > 0); x = 0 elsewhere. ``G`` (6, 6)
+    """x_S = A_SS^-1 b_S for the active set S (all d_i > 0); x = 0 elsewhere. ``G`` (6, 7)
     and ``z`` (2, 6) are scratch."""
     n = J.shape[0]
     for a in range(k):
-        z[0, a] = 0.0
+        G[a, k] = 0.0  # the right-hand side J_S^T D^-1 b_S
         for c in range(k):
             G[a, c] = 0.0  # S = J_S^T D^-1 J_S, first
     for i in range(n):
@@ -134,7 +135,7 @@ def _solve_active_woodbury(active, J, k, d, WL, b, x, G, z):
             x[i] = yi
             inv = 1.0 / d[i]
             for a in range(k):
-                z[0, a] += yi * J[i, a]
+                G[a, k] += yi * J[i, a]
                 ja = inv * J[i, a]
                 for c in range(a, k):
                     G[a, c] += ja * J[i, c]
@@ -152,12 +153,11 @@ def _solve_active_woodbury(active, J, k, d, WL, b, x, G, z):
             z[1, c] = acc
         for c in range(k):
             G[a, c] = z[1, c] + (1.0 if a == c else 0.0)
-    r = z[0]
-    solve_small(G, r, k)
+    eliminate(G, k)  # r = (I + S W_L)^-1 J_S^T D^-1 b_S, in column k
     for a in range(k):
         acc = 0.0
         for c in range(k):
-            acc += WL[a, c] * r[c]
+            acc += WL[a, c] * G[c, k]
         z[1, a] = acc  # u = W_L r
     for i in range(n):
         if active[i]:
@@ -190,29 +190,9 @@ def _solve_active_dense(active, J, k, d, WL, b, x, dense, index):
             dense[r, c] = acc
         dense[r, r] += d[i] + 1e-12
         dense[r, m] = b[i]
-    for col in range(m):
-        piv = col
-        best = abs(dense[col, col])
-        for r in range(col + 1, m):
-            if abs(dense[r, col]) > best:
-                best = abs(dense[r, col])
-                piv = r
-        if piv != col:
-            for c in range(m + 1):
-                tmp = dense[col, c]
-                dense[col, c] = dense[piv, c]
-                dense[piv, c] = tmp
-        inv = 1.0 / dense[col, col]
-        for r in range(col + 1, m):
-            f = dense[r, col] * inv
-            if f != 0.0:
-                for c in range(col, m + 1):
-                    dense[r, c] -= f * dense[col, c]
-    for r in range(m - 1, -1, -1):
-        acc = dense[r, m]
-        for c in range(r + 1, m):
-            acc -= dense[r, c] * x[index[c]]
-        x[index[r]] = acc / dense[r, r]
+    eliminate(dense, m)
+    for r in range(m):
+        x[index[r]] = dense[r, m]
 
 
 @kernel
@@ -271,7 +251,7 @@ def solve_cable_lcp(cand, J, k, d, WL, b, x, w, active, G, z, dense, index):
     b : (n,) right-hand side (units of the level: m/s^2, m/s or m).
     x : (n,) out, the multipliers (N, N s or kg m).
     w : (n,) out, the complementary slack.
-    active, G, z, dense, index : scratch, (n,) bool, (6, 6), (2, 6), (n, n + 1), (n,) int.
+    active, G, z, dense, index : scratch, (n,) bool, (6, 7), (2, 6), (n, n + 1), (n,) int.
 
     Returns the number of pivots, or -1 if the pivot limit was hit (``x`` then holds the last
     iterate, clipped to be non-negative).
@@ -341,3 +321,24 @@ def solve_cable_lcp(cand, J, k, d, WL, b, x, w, active, G, z, dense, index):
         if x[i] < 0.0:
             x[i] = 0.0
     return -1
+
+
+@inline_kernel
+def solve_workspace(ws, k, x):
+    """:func:`solve_cable_lcp` on a :class:`~tetherlift.sim.layout.Workspace`: its candidates,
+    Jacobian rows, compliances, inverse mass and right-hand side, into ``x``."""
+    return solve_cable_lcp(
+        ws.cand,
+        ws.J,
+        k,
+        ws.comp,
+        ws.WL,
+        ws.rhs,
+        x,
+        ws.slack,
+        ws.active,
+        ws.G,
+        ws.z,
+        ws.dense,
+        ws.index,
+    )

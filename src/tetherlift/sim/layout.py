@@ -137,7 +137,7 @@ class Workspace(NamedTuple):
     slack: np.ndarray  # (n,)
     cand: np.ndarray  # (n,) bool
     active: np.ndarray  # (n,) bool
-    G: np.ndarray  # (6, 6)
+    G: np.ndarray  # (6, 7) a k x k system and its right-hand side
     z: np.ndarray  # (2, 6)
     dense: np.ndarray  # (n, n + 1)
     index: np.ndarray  # (n,) int64
@@ -189,7 +189,7 @@ def make_workspace(n: int) -> Workspace:
         slack=f(n),
         cand=np.zeros(n, dtype=np.bool_),
         active=np.zeros(n, dtype=np.bool_),
-        G=f((6, 6)),
+        G=f((6, 7)),
         z=f((2, 6)),
         dense=f((n, n + 1)),
         index=np.zeros(n, dtype=np.int64),

@@ -8,7 +8,7 @@ from tetherlift.sim.cable_geometry import (
     cable_jacobian,
     is_movable,
 )
-from tetherlift.sim.cable_lcp import solve_cable_lcp
+from tetherlift.sim.cable_lcp import solve_workspace
 from tetherlift.sim.payload_body import turn_payload, world_inverse_inertia
 
 
@@ -58,21 +58,7 @@ def project_cables(model, st, ws):
             worst = max(worst, over)
         if worst <= 1e-13:
             break
-        solve_cable_lcp(
-            ws.cand,
-            ws.J,
-            k,
-            ws.comp,
-            WL,
-            ws.rhs,
-            ws.lam,
-            ws.slack,
-            ws.active,
-            ws.G,
-            ws.z,
-            ws.dense,
-            ws.index,
-        )
+        solve_workspace(ws, k, ws.lam)
         apply_multipliers(model, st, ws, ws.lam, st.uav_pos, st.payload_pos, True)
     _geometry(model, st, ws)
     any_cand = False
@@ -86,21 +72,7 @@ def project_cables(model, st, ws):
         ws.rhs[i] = ws.rdot[i] if ws.cand[i] else 0.0
         any_cand = any_cand or ws.cand[i]
     if any_cand:
-        solve_cable_lcp(
-            ws.cand,
-            ws.J,
-            k,
-            ws.comp,
-            WL,
-            ws.rhs,
-            st.impulse,
-            ws.slack,
-            ws.active,
-            ws.G,
-            ws.z,
-            ws.dense,
-            ws.index,
-        )
+        solve_workspace(ws, k, st.impulse)
         apply_multipliers(model, st, ws, st.impulse, st.uav_vel, st.payload_vel, False)
     else:
         for i in range(n):

@@ -64,7 +64,7 @@ from tetherlift.sim.cable_geometry import (
     cable_jacobian,
     is_movable,
 )
-from tetherlift.sim.cable_lcp import solve_cable_lcp
+from tetherlift.sim.cable_lcp import solve_workspace
 from tetherlift.sim.params import CableModel
 from tetherlift.sim.payload_body import set_payload_attitude, world_inverse_inertia
 from tetherlift.sim.projection import project_cables
@@ -255,21 +255,7 @@ def cable_tensions(model, pos, vel, force, landed, cand, ws, lam, omega_body):
         for i in range(n):
             lam[i] = 0.0
         return 0
-    return solve_cable_lcp(
-        cand,
-        ws.J,
-        k,
-        ws.comp,
-        ws.WL,
-        ws.rhs,
-        lam,
-        ws.slack,
-        ws.active,
-        ws.G,
-        ws.z,
-        ws.dense,
-        ws.index,
-    )
+    return solve_workspace(ws, k, lam)
 
 
 @kernel
