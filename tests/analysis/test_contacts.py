@@ -30,12 +30,14 @@ def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
         time=np.arange(k) * 0.1,
         uav_pos=np.repeat(uavs[None], k, axis=0),
         payload_pos=np.zeros((k, 3)),
+        cable_anchor=np.zeros((k, len(uavs), 3)),  # a point mass holds every cable
         obstacle_center=np.stack([path, np.zeros(k)], axis=1)[:, None, :],
         cable_cut=np.zeros((k, len(uavs)), dtype=bool),
     )
     scenario = SimpleNamespace(
         obstacles=[SimpleNamespace(radius=0.3)],
         airframe_array=lambda name: np.full(len(uavs), 0.2),
+        payload=SimpleNamespace(model="point"),
     )
     clearance = system_clearances(log, scenario)
     row = int(np.argmin(path))
@@ -65,3 +67,22 @@ def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():
     assert len(cables) == np.sum(in_contact) > 2
     for event in cables:  # the axis runs along the cable, so the nearest point is on it
         np.testing.assert_allclose(event.xy, log.obstacle_center[event.sample, 0])
+
+
+def test_a_rigid_payloads_clearance_is_its_outlines_and_its_cables_run_to_their_anchors():
+    """A 4 m beam along x, level at the origin, turned 90 degrees about z at the second
+    sample: a cylinder beside its end is 0.1 m clear (a point mass would be 1.3 m), one over
+    its middle is inside it; each cable runs from its UAV to its own corner."""
+    from tetherlift.analysis.contacts import payload_clearance
+
+    quarter = np.array([np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)])
+    log = SimpleNamespace(
+        payload_pos=np.zeros((2, 3)),
+        payload_quat=np.array([[1.0, 0.0, 0.0, 0.0], quarter]),
+        obstacle_center=np.array([[[1.5, 0.5], [1.0, 0.0]], [[1.5, 0.5], [1.0, 0.0]]]),
+    )
+    scenario = SimpleNamespace(payload=SimpleNamespace(model="rigid", size=(4.0, 0.2, 0.2)))
+    gap = payload_clearance(log, scenario, np.array([0.3, 0.3]))
+    np.testing.assert_allclose(gap[0], [0.5 - 0.1 - 0.3, -(0.1 + 0.3)], atol=1e-12)
+    # turned along y: the first is 1.5 - 0.1 m off its side, the second 1 - 0.1 m
+    np.testing.assert_allclose(gap[1], [1.4 - 0.3, 0.9 - 0.3], atol=1e-12)
