@@ -89,6 +89,8 @@ def builtins() -> None:
         "estimator_rms_share",
         "tracking_rms_m",
         "slack_events",
+        "payload_tilt_max_deg",
+        "payload_tilt_rms_deg",
     ]
     lines = ["| metric | " + " | ".join(BUILTINS) + " |", "|---|" + "---:|" * len(BUILTINS)]
     for key in keys:
