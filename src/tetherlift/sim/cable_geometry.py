@@ -8,7 +8,7 @@ moving at ``p_L' + omega x rho_i`` (``omega`` the payload's world-frame angular 
 
 import math
 
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 
 
 @kernel
@@ -104,3 +104,12 @@ def is_movable(J, k, i, comp_i, WL):
         for c in range(k):
             jwj += J[i, a] * WL[a, c] * J[i, c]
     return comp_i + jwj > 1e-15
+
+
+@inline_kernel
+def cables_at(pos, vel, rigid, ws):
+    """The cables' directions, spans, rates (:func:`cable_geometry`) and Jacobian rows
+    (:func:`cable_jacobian`) into the workspace ``ws``, for UAVs at ``pos`` moving at ``vel``
+    (n, 3) and the anchors, arms already in ``ws.apos``, ``ws.avel``, ``ws.rho``."""
+    cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
+    cable_jacobian(ws.q, ws.rho, rigid, ws.J)

@@ -108,5 +108,4 @@ def hanging_pose(centers: np.ndarray, radii: np.ndarray, attachments: np.ndarray
     x = np.asarray(res.x, dtype=float)
     if np.min(reach(x)) < -1e-9:  # no better pose found: the level one is feasible
         return np.asarray(level_start, dtype=float), np.array([1.0, 0.0, 0.0, 0.0])
-    w_last = Rotation.from_rotvec(x[3:]).as_quat()
-    return x[:3], np.r_[w_last[3], w_last[:3]]
+    return x[:3], Rotation.from_rotvec(x[3:]).as_quat(scalar_first=True)

@@ -2,12 +2,7 @@
 lengthening at full length (inelastic impulses), both as the structured cable LCP."""
 
 from tetherlift.jit import inline_kernel
-from tetherlift.sim.cable_geometry import (
-    cable_anchors,
-    cable_geometry,
-    cable_jacobian,
-    is_movable,
-)
+from tetherlift.sim.cable_geometry import cable_anchors, cables_at, is_movable
 from tetherlift.sim.cable_lcp import solve_workspace
 from tetherlift.sim.payload_body import turn_payload, world_inverse_inertia
 
@@ -28,8 +23,7 @@ def _geometry(model, st, ws):
         ws.avel,
         ws.rho,
     )
-    cable_geometry(st.uav_pos, st.uav_vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
-    cable_jacobian(ws.q, ws.rho, rigid, ws.J)
+    cables_at(st.uav_pos, st.uav_vel, rigid, ws)
     if rigid:
         world_inverse_inertia(model.payload_inv_inertia, st.payload_rotation, ws.WL)
 

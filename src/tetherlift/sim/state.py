@@ -23,6 +23,14 @@ class PayloadContact(IntEnum):
     STICKING = 2
 
 
+# the contact modes as the kernels compare them, and the floor's tolerances
+CONTACT_FREE = int(PayloadContact.AIRBORNE)
+CONTACT_SLIDING = int(PayloadContact.SLIDING)
+CONTACT_STICKING = int(PayloadContact.STICKING)
+CONTACT_TOL_M = 1e-9  # a body this close to the floor touches it
+STICK_SPEED = 1e-4  # m/s: below this speed a payload on the floor may stick
+
+
 class TrueState:
     """Everything the simulator knows after a step. World frame (z up), SI units.
 

@@ -57,28 +57,27 @@ lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands 
 import math
 
 from tetherlift.jit import inline_kernel, kernel
-from tetherlift.rotations import rotation_from_quat
-from tetherlift.sim.cable_geometry import (
-    cable_anchors,
-    cable_geometry,
-    cable_jacobian,
-    is_movable,
-)
+from tetherlift.sim.cable_geometry import cable_anchors, cables_at, is_movable
 from tetherlift.sim.cable_lcp import solve_workspace
 from tetherlift.sim.params import CableModel
-from tetherlift.sim.payload_body import set_payload_attitude, world_inverse_inertia
+from tetherlift.sim.payload_body import (
+    rigid_body_free,
+    rigid_contact,
+    set_payload_attitude,
+    world_inverse_inertia,
+)
 from tetherlift.sim.projection import project_cables
-from tetherlift.sim.state import PayloadContact
+from tetherlift.sim.state import (
+    CONTACT_FREE,
+    CONTACT_SLIDING,
+    CONTACT_STICKING,
+    CONTACT_TOL_M,
+    STICK_SPEED,
+)
 
 INEXTENSIBLE = int(CableModel.INEXTENSIBLE)  # the kinds, as the kernels compare them
 ELASTIC = int(CableModel.ELASTIC)
-CONTACT_FREE = int(PayloadContact.AIRBORNE)
-CONTACT_SLIDING = int(PayloadContact.SLIDING)
-CONTACT_STICKING = int(PayloadContact.STICKING)
-CONTACT_TOL_M = 1e-9
 CONTACT_TOL_VEL = 1e-6
-STICK_SPEED = 1e-4  # m/s: below this sliding speed the payload may stick
-FRICTION_SPEED = 0.01  # m/s: a rigid payload's corner friction is regularised below this
 
 
 @inline_kernel
@@ -112,68 +111,6 @@ def _uav_forces(model, thrust, bdir, f_ext, landed, force, comp):
 
 
 @kernel
-def _rigid_body_free(model, ppos, pvel, quat, omega_body, payload_force, ws):
-    """A rigid payload at an RK4 stage: its rotation ``ws.srot``, the inverse inertia in
-    ``ws.WL``, and its acceleration without cable tension ``ws.afree`` (world frame: linear
-    m/s^2, then angular rad/s^2) under ``payload_force`` (3,) N, the floor's corner contacts,
-    the angular drag and the gyroscopic term."""
-    R = ws.srot
-    norm = math.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)
-    rotation_from_quat(quat[0] / norm, quat[1] / norm, quat[2] / norm, quat[3] / norm, R)
-    world_inverse_inertia(model.payload_inv_inertia, R, ws.WL)
-    w0, w1, w2 = omega_body[0], omega_body[1], omega_body[2]
-    ww0 = R[0, 0] * w0 + R[0, 1] * w1 + R[0, 2] * w2
-    ww1 = R[1, 0] * w0 + R[1, 1] * w1 + R[1, 2] * w2
-    ww2 = R[2, 0] * w0 + R[2, 1] * w1 + R[2, 2] * w2
-    f0, f1, f2 = payload_force[0], payload_force[1], payload_force[2]
-    t0 = t1 = t2 = 0.0  # world-frame torque about the centre of mass
-    if model.ground_enabled:
-        zg = model.ground_height
-        mu = model.ground_friction
-        corners = model.payload_corners
-        for c in range(corners.shape[0]):
-            r0 = R[0, 0] * corners[c, 0] + R[0, 1] * corners[c, 1] + R[0, 2] * corners[c, 2]
-            r1 = R[1, 0] * corners[c, 0] + R[1, 1] * corners[c, 1] + R[1, 2] * corners[c, 2]
-            r2 = R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
-            depth = zg - (ppos[2] + r2)
-            if depth <= 0.0:
-                continue
-            v0 = pvel[0] + ww1 * r2 - ww2 * r1
-            v1 = pvel[1] + ww2 * r0 - ww0 * r2
-            v2 = pvel[2] + ww0 * r1 - ww1 * r0
-            normal = max(0.0, model.contact_stiffness * depth - model.contact_damping * v2)
-            slip = math.sqrt(v0 * v0 + v1 * v1 + FRICTION_SPEED * FRICTION_SPEED)
-            c0 = -mu * normal * v0 / slip
-            c1 = -mu * normal * v1 / slip
-            f0 += c0
-            f1 += c1
-            f2 += normal
-            t0 += r1 * normal - r2 * c1
-            t1 += r2 * c0 - r0 * normal
-            t2 += r0 * c1 - r1 * c0
-    inv_m = 1.0 / model.payload_mass
-    ws.afree[0] = f0 * inv_m
-    ws.afree[1] = f1 * inv_m
-    ws.afree[2] = f2 * inv_m
-    # body frame: tau_b = R^T tau - drag omega - omega x I omega; alpha = R I^-1 tau_b
-    inertia = model.payload_inertia
-    h0 = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
-    h1 = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
-    h2 = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
-    drag = model.payload_angular_drag
-    b0 = R[0, 0] * t0 + R[1, 0] * t1 + R[2, 0] * t2 - drag * w0 - (w1 * h2 - w2 * h1)
-    b1 = R[0, 1] * t0 + R[1, 1] * t1 + R[2, 1] * t2 - drag * w1 - (w2 * h0 - w0 * h2)
-    b2 = R[0, 2] * t0 + R[1, 2] * t1 + R[2, 2] * t2 - drag * w2 - (w0 * h1 - w1 * h0)
-    inv = model.payload_inv_inertia
-    a0 = inv[0, 0] * b0 + inv[0, 1] * b1 + inv[0, 2] * b2
-    a1 = inv[1, 0] * b0 + inv[1, 1] * b1 + inv[1, 2] * b2
-    a2 = inv[2, 0] * b0 + inv[2, 1] * b1 + inv[2, 2] * b2
-    for a in range(3):
-        ws.afree[3 + a] = R[a, 0] * a0 + R[a, 1] * a1 + R[a, 2] * a2
-    cable_anchors(True, ppos, pvel, R, omega_body, model.payload_attach, ws.apos, ws.avel, ws.rho)
-
-
-@kernel
 def _point_mass_free(ppos, pvel, payload_force, ws):
     """A point-mass payload: its acceleration without cable tension ``ws.afree`` (the first
     3) under ``payload_force`` (3,) N in the contact mode of ``ws.WL``, and the cables'
@@ -194,14 +131,14 @@ def cable_tensions(model, pos, vel, force, landed, cand, ws, lam, omega_body):
     ``force`` (n, 3) N is the non-cable force on each UAV; the payload's side is in the
     workspace: the anchors ``ws.apos``, ``ws.avel``, arms ``ws.rho``, its acceleration without
     tension ``ws.afree`` and inverse mass ``ws.WL`` (see :func:`_point_mass_free` and
-    :func:`_rigid_body_free`), with ``omega_body`` (3,) rad/s its body rates (rigid body).
+    :func:`~tetherlift.sim.payload_body.rigid_body_free`), with ``omega_body`` (3,) rad/s its
+    body rates (rigid body).
     Returns the LCP pivot count (-1 if the pivot limit was hit); 0 for elastic cables.
     """
     n = pos.shape[0]
     q, r, rdot = ws.q, ws.r, ws.rdot
     rigid = model.payload_rigid
-    cable_geometry(pos, vel, ws.apos, ws.avel, q, r, rdot)
-    cable_jacobian(q, ws.rho, rigid, ws.J)
+    cables_at(pos, vel, rigid, ws)
     if model.cable_model == ELASTIC:
         for i in range(n):
             stretch = r[i] - model.cable_length[i]
@@ -302,12 +239,12 @@ def _accelerations(model, force, landed, ws, lam, acc, pacc, prot, dprot):
 
 
 @inline_kernel
-def payload_side(model, st, ppos, pvel, prot, payload_force, ws):
+def payload_side(model, ppos, pvel, prot, payload_force, ws):
     """The payload's side of the cable problem at one instant (anchors, arms, inverse mass,
     acceleration without tension: see :func:`cable_tensions`), a rigid body at the
     quaternion and body rates ``prot`` (7,)."""
     if model.payload_rigid:
-        _rigid_body_free(model, ppos, pvel, prot[:4], prot[4:], payload_force, ws)
+        rigid_body_free(model, ppos, pvel, prot[:4], prot[4:], payload_force, ws)
     else:
         _point_mass_free(ppos, pvel, payload_force, ws)
 
@@ -341,11 +278,10 @@ def _select_contacts(model, st, thrust, f_ext, ws):
     ws.payload_force[2] = ws.payload_push[2] - mL * model.gravity
     _pack_payload_rotation(st.payload_quat, st.payload_omega, ws.prot0)
     if model.payload_rigid:  # its corners touch the floor as springs: no mode to choose
-        st.payload_contact[0] = _rigid_contact(model, st)
+        st.payload_contact[0] = rigid_contact(model, st)
         _set_payload_inverse_mass(ws.WL, CONTACT_FREE, model, st.payload_rotation)
-        payload_side(model, st, ppos, pvel, ws.prot0, ws.payload_force, ws)
-        cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
-        cable_jacobian(ws.q, ws.rho, True, ws.J)
+        payload_side(model, ppos, pvel, ws.prot0, ws.payload_force, ws)
+        cables_at(pos, vel, model.payload_rigid, ws)
         _tension_candidates(model, landed, ws)
         return
     mode = CONTACT_FREE
@@ -353,8 +289,7 @@ def _select_contacts(model, st, thrust, f_ext, ws):
         # Trial: the payload held still by the floor.
         _set_payload_inverse_mass(ws.WL, CONTACT_STICKING, model, st.payload_rotation)
         _point_mass_free(ppos, pvel, ws.payload_force, ws)
-        cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
-        cable_jacobian(ws.q, ws.rho, False, ws.J)
+        cables_at(pos, vel, model.payload_rigid, ws)
         _tension_candidates(model, landed, ws)
         cable_tensions(model, pos, vel, ws.force, landed, ws.cand, ws, ws.lam, pvel)
         f0 = ws.payload_force[0]
@@ -384,27 +319,8 @@ def _select_contacts(model, st, thrust, f_ext, ws):
     st.payload_contact[0] = mode
     _set_payload_inverse_mass(ws.WL, mode, model, st.payload_rotation)
     _point_mass_free(ppos, pvel, ws.payload_force, ws)
-    cable_geometry(pos, vel, ws.apos, ws.avel, ws.q, ws.r, ws.rdot)
-    cable_jacobian(ws.q, ws.rho, False, ws.J)
+    cables_at(pos, vel, False, ws)
     _tension_candidates(model, landed, ws)
-
-
-@kernel
-def _rigid_contact(model, st):
-    """A rigid payload's contact with the floor at the step start: STICKING if a corner is
-    at or below it and the body is still, SLIDING if one is and it moves, else AIRBORNE."""
-    if not model.ground_enabled:
-        return CONTACT_FREE
-    R = st.payload_rotation
-    corners = model.payload_corners
-    for c in range(corners.shape[0]):
-        z = st.payload_pos[2]
-        z += R[2, 0] * corners[c, 0] + R[2, 1] * corners[c, 1] + R[2, 2] * corners[c, 2]
-        if z <= model.ground_height + CONTACT_TOL_M:
-            v = st.payload_vel
-            still = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < STICK_SPEED * STICK_SPEED
-            return CONTACT_STICKING if still else CONTACT_SLIDING
-    return CONTACT_FREE
 
 
 @kernel
@@ -494,7 +410,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
         for c in range(3):
             airspeed = st.wind[c] - ws.spl[1, c]
             ws.stage_payload_force[c] = ws.payload_force[c] + model.payload_drag * airspeed
-        payload_side(model, st, ws.spl[0], ws.spl[1], ws.sprot, ws.stage_payload_force, ws)
+        payload_side(model, ws.spl[0], ws.spl[1], ws.sprot, ws.stage_payload_force, ws)
         if (
             cable_tensions(
                 model, ws.spos, ws.svel, ws.force, landed, ws.cand, ws, ws.lam, ws.sprot[4:]

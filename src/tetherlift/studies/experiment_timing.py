@@ -26,6 +26,7 @@ from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.contracts import CostTerm
 from tetherlift.scenarios.config import Scenario, load_scenario, validate_scenario
 from tetherlift.scenarios.mission import fly
+from tetherlift.scenarios.phases import plan_start_s
 
 MISSION = "paper-experiment-3uav"
 PAPER_TRANSPORT_S = 29.5  # 35.5 s to 65 s
@@ -39,9 +40,7 @@ def with_cruise(scenario: Scenario, approach_speed_m_s: float) -> Scenario:
     (the planner's start plus three times the paper's transport, if longer)."""
     data = scenario.model_dump()
     data["planner"] = {**data["planner"], "approach_speed_m_s": approach_speed_m_s}
-    start = scenario.hold if scenario.takeoff is None else scenario.takeoff.duration
-    start += 0.0 if scenario.takeoff is None else scenario.takeoff.hold
-    data["duration"] = max(scenario.duration, start + 3.0 * PAPER_TRANSPORT_S)
+    data["duration"] = max(scenario.duration, plan_start_s(scenario) + 3.0 * PAPER_TRANSPORT_S)
     return validate_scenario(data)
 
 
