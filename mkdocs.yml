@@ -28,6 +28,7 @@ nav:
       - Faults and team classes: results/faults.md
       - 1,000 random missions: results/random.md
       - Field teams in wind: results/wind.md
+      - Rigid payloads kept level: results/rigid.md
       - Speed: results/speed.md
       - A learned correction: results/learning.md
       - "Fig. 4: c and the team term's range": results/fig4.md

@@ -154,6 +154,17 @@ def wind() -> None:
     _campaign_page("wind", "examples/wind-campaign.yaml", "Field teams in wind", about)
 
 
+def rigid() -> None:
+    """Generated rigid-payload missions: the paper's planner against keeping level."""
+    about = (
+        "50 generated missions with a rigid plate under the team (every team class and "
+        "layout), each flown by the paper's planner (`planner.keep_level: false`) and by the "
+        "planner keeping the plate level (`true`), all other gains at their defaults: success, "
+        "and success with the plate within 10 degrees of level all flight."
+    )
+    _campaign_page("rigid", "examples/rigid-campaign.yaml", "Rigid payloads kept level", about)
+
+
 def speed() -> None:
     """The benchmarks, on this machine."""
     rows = []
@@ -290,6 +301,7 @@ WRITERS = {
     "faults": faults,
     "random": random,
     "wind": wind,
+    "rigid": rigid,
     "speed": speed,
     "learning": learning,
     "fig4": fig4,

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tetherlift.plan.cost import cost_gradient, payload_inside_term
+from tetherlift.plan.cost import cost_gradient, level_term, payload_inside_term
 from tetherlift.plan.footprint import footprint_term, swept_center
 from tetherlift.plan.formation import start_ring
 from tetherlift.plan.gains import PlannerGains, make_planner_params
@@ -254,3 +254,45 @@ def test_far_from_the_target_the_planner_cruises_at_the_approach_speed():
         ref = planner.update(Observation.snapshot(arrays), zero, zero)
     speed = np.linalg.norm(ref.vel.mean(axis=0))
     assert speed == pytest.approx(1.5, rel=1e-3)
+
+
+def level_value(pp, pos):
+    return level_term(pp, pos, np.zeros_like(pos))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4), st.floats(-5.0, 5.0))
+def test_the_level_spring_has_the_gradient_of_its_value(heights, climb):
+    """Height changes inside, on and beyond the free band; the whole team climbing
+    (``climb``) changes nothing."""
+    start = START.copy()
+    start[:, 2] += [0.0, 1.0, -0.5, 0.3]  # offsets of their own to hold
+    pp = make_planner_params(PlannerGains(keep_level=True), TEAM, start, 1e-3).params
+    pos = start.copy()
+    pos[:, 2] += np.array(heights) + climb
+    grad = np.zeros_like(pos)
+    value = level_term(pp, pos, grad)
+    numeric = numeric_gradient(lambda p: level_value(pp, p), pos)
+    np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-6 * (1.0 + np.abs(numeric).max()))
+    assert np.all(grad[:, :2] == 0.0) and abs(grad[:, 2].sum()) < 1e-9 * (1 + value)
+    lifted = pos.copy()
+    lifted[:, 2] += 2.0
+    assert level_value(pp, lifted) == pytest.approx(value, rel=1e-12, abs=1e-12)
+
+
+def test_the_level_spring_leaves_its_band_free_and_is_off_by_default():
+    start = START.copy()
+    start[:, 2] += [0.0, 1.0, -0.5, 0.3]
+    pp = make_planner_params(PlannerGains(keep_level=True), TEAM, start, 1e-3).params
+    band = pp.level_tolerance
+    assert band > 0.0 and pp.level_spring > 0.0
+    inside = start.copy()
+    inside[:, 2] += 0.9 * band * np.array([1.0, -1.0, 0.0, 0.0])  # mean height unchanged
+    assert level_value(pp, inside) == 0.0
+    beyond = start.copy()
+    beyond[:, 2] += 3.0 * band * np.array([1.0, -1.0, 0.0, 0.0])
+    grad = np.zeros_like(beyond)
+    assert level_term(pp, beyond, grad) > 0.0
+    assert grad[0, 2] > 0.0 > grad[1, 2]  # a descent step brings both back
+    paper = make_planner_params(PlannerGains(), TEAM, start, 1e-3).params
+    assert paper.level_spring == 0.0 and level_value(paper, beyond) == 0.0

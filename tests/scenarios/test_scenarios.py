@@ -474,5 +474,5 @@ def test_generated_rigid_missions_start_taut_and_level_and_fly():
     flight = fly(scenario)
     m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     assert m["outcome"] == "reached" and m["payload_tilt_max_deg"] < 10.0
-    with pytest.raises(ConfigError, match="payload: 'point' or 'rigid'"):
+    with pytest.raises(ConfigError, match="payload: one of point, rigid"):
         random_scenario(0, payload="box")

@@ -48,6 +48,54 @@ def test_a_base_with_draws_and_a_grid_crosses_them():
     assert [m[2].planner.c for m in missions[:2]] == [0.3, 0.7]
 
 
+def test_payloads_cycle_after_the_faults_and_a_grid_flies_each_with_both_planners():
+    spec = CampaignSpec(
+        name="r",
+        missions=4,
+        classes=["lab"],
+        layouts=["clear"],
+        payloads=["point", "rigid"],
+        grid={"planner.keep_level": [False, True]},
+    )
+    missions = campaign_missions(spec)
+    assert [m[2].payload.model for m in missions] == ["point"] * 2 + ["rigid"] * 2 + [
+        "point"
+    ] * 2 + ["rigid"] * 2
+    assert [m[1]["payload"] for m in missions[::2]] == ["point", "rigid", "point", "rigid"]
+    assert [m[2].planner.keep_level for m in missions] == [False, True] * 4
+    assert "payload" not in campaign_missions(CampaignSpec(**SPEC))[0][1]  # as before
+
+
+def test_the_report_gives_rigid_payloads_success_within_the_tilt_limit(tmp_path):
+    """Per value of the grid's axis, the rigid missions that succeeded with the payload
+    within TILT_LIMIT_DEG all flight; point-mass missions are left out of that table."""
+    import pyarrow as pa
+
+    from tetherlift.studies.report import TILT_LIMIT_DEG, campaign_report
+
+    def row(k, keep, tilt, outcome="reached"):
+        return {
+            "mission": f"{k:06d}",
+            "set.payload": "point" if tilt is None else "rigid",
+            "set.planner.keep_level": keep,
+            "completed": True,
+            "outcome": outcome,
+            "payload_tilt_max_deg": tilt,
+        }
+
+    limit = TILT_LIMIT_DEG
+    rows = [row(0, False, limit + 5), row(1, True, limit - 1), row(2, False, limit - 2)]
+    rows += [row(3, True, limit), row(4, True, limit - 3, "failed"), row(5, False, None)]
+    pa.parquet.write_table(pa.Table.from_pylist(rows), tmp_path / "campaign.parquet")
+    text = campaign_report(tmp_path)
+    success, level = text.split("## Rigid payloads")
+    assert "| all | | 5/6 |" in success and "| planner.keep_level | True | 2/3 |" in success
+    assert "| payload | rigid | 4/5 |" in success
+    assert "| all | | 3/5 |" in level  # missions 1, 2 and 3
+    assert "| planner.keep_level | False | 1/2 |" in level
+    assert "| planner.keep_level | True | 2/3 |" in level
+
+
 def test_a_wrong_campaign_file_names_the_field(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump({"name": "x", "missions": -1}))

@@ -5,14 +5,16 @@ J2 (m^2/s) sums the spacing bands V_ij of every pair, each UAV body's obstacle p
 :mod:`tetherlift.plan.potentials`, the footprint in :mod:`tetherlift.plan.footprint`, the
 formulas in :mod:`tetherlift.plan.planner`.
 
-Two more formation terms, which the planner adds to grad J2 (they are not part of
-:func:`cost_gradient`): :func:`separation_guard`, and :func:`payload_inside_term`, which keeps
-the estimated payload inside the formation. For each edge (i, next_i) of the start's ring (the
-UAVs in angular order about the start centroid, counter-clockwise), the payload's signed
-distance to the edge's line (positive inside), ``delta = (e x w) / |e|`` with
-``e = w_next - w_i``, ``w = p_L - w_i`` in xy, is held off zero by a one-sided spring
-``hull_gain (hull_range - delta)^2 / 2`` below ``hull_range`` (a spring, not a barrier: a
-payload that starts on or over an edge is eased in, not thrown). The payload point is the
+Three more formation terms, which the planner adds to grad J2 (they are not part of
+:func:`cost_gradient`): :func:`separation_guard`; :func:`level_term`, which (when the
+planner keeps a rigid payload level) holds each UAV's height in the formation near the
+start's; and :func:`payload_inside_term`, which keeps the estimated payload inside the
+formation. For each edge (i, next_i) of the start's ring (the UAVs in angular order about
+the start centroid, counter-clockwise), the payload's signed distance to the edge's line
+(positive inside), ``delta = (e x w) / |e|`` with ``e = w_next - w_i``, ``w = p_L - w_i`` in
+xy, is held off zero by a one-sided spring ``hull_gain (hull_range - delta)^2 / 2`` below
+``hull_range`` (a spring, not a barrier: a payload that starts on or over an edge is eased
+in, not thrown). The payload point is the
 desired centroid plus the estimated offset, so the gradient is exact for it. Tension sharing
 alone has many equilibria with equal tensions, among them a triangle folded into a line with
 the payload below its middle UAV, on the polygon's edge; this term picks those with the
@@ -88,6 +90,32 @@ def payload_inside_term(pp, pos, payload_offset, grad):
     for i in range(n):
         grad[i, 0] += common_x
         grad[i, 1] += common_y
+    return value
+
+
+@inline_kernel
+def level_term(pp, pos, grad):
+    """Add the level-keeping spring to ``grad`` (n, 3) at desired positions ``pos`` (n, 3) m;
+    return its value (m^2/s): ``level_spring / 2 sum_i e_i^2``, e_i how far the UAV's height
+    above the formation's mean height has moved from its own at the start (``level_offset``)
+    beyond ``level_tolerance`` either way (0 inside). grad_i is ``level_spring e_i`` along
+    z less the mean of those, which moves the mean height and no one's offset."""
+    n = pos.shape[0]
+    if pp.level_spring <= 0.0:
+        return 0.0
+    mean = 0.0
+    for i in range(n):
+        mean += pos[i, 2] / n
+    value = 0.0
+    excess_mean = 0.0
+    for i in range(n):
+        e = pos[i, 2] - mean - pp.level_offset[i]
+        e = math.copysign(max(abs(e) - pp.level_tolerance, 0.0), e)
+        value += 0.5 * pp.level_spring * e * e
+        grad[i, 2] += pp.level_spring * e
+        excess_mean += pp.level_spring * e / n
+    for i in range(n):
+        grad[i, 2] -= excess_mean
     return value
 
 

@@ -14,6 +14,7 @@ field                   default                                      paper team 
 approach_speed_m_s      0.18 sqrt(g R) (cruise speed)                1.48 m/s
 max_speed_m_s           2 x cruise                                   2.96 m/s
 max_accel_m_s2          min(0.15 g, 0.25 (thrust/weight - 1) g)      1.47 m/s^2
+                        keeping level: 0.05 g in place of 0.15 g     0.49 m/s^2
 target_knee_m           0.5 R                                        3.5 m
 obstacle_range_m        0.45 R, at least 2 body radii                3.1 m
 team_obstacle_range_m   footprint form: obstacle_range_m             3.1 m
@@ -25,6 +26,8 @@ share_speed_m_s         cruise / 3                                   0.49 m/s
 obstacle_horizon_s      R / cruise                                   4.7 s
 waypoint_radius_m       0.5 R                                        3.5 m
 stall_window_s          4 R / cruise, at least 4 s                   18.7 s
+level_tolerance_m       0.03 R (read with ``keep_level``)            0.21 m
+level_time_s            R / cruise (read with ``keep_level``)        4.7 s
 ======================  ===========================================  ==================
 
 Cruise speed: in steady flight without F1, ``|p_c^d'| = k1 k3 c a / (k2 + k1 k3)`` where a is
@@ -59,13 +62,16 @@ from tetherlift.vehicles import GRAVITY_M_S2, UavTeam, formation_radius_m
 
 FROUDE = 0.18  # cruise speed / sqrt(g R)
 MAX_ACCEL_G = 0.15  # default acceleration limit, in g
+LEVEL_ACCEL_G = 0.05  # keeping level (a step of a tilts the swing's gravity by atan(a / g),
+# which a swing overshoots up to twice: 5.7 degrees at 0.05 g)
 TAUT_FLOOR_WEIGHT = 0.05  # a cable carrying less (in UAV weights) says nothing of the payload
 SHARE_GAIN_M_S = 3.3  # F1's speed per UAV weight of imbalance: (7) on the paper's 4 kg UAVs
 SHAPE_SPRING_FRACTION = 0.01  # the spring towards the start shape, in spacing springs
-SWITCHES = ("team_footprint", "route_ahead")  # the gains that are true or false
+SWITCHES = ("team_footprint", "route_ahead", "keep_level")  # the gains that are true or false
 FOOTPRINT_SOFTNESS = 0.05  # temperature of the footprint's soft support function, in R
 HULL_RANGE_FRACTION = 0.5  # the payload-inside spring's range, in start ring inradii
 HULL_PUSH = 10.0  # its push where the payload reaches an edge, in cruise speeds
+LEVEL_TOLERANCE = 0.03  # the heights' default tolerance in keeping level, in R
 GUARD_SHARE = 0.2  # the wall on measured UAV distances, in spacing walls (random seeds 0-199
 # pass 190 times at 0.2 and 186 at 1, where lab teams shook; see plan.cost)
 
@@ -119,6 +125,18 @@ class PlannerGains:
         to its first goal (``True``; a route through moving cylinders would be stale as soon
         as made, and the potentials see their velocities), or leaves them to the potentials
         until it stalls (``False``).
+    keep_level : keep a rigid payload near the attitude it was lifted at, from what the team
+        has: each UAV's height in the formation (above the formation's mean) stays within
+        ``level_tolerance_m`` of the start's (a spring beyond it,
+        :func:`tetherlift.plan.cost.level_term`), F1 damps the swing instead of evening the
+        steady tensions (``level_time_s``), and the acceleration limit defaults to 0.05 g.
+        ``False``: the paper's planner. The team-wide planner's alone (not the
+        decentralized one's).
+    level_tolerance_m : the height change left free; one more of it holds F1 at its cap.
+    level_time_s : keeping level, F1 acts on the change of each cable's imbalance over about
+        this time (a high-pass), so that it damps the payload's swing without evening the
+        steady shares, which would tilt a rigid payload whose cables are tied unevenly; a
+        slack cable still creeps taut (:func:`tetherlift.plan.planner._level_imbalance`).
     """
 
     k1: float = 1.4
@@ -150,6 +168,9 @@ class PlannerGains:
     plan_every: int = 1
     team_footprint: bool = True
     route_ahead: bool = True
+    keep_level: bool = False
+    level_tolerance_m: float | None = None
+    level_time_s: float | None = None
 
     def __post_init__(self) -> None:
         for name in SWITCHES:
@@ -182,6 +203,8 @@ class PlannerGains:
             "max_accel_m_s2",
             "waypoint_radius_m",
             "stall_window_s",
+            "level_tolerance_m",
+            "level_time_s",
         ):
             if getattr(self, name) is not None:
                 field = f"planner.{name}"
@@ -276,7 +299,10 @@ def resolve_gains(gains: PlannerGains, scale: TeamScale) -> PlannerGains:
         "approach_speed_m_s": cruise,
         "max_speed_m_s": 2.0 * cruise,
         "max_accel_m_s2": GRAVITY_M_S2
-        * min(MAX_ACCEL_G, 0.25 * max(scale.thrust_to_weight - 1.0, 0.04)),
+        * min(
+            LEVEL_ACCEL_G if gains.keep_level else MAX_ACCEL_G,
+            0.25 * max(scale.thrust_to_weight - 1.0, 0.04),
+        ),
         "target_knee_m": 0.5 * radius,
         "obstacle_range_m": obstacle_range,
         "team_obstacle_range_m": obstacle_range + (0.0 if gains.team_footprint else scale.reach_m),
@@ -288,6 +314,8 @@ def resolve_gains(gains: PlannerGains, scale: TeamScale) -> PlannerGains:
         "obstacle_horizon_s": radius / cruise,
         "waypoint_radius_m": 0.5 * radius,
         "stall_window_s": max(4.0, 4.0 * radius / cruise),
+        "level_tolerance_m": LEVEL_TOLERANCE * radius,
+        "level_time_s": radius / cruise,
     }
     return replace(gains, **{k: v for k, v in derived.items() if getattr(gains, k) is None})
 
@@ -333,9 +361,21 @@ class PlannerParams(NamedTuple):
     stall_progress: float  # m, the progress that resets the stall clock
     route_clearance: float  # m, the radius of the team's footprint for routing
     ring_next: np.ndarray  # (n,) int64, the next UAV counter-clockwise about the start centroid
+    level_offset: np.ndarray  # (n,) m, each UAV's height above the start's mean height
+    level_spring: float  # 1/s, the level-keeping spring on the heights' change (0: off)
+    level_tolerance: float  # m, the change it leaves free
+    level_time: float  # s, F1's imbalances are high-passed over this (0: not keeping level)
     hull_range: float  # m, range of the payload-inside spring (0: off)
     hull_gain: float  # 1/s, its spring constant
     guard_share: float  # the separation guard's gain, in spacing walls' gains
+
+
+def level_spring(g: PlannerGains) -> float:
+    """The level-keeping spring, 1/s, of resolved gains ``g``: F1 at its cap (the force that
+    asks ``share_speed_m_s``) is held ``level_tolerance_m`` beyond the free band. Without a
+    cap, one UAV weight of imbalance is (the force that asks ``share_gain_m_s``)."""
+    speed = g.share_speed_m_s if g.share_speed_m_s > 0.0 else g.share_gain_m_s
+    return speed * (g.k2 + g.k1 * g.k3) / (g.k1 * g.k3 * g.level_tolerance_m)
 
 
 def _repulsion_gain(push_m_s: float, range_m):
@@ -412,6 +452,10 @@ def make_planner_params(
         stall_progress=0.1 * scale.radius_m,
         route_clearance=float(np.max(np.linalg.norm(centred, axis=1))) + scale.body_radius_m,
         ring_next=ring_next,
+        level_offset=start[:, 2] - start[:, 2].mean(),
+        level_spring=level_spring(g) if g.keep_level else 0.0,
+        level_tolerance=float(g.level_tolerance_m),
+        level_time=float(g.level_time_s) if g.keep_level else 0.0,
         hull_range=hull_range,
         hull_gain=HULL_PUSH * g.approach_speed_m_s / max(hull_range, 1e-12),
         guard_share=GUARD_SHARE,

@@ -90,7 +90,7 @@ from tetherlift.plan.admittance import (
     publish_and_integrate,
     share_scale,
 )
-from tetherlift.plan.cost import cost_gradient, payload_inside_term, separation_guard
+from tetherlift.plan.cost import cost_gradient, level_term, payload_inside_term, separation_guard
 from tetherlift.plan.footprint import estimate_payload
 from tetherlift.plan.gains import PlannerGains, make_planner_params
 from tetherlift.plan.progress import current_goal, watch_progress
@@ -113,6 +113,7 @@ class PlannerState(NamedTuple):
     share_rate: np.ndarray  # (n,) N/s, rate of each |F1| (0 while capped)
     tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
     tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
+    imbalance_slow: np.ndarray  # (n,) N, Gamma_ave - Gamma_i low-passed (keeping level)
     payload_est: np.ndarray  # (3,) m, the payload position estimated from the tensions
     payload_offset: np.ndarray  # (2,) m, its xy offset from the UAVs' centroid
     route: np.ndarray  # (W, 3) m, waypoints flown before the target
@@ -153,6 +154,7 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
         share_rate=f(n),
         tension_f=f((n, 3)),
         tension_f_rate=f((n, 3)),
+        imbalance_slow=f(n),
         payload_est=f(3),
         payload_offset=f(2),
         route=route,
@@ -170,9 +172,28 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
 
 
 @inline_kernel
+def _level_imbalance(pp, ps, i, imbalance, imbalance_rate, slack, mean):
+    """Keeping level: the imbalance (N) F1 acts on for UAV i, and its rate (N/s), are the
+    part of ``mean - Gamma_i`` that changed over the last ``level_time`` (a first-order
+    high-pass, whose low-passed part is ps.imbalance_slow), so F1 yields to the payload's
+    swing and no longer evens the steady shares; a slack cable (``slack``) still gets the
+    whole ``mean``, which creeps it taut."""
+    if ps.steps[0] == 0:
+        ps.imbalance_slow[i] = imbalance
+    else:
+        gain = min(pp.dt * pp.plan_every / pp.level_time, 1.0)
+        ps.imbalance_slow[i] += gain * (imbalance - ps.imbalance_slow[i])
+    if slack:
+        return mean, 0.0
+    fast = imbalance - ps.imbalance_slow[i]
+    return fast, imbalance_rate - fast / pp.level_time
+
+
+@inline_kernel
 def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; leaves the
-    rate of each F1 magnitude (zero while capped) in ps.share_rate."""
+    rate of each F1 magnitude (zero while capped) in ps.share_rate. Keeping level, F1 acts
+    on the imbalances' changes (:func:`_level_imbalance`)."""
     n = tension_est.shape[0]
     mean = 0.0
     for i in range(n):
@@ -197,11 +218,17 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         j1 += (gamma - mean) * (gamma - mean)
         kappa = share_scale(pp, i, mean)
-        raw = pp.sign * kappa * (mean - gamma)
+        imbalance = mean - gamma
+        imbalance_rate = mean_rate - ps.share_rate[i]
+        if pp.level_time > 0.0:
+            imbalance, imbalance_rate = _level_imbalance(
+                pp, ps, i, imbalance, imbalance_rate, gamma < pp.taut_floor, mean
+            )
+        raw = pp.sign * kappa * imbalance
         share = capped_share(pp, raw, gamma, mean)
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
-        rate = pp.sign * kappa * (mean_rate - ps.share_rate[i])
+        rate = pp.sign * kappa * imbalance_rate
         ps.share_rate[i] = rate if share == raw else 0.0
     ps.cost[COST_J1] = j1
 
@@ -309,6 +336,7 @@ def plan_step(pp, ps, signals):
         )
         extra = separation_guard(pp, ps.pos, obs.uav_pos, ps.grad)
         extra += payload_inside_term(pp, ps.pos, ps.payload_offset, ps.grad)
+        extra += level_term(pp, ps.pos, ps.grad)
         ps.cost[COST_J2] += extra
         ps.cost[COST_J2_PARTS] += extra  # a spacing term
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)

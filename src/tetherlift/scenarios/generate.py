@@ -40,6 +40,7 @@ CLASSES = {  # uav mass (kg), cable length (m), thrust to weight
     "heavy": ((15.0, 30.0), (15.0, 25.0), 2.5),
 }
 LAYOUTS = ("clear", "slim", "cup", "traffic")
+PAYLOADS = ("point", "rigid")
 FAULTS = ("none", "dropout", "outliers", "wind", "cable_release", "rotor_loss", "pickup")
 LOSS_MIN_UAVS = {"cable_release": 4, "rotor_loss": 5}  # three (four) left to carry on
 PAYLOAD_START_M = 1.0  # the payload's start height above the ground
@@ -153,8 +154,8 @@ def random_scenario(
         raise ConfigError(f"layout: one of {', '.join(LAYOUTS)}, got {layout!r}")
     if fault not in FAULTS:
         raise ConfigError(f"fault: one of {', '.join(FAULTS)}, got {fault!r}")
-    if payload not in ("point", "rigid"):
-        raise ConfigError(f"payload: 'point' or 'rigid', got {payload!r}")
+    if payload not in PAYLOADS:
+        raise ConfigError(f"payload: one of {', '.join(PAYLOADS)}, got {payload!r}")
     rng = np.random.default_rng(seed)
     (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
     n = int(rng.integers(3, 17))

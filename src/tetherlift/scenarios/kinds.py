@@ -86,6 +86,7 @@ StrictInt = Annotated[int, Strict(), Field(ge=-(2**31), lt=2**31)]
 StrictBool = Annotated[bool, Strict()]
 KIND_PATTERN = r"^[A-Za-z_][\w.-]*(:[A-Za-z_][\w.]*)?$"  # a registered name, or module:Class
 PLANNER_GROUP, CONTROLLER_GROUP = "tetherlift.planners", "tetherlift.controllers"
+LEVEL_FIELDS = ("keep_level", "level_tolerance_m", "level_time_s")  # the team-wide planner's alone
 SHARING_FIELDS = ("tension_sharing_sign", "share_speed_m_s", "share_gain_m_s", "share_scale")
 
 
@@ -217,7 +218,7 @@ DecentralizedSpec = create_model(
     __doc__="Every UAV its own planner: neighbours' messages, average tension by consensus.",
     kind=(Literal["decentralized"], ...),
     **DECENTRALIZED_FIELDS,
-    **_fields_of(PlannerGains),
+    **_fields_of(PlannerGains, exclude=LEVEL_FIELDS),
 )
 
 

@@ -1,11 +1,11 @@
 """Monte Carlo campaigns: many missions from one file, each written the moment it lands.
 
 A campaign is a YAML mapping (:class:`CampaignSpec`): either ``missions`` random missions of
-the generator (:mod:`tetherlift.scenarios.generate`, over the ``classes``, ``layouts`` and
-``faults`` given, cycled in that order) or a ``base`` scenario with ``missions`` random
-``draws`` of some of its fields (uniform in ``[low, high]``), optionally crossed with
-``grid`` axes (``field: [values]``), and a ``seed``: the same file gives the same missions
-and the same metrics.
+the generator (:mod:`tetherlift.scenarios.generate`, over the ``classes``, ``layouts``,
+``faults`` and ``payloads`` (``point``, ``rigid``) given, cycled in that order) or a ``base``
+scenario with ``missions`` random ``draws`` of some of its fields (uniform in
+``[low, high]``), optionally crossed with ``grid`` axes (``field: [values]``), and a
+``seed``: the same file gives the same missions and the same metrics.
 
 Output (``out``): each finished mission writes ``missions/ID/metrics.json`` and
 ``missions/ID/scenario.yaml`` (to replay it with ``tetherlift run``), one row of the
@@ -53,7 +53,7 @@ from tetherlift.scenarios.config import (
     load_scenario,
     validate_scenario,
 )
-from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, random_scenario
+from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, PAYLOADS, random_scenario
 from tetherlift.scenarios.parts import Name
 from tetherlift.scenarios.yamlfile import read_yaml
 from tetherlift.studies.engine import run_missions
@@ -75,6 +75,7 @@ class CampaignSpec(BaseModel):
     classes: list[Literal["lab", "field", "heavy"]] = list(CLASSES)
     layouts: list[Literal["clear", "slim", "cup", "traffic"]] = list(LAYOUTS)
     faults: list[Literal[FAULTS]] = ["none"]
+    payloads: list[Literal[PAYLOADS]] = ["point"]
     draws: dict[str, tuple[float, float]] = {}
     grid: dict[str, list] = {}
 
@@ -84,8 +85,8 @@ class CampaignSpec(BaseModel):
             raise ValueError("missions: give a number of random missions, or a base scenario")
         if self.base is None and self.draws:
             raise ValueError("draws: need a base scenario to draw its fields")
-        if not self.classes or not self.layouts or not self.faults:
-            raise ValueError("classes, layouts, faults: give at least one of each")
+        if not self.classes or not self.layouts or not self.faults or not self.payloads:
+            raise ValueError("classes, layouts, faults, payloads: give at least one of each")
         for field, (low, high) in self.draws.items():
             if not (np.isfinite(low) and np.isfinite(high) and low <= high):
                 raise ValueError(f"draws.{field}: need finite low <= high, got [{low}, {high}]")
@@ -118,9 +119,14 @@ def campaign_missions(spec: CampaignSpec) -> list[tuple[str, dict, Scenario]]:
             layout = spec.layouts[(k // len(spec.classes)) % len(spec.layouts)]
             cycle = len(spec.classes) * len(spec.layouts)
             fault = spec.faults[(k // cycle) % len(spec.faults)]
+            cycle *= len(spec.faults)
+            payload = spec.payloads[(k // cycle) % len(spec.payloads)]
             seed = int(np.random.default_rng([spec.seed, k]).integers(2**31))
             settings = {"class": team, "layout": layout, "fault": fault, "generator_seed": seed}
-            bases.append((settings, random_scenario(seed, team, layout, fault)))
+            if len(spec.payloads) > 1 or payload != "point":
+                settings["payload"] = payload
+            scenario = random_scenario(seed, team, layout, fault, payload=payload)
+            bases.append((settings, scenario))
     else:
         base = load_scenario(spec.base)
         for k in range(max(spec.missions, 1)):

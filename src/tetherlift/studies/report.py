@@ -3,8 +3,11 @@ the key metrics, and the worst missions with the command that replays each.
 
 Success is the mission's ``outcome``: the target reached with no contact of any kind, or the
 payload set down safely after a UAV stopped following (``landed_safely``). Each rate comes
-with its Wilson 95 % interval (``scipy.stats.binomtest``), per team class, layout and fault when the
-campaign's table has them (``set.class``, ``set.layout``, ``set.fault``), and overall.
+with its Wilson 95 % interval (``scipy.stats.binomtest``), per team class, layout, fault and
+payload when the campaign's table has them (``set.class``, ``set.layout``, ``set.fault``,
+``set.payload``), per value of each of its grid's axes, and overall. Where the missions
+carry a rigid payload, the same rates again for success with the payload's tilt within
+``TILT_LIMIT_DEG`` all flight (``payload_tilt_max_deg``).
 """
 
 from __future__ import annotations
@@ -18,20 +21,24 @@ from scipy.stats import binomtest
 from tetherlift.analysis.metrics import mission_succeeded
 from tetherlift.errors import ConfigError
 
-GROUPS = ("set.class", "set.layout", "set.fault")
+GROUPS = ("set.class", "set.layout", "set.fault", "set.payload")
+NOT_GROUPS = ("set.generator_seed",)  # settings of every mission its own
+MAX_GROUP_VALUES = 12  # a setting with more distinct values is a draw, not an axis
+TILT_LIMIT_DEG = 10.0
 KEY_METRICS = (
     "tension_spread_final",
     "estimator_rms_share",
     "payload_in_hull_fraction",
     "min_cable_clearance_m",
     "payload_swing_rms_deg",
+    "payload_tilt_max_deg",
     "arrival_time_s",
 )
 WORST = 5
 
 
-def _rate(rows: list[dict]) -> tuple[int, int, float, float]:
-    k, n = sum(mission_succeeded(r) for r in rows), len(rows)
+def _rate(rows: list[dict], passed=mission_succeeded) -> tuple[int, int, float, float]:
+    k, n = sum(passed(r) for r in rows), len(rows)
     ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
     return k, n, float(ci.low), float(ci.high)
 
@@ -55,6 +62,33 @@ def _fault_by_class(rows: list[dict]) -> list[str]:
     return lines
 
 
+def _level(row: dict) -> bool:
+    return mission_succeeded(row) and row["payload_tilt_max_deg"] <= TILT_LIMIT_DEG
+
+
+def _groups(rows: list[dict]) -> list[str]:
+    """The settings to break the rates down by: GROUPS, then the grid's axes."""
+    axes = sorted({k for r in rows for k in r if k.startswith("set.")} - set(GROUPS))
+    axes = [a for a in axes if a not in NOT_GROUPS]
+    return list(GROUPS) + [
+        a for a in axes if len({str(r.get(a)) for r in rows}) <= MAX_GROUP_VALUES
+    ]
+
+
+def _rates(rows: list[dict], passed) -> list[str]:
+    """The table of ``passed``'s rate overall and per value of each group."""
+    lines = ["| group | value | success | rate | 95 % interval |", "|---|---|---|---|---|"]
+    k, n, lo, hi = _rate(rows, passed)
+    lines.append(f"| all | | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    for group in _groups(rows):
+        values = sorted({r[group] for r in rows if r.get(group) is not None}, key=str)
+        for value in values:
+            k, n, lo, hi = _rate([r for r in rows if r.get(group) == value], passed)
+            name = group.removeprefix("set.")
+            lines.append(f"| {name} | {value} | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    return lines
+
+
 def campaign_report(out: Path) -> str:
     """The report of the campaign in ``out`` as Markdown."""
     path = out / "campaign.parquet"
@@ -64,15 +98,11 @@ def campaign_report(out: Path) -> str:
     if not rows:
         raise ConfigError(f"report: {str(path)!r} has no missions")
     lines = [f"# Campaign report: {out.name}", "", "## Success (Wilson 95 % intervals)", ""]
-    lines += ["| group | value | success | rate | 95 % interval |", "|---|---|---|---|---|"]
-    k, n, lo, hi = _rate(rows)
-    lines.append(f"| all | | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
-    for group in GROUPS:
-        values = sorted({r[group] for r in rows if r.get(group) is not None}, key=str)
-        for value in values:
-            k, n, lo, hi = _rate([r for r in rows if r.get(group) == value])
-            name = group.removeprefix("set.")
-            lines.append(f"| {name} | {value} | {k}/{n} | {k / n:.1%} | {lo:.1%} - {hi:.1%} |")
+    lines += _rates(rows, mission_succeeded)
+    rigid = [r for r in rows if r.get("payload_tilt_max_deg") is not None]
+    if rigid:
+        lines += ["", f"## Rigid payloads: success with the tilt within {TILT_LIMIT_DEG:g} degrees"]
+        lines += ["", *_rates(rigid, _level)]
     lines += _fault_by_class(rows)
     lines += ["", "## Key metrics (over the missions that have them)", ""]
     lines += ["| metric | min | 5 % | median | 95 % | max |", "|---|---|---|---|---|---|"]
