@@ -56,48 +56,40 @@ def test_keeping_level_holds_the_heights_in_the_formation_within_its_band(flight
     assert log.taut[-1].all()  # no cable left slack
 
 
-def creep(keep_level: bool, seconds: float = 30.0):
-    """The paper team's planner fed the same tensions for ``seconds`` (cable 1 slack, the
-    others carrying 50 N), its UAVs at their desired positions: the desired heights of
-    UAV 1 and of the others' mean, m, at the end, from the start's."""
+def feed(keep_level: bool, tension, seconds: float):
+    """The paper team's planner fed the same ``tension`` (4, 3) N for ``seconds``, its UAVs
+    at their desired positions; returns the planner."""
     from tetherlift.observation import Observation
 
-    team = UavTeam.build(4, mass=4.0)
-    planner = FormationPlanner(team, PAPER_UAVS, PlannerGains(keep_level=keep_level))
+    planner = FormationPlanner(
+        UavTeam.build(4, mass=4.0), PAPER_UAVS, PlannerGains(keep_level=keep_level)
+    )
     arrays = make_observation_arrays(4, 0)
     arrays.uav_pos[:] = PAPER_UAVS
     arrays.target[:] = PAPER_UAVS.mean(axis=0)
-    tension = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 50.0], [0.0, 0.0, 50.0], [0.0, 0.0, 50.0]])
-    for _ in range(round(seconds / 1e-3)):
+    for _ in range(max(1, round(seconds / 1e-3))):
         ref = planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
         arrays.uav_pos[:] = ref.pos
-    rise = ref.pos[:, 2] - PAPER_UAVS[:, 2]
-    return rise[0], rise[1:].mean(), planner.gains
+    return planner
 
 
 def test_a_slack_cable_creeps_taut_but_keeping_level_stops_it_past_its_band():
-    """A cable that stays slack (it never tightens here) keeps its UAV climbing under the
-    paper's F1; keeping level, the spring holds it within two tolerances of the others."""
-    paper_rise, paper_others, _ = creep(False)
-    rise, others, gains = creep(True)
-    assert paper_rise - paper_others > 3.0  # metres, and still climbing
-    assert 0.5 * gains.level_tolerance_m < rise - others < 2.0 * gains.level_tolerance_m
+    """A cable that stays slack (it never tightens here; the others carry 50 N) keeps its
+    UAV climbing under the paper's F1; keeping level, the spring holds it within two
+    tolerances of the others."""
+    tension = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 50.0], [0.0, 0.0, 50.0], [0.0, 0.0, 50.0]])
+    rises = {}
+    for keep in (False, True):
+        planner = feed(keep, tension, 30.0)
+        rise = planner.reference.pos[:, 2] - PAPER_UAVS[:, 2]
+        rises[keep] = rise[0] - rise[1:].mean()
+    assert rises[False] > 3.0  # metres, and still climbing
+    tolerance = feed(True, tension, 0.0).gains.level_tolerance_m
+    assert 0.5 * tolerance < rises[True] < 2.0 * tolerance
 
 
 def test_keeping_level_f1_leaves_a_steady_imbalance_alone():
-    """The three carrying cables' steady imbalance (none here) and the slack one's creep
-    aside, keeping level does not even the shares: unequal taut cables move no UAV."""
-    from tetherlift.observation import Observation
-
-    team = UavTeam.build(4, mass=4.0)
-    planner = FormationPlanner(team, PAPER_UAVS, PlannerGains(keep_level=True))
-    arrays = make_observation_arrays(4, 0)
-    arrays.uav_pos[:] = PAPER_UAVS
-    arrays.target[:] = PAPER_UAVS.mean(axis=0)
+    """Unequal taut cables, steady: the paper's F1 evens them, keeping level moves no UAV."""
     tension = np.array([[0.0, 0.0, 20.0], [0.0, 0.0, 35.0], [0.0, 0.0, 50.0], [0.0, 0.0, 65.0]])
-    for _ in range(2000):
-        planner.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
-    assert np.abs(planner.state.force1).max() < 1e-9
-    paper = FormationPlanner(team, PAPER_UAVS, PlannerGains())
-    paper.update(Observation.snapshot(arrays), tension, np.zeros((4, 3)))
-    assert np.abs(paper.state.force1).max() > 1.0  # newtons: the paper's F1 evens them
+    assert np.abs(feed(True, tension, 2.0).state.force1).max() < 1e-9
+    assert np.abs(feed(False, tension, 0.0).state.force1).max() > 1.0  # newtons
