@@ -14,11 +14,10 @@ the start centroid, counter-clockwise), the payload's signed distance to the edg
 (positive inside), ``delta = (e x w) / |e|`` with ``e = w_next - w_i``, ``w = p_L - w_i`` in
 xy, is held off zero by a one-sided spring ``hull_gain (hull_range - delta)^2 / 2`` below
 ``hull_range`` (a spring, not a barrier: a payload that starts on or over an edge is eased
-in, not thrown). The payload point is the
-desired centroid plus the estimated offset, so the gradient is exact for it. Tension sharing
-alone has many equilibria with equal tensions, among them a triangle folded into a line with
-the payload below its middle UAV, on the polygon's edge; this term picks those with the
-payload inside.
+in, not thrown). The payload point is the desired centroid plus the estimated offset, so the
+gradient is exact for it. Tension sharing alone has many equilibria with equal tensions,
+among them a triangle folded into a line with the payload below its middle UAV, on the
+polygon's edge; this term picks those with the payload inside.
 """
 
 from __future__ import annotations

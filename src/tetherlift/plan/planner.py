@@ -110,10 +110,10 @@ class PlannerState(NamedTuple):
     grad_prev: np.ndarray  # (n, 3) m/s, at the one before
     direction: np.ndarray  # (n, 3) regularised cable directions u_i
     force1: np.ndarray  # (n, 3) N, F1
-    share_rate: np.ndarray  # (n,) N/s, rate of each |F1| (0 while capped)
+    sharing: np.ndarray  # (n, 2): each |F1|'s rate, N/s (0 while capped), and, keeping
+    # level, Gamma_ave - Gamma_i low-passed, N (one array: the state's size is the loop's cost)
     tension_f: np.ndarray  # (n, 3) N, the low-passed tension estimates F1 acts on
     tension_f_rate: np.ndarray  # (n, 3) N/s, their rate
-    imbalance_slow: np.ndarray  # (n,) N, Gamma_ave - Gamma_i low-passed (keeping level)
     payload_est: np.ndarray  # (3,) m, the payload position estimated from the tensions
     payload_offset: np.ndarray  # (2,) m, its xy offset from the UAVs' centroid
     route: np.ndarray  # (W, 3) m, waypoints flown before the target
@@ -151,10 +151,9 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
         grad_prev=f((n, 3)),
         direction=f((n, 3)),
         force1=f((n, 3)),
-        share_rate=f(n),
+        sharing=f((n, 2)),
         tension_f=f((n, 3)),
         tension_f_rate=f((n, 3)),
-        imbalance_slow=f(n),
         payload_est=f(3),
         payload_offset=f(2),
         route=route,
@@ -175,24 +174,24 @@ def make_planner_state(n: int, waypoints=()) -> PlannerState:
 def _level_imbalance(pp, ps, i, imbalance, imbalance_rate, slack, mean):
     """Keeping level: the imbalance (N) F1 acts on for UAV i, and its rate (N/s), are the
     part of ``mean - Gamma_i`` that changed over the last ``level_time`` (a first-order
-    high-pass, whose low-passed part is ps.imbalance_slow), so F1 yields to the payload's
+    high-pass, whose low-passed part is ps.sharing[i, 1]), so F1 yields to the payload's
     swing and no longer evens the steady shares; a slack cable (``slack``) still gets the
     whole ``mean``, which creeps it taut."""
     if ps.steps[0] == 0:
-        ps.imbalance_slow[i] = imbalance
+        ps.sharing[i, 1] = imbalance
     else:
         gain = min(pp.dt * pp.plan_every / pp.level_time, 1.0)
-        ps.imbalance_slow[i] += gain * (imbalance - ps.imbalance_slow[i])
+        ps.sharing[i, 1] += gain * (imbalance - ps.sharing[i, 1])
     if slack:
         return mean, 0.0
-    fast = imbalance - ps.imbalance_slow[i]
+    fast = imbalance - ps.sharing[i, 1]
     return fast, imbalance_rate - fast / pp.level_time
 
 
 @inline_kernel
 def _tension_sharing(pp, tension_est, tension_rate_est, ps):
     """F1 (into ps.force1), the directions u_i and J1 of the estimated tensions; leaves the
-    rate of each F1 magnitude (zero while capped) in ps.share_rate. Keeping level, F1 acts
+    rate of each F1 magnitude (zero while capped) in ps.sharing[:, 0]. Keeping level, F1 acts
     on the imbalances' changes (:func:`_level_imbalance`)."""
     n = tension_est.shape[0]
     mean = 0.0
@@ -209,7 +208,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         ps.direction[i, 2] = uz
         r = tension_rate_est[i]
         rate = ux * r[0] + uy * r[1] + uz * r[2]  # Gamma_i', direction held
-        ps.share_rate[i] = rate
+        ps.sharing[i, 0] = rate
         mean_rate += rate
     mean_rate /= n
     j1 = 0.0
@@ -219,7 +218,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         j1 += (gamma - mean) * (gamma - mean)
         kappa = share_scale(pp, i, mean)
         imbalance = mean - gamma
-        imbalance_rate = mean_rate - ps.share_rate[i]
+        imbalance_rate = mean_rate - ps.sharing[i, 0]
         if pp.level_time > 0.0:
             imbalance, imbalance_rate = _level_imbalance(
                 pp, ps, i, imbalance, imbalance_rate, gamma < pp.taut_floor, mean
@@ -229,7 +228,7 @@ def _tension_sharing(pp, tension_est, tension_rate_est, ps):
         for a in range(3):
             ps.force1[i, a] = share * ps.direction[i, a]
         rate = pp.sign * kappa * imbalance_rate
-        ps.share_rate[i] = rate if share == raw else 0.0
+        ps.sharing[i, 0] = rate if share == raw else 0.0
     ps.cost[COST_J1] = j1
 
 
@@ -341,7 +340,7 @@ def plan_step(pp, ps, signals):
         ps.cost[COST_J2_PARTS] += extra  # a spacing term
         _tension_sharing(pp, ps.tension_f, ps.tension_f_rate, ps)
         for i in range(n):
-            share_rate = ps.share_rate[i]
+            share_rate = ps.sharing[i, 0]
             for a in range(3):
                 f2 = -pp.k3 * (ps.vel[i, a] + ps.grad[i, a])
                 acc = pp.k1 * (ps.force1[i, a] + f2) - pp.k2 * ps.vel[i, a]
