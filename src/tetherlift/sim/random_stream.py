@@ -8,13 +8,19 @@ two small arrays of its owner (a named tuple with ``rng``, (1,) uint64, the xors
 state, and ``spare_normal``, (2,), whether a second Box-Muller normal is kept and its
 value): about 2 ns a uniform and 20 ns a normal, and each owner draws from its own stream,
 so runs with the same seed are identical whatever else draws.
+
+The draws themselves (:func:`_uniform`, :func:`_normal`) are kernels called on the stream's two
+arrays, and only the one-line accessors taking the owner are inlined: inlined whole at
+numba's IR level, the twenty-odd places that draw made the sensors' kernel take twice as long
+to compile (9.8 s against 4.6, numba's compile events on a cold cache), and the loop runs
+no slower for the calls (``tetherlift bench loop``).
 """
 
 import math
 
 import numpy as np
 
-from tetherlift.jit import inline_kernel
+from tetherlift.jit import inline_kernel, kernel
 
 
 def stream_state(seed: int) -> int:
@@ -25,31 +31,44 @@ def stream_state(seed: int) -> int:
     return (z ^ (z >> 31)) or 1
 
 
-@inline_kernel
-def uniform(owner):
-    """A uniform number in [0, 1) from ``owner.rng`` (xorshift64*)."""
-    x = owner.rng[0]
+@kernel
+def _uniform(rng):
+    """A uniform number in [0, 1) from the xorshift64* state ``rng`` (1,) uint64."""
+    x = rng[0]
     x ^= x >> np.uint64(12)
     x ^= x << np.uint64(25)
     x ^= x >> np.uint64(27)
-    owner.rng[0] = x
+    rng[0] = x
     return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@kernel
+def _normal(rng, spare, std):
+    """A normal number of standard deviation ``std`` (0: none drawn) by Box-Muller from
+    ``rng``, the second of each pair kept in ``spare`` (2,) for the next call."""
+    if std <= 0.0:
+        return 0.0
+    if spare[0] != 0.0:
+        spare[0] = 0.0
+        return std * spare[1]
+    radius = math.sqrt(-2.0 * math.log(1.0 - _uniform(rng)))
+    angle = 2.0 * math.pi * _uniform(rng)
+    spare[0] = 1.0
+    spare[1] = radius * math.sin(angle)
+    return std * radius * math.cos(angle)
+
+
+@inline_kernel
+def uniform(owner):
+    """A uniform number in [0, 1) from ``owner.rng`` (xorshift64*)."""
+    return _uniform(owner.rng)
 
 
 @inline_kernel
 def normal(owner, std):
     """A normal number of standard deviation ``std`` (0: none drawn), by Box-Muller from
     :func:`uniform`, the second of each pair kept for the next call."""
-    if std <= 0.0:
-        return 0.0
-    if owner.spare_normal[0] != 0.0:
-        owner.spare_normal[0] = 0.0
-        return std * owner.spare_normal[1]
-    radius = math.sqrt(-2.0 * math.log(1.0 - uniform(owner)))
-    angle = 2.0 * math.pi * uniform(owner)
-    owner.spare_normal[0] = 1.0
-    owner.spare_normal[1] = radius * math.sin(angle)
-    return std * radius * math.cos(angle)
+    return _normal(owner.rng, owner.spare_normal, std)
 
 
 @inline_kernel
