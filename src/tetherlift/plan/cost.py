@@ -127,22 +127,10 @@ def separation_guard(pp, pos, observed, grad):
     Not part of J2's gradient: the desired formation can keep its bands while tracking errors
     bring two bodies together, which the wall on ``pos`` alone does not see. Its gain is
     ``guard_share`` of the wall's: a measured distance lags the command, and at the full gain
-    the feedback shook lab-scale teams into each other (see ``plan.gains``).
-
-    Each UAV's row first counts, without a branch (a loop the compiler vectorises), the later
-    UAVs inside its band's lower edge; only a row with one is evaluated pair by pair."""
+    the feedback shook lab-scale teams into each other (see ``plan.gains``)."""
     n = pos.shape[0]
-    xyz = observed.reshape(3 * n)
     value = 0.0
     for i in range(n):
-        close = 0
-        for j in range(i + 1, n):
-            dx = xyz[3 * i] - xyz[3 * j]
-            dy = xyz[3 * i + 1] - xyz[3 * j + 1]
-            dz = xyz[3 * i + 2] - xyz[3 * j + 2]
-            close += dx * dx + dy * dy + dz * dz < pp.spacing_min[i, j] * pp.spacing_min[i, j]
-        if close == 0:
-            continue
         for j in range(i + 1, n):
             dx = observed[i, 0] - observed[j, 0]
             dy = observed[i, 1] - observed[j, 1]
