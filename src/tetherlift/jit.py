@@ -1,4 +1,4 @@
-"""The decorators the compiled kernels use, a warm-up for real-time callers, and the
+"""The two decorators the compiled kernels use, a warm-up for real-time callers, and the
 notice a slow first compilation gives (:func:`compile_notice`).
 
 ``kernel`` is ``numba.njit(cache=True, _nrt=False)``: compiled once, cached on disk, and
@@ -12,12 +12,6 @@ under this decorator: that is the point.
 copies its tuple arguments: a planner step copied its 40-field params and 30-array state into
 each helper it called, 0.1-0.3 us of a 0.9 us step; the small helpers called every step are
 inlined instead.
-
-``reduction_kernel`` is ``kernel`` allowed to reassociate and contract floating-point
-arithmetic (numba's ``fastmath`` without ``nnan`` and ``ninf``, so NaN and infinity checks
-still hold): a sum over a loop may then be split across vector lanes, and its result
-differs from the sequential sum by rounding. A kernel that calls helpers inlined at the IR
-level vectorises them too; a kernel it calls keeps its own flags.
 """
 
 import logging
@@ -37,7 +31,6 @@ FIRST_GUESS_S = 60.0  # what a cold compilation is said to take before one was m
 
 kernel = njit(cache=True, _nrt=False)
 inline_kernel = njit(cache=True, _nrt=False, inline="always")
-reduction_kernel = njit(cache=True, _nrt=False, fastmath={"reassoc", "contract", "arcp", "nsz"})
 
 
 def warm_up(function, *args) -> None:

@@ -9,7 +9,7 @@ from tetherlift.plan.cost import cost_gradient, level_term, payload_inside_term
 from tetherlift.plan.footprint import footprint_term, swept_center
 from tetherlift.plan.formation import start_ring
 from tetherlift.plan.gains import PlannerGains, make_planner_params
-from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_springs, target_bowl
+from tetherlift.plan.potentials import RHO_FLOOR_M, repulsion, spacing_band, target_bowl
 from tetherlift.vehicles import UavTeam
 
 START = np.array([[5.0, 3.0, 5.0], [4.0, -4.0, 5.0], [-6.0, -6.0, 5.0], [-1.0, 7.0, 5.0]])
@@ -216,29 +216,22 @@ def test_repulsion_vanishes_outside_its_range_and_grows_without_bound_near_conta
 
 
 def test_spacing_band_is_flat_inside_and_pushes_back_outside():
-    contact, d_min, d_max, rest = 0.6, 3.0, 9.0, 5.0
-
-    def wall(d):
-        return repulsion(d - contact, d_min - contact, 5.0)
-
-    def springs(flat, shape=0.0):
-        return spacing_springs(flat, d_max, rest, 2.0, shape)
-
+    args = (0.6, 3.0, 9.0, 5.0, 5.0, 2.0, 0.0)  # contact, d_min, d_max, rest, gains (no shape)
     for d in (3.0, 5.0, 9.0):
-        assert wall(d) == (0.0, 0.0)
-        assert springs(d) == (0.0, 0.0)
-    assert wall(2.0)[1] < 0.0  # too close: the cost falls as d grows
-    assert springs(10.0) == pytest.approx((1.0, 2.0))  # 2/2 * 1^2
+        assert spacing_band(d, d, *args) == (0.0, 0.0, 0.0)
+    assert spacing_band(2.0, 2.0, *args)[1] < 0.0  # too close: the cost falls as d grows
+    assert spacing_band(10.0, 10.0, *args) == pytest.approx((1.0, 0.0, 2.0))  # 2/2 * 1^2
     # the spring acts on the horizontal distance: a UAV may climb above its neighbour
-    assert wall(12.0) == (0.0, 0.0)
-    assert springs(9.0) == (0.0, 0.0)
+    assert spacing_band(12.0, 9.0, *args) == (0.0, 0.0, 0.0)
     # the weak shape spring pulls back towards the start distance (rest = 5 m)
-    assert springs(4.0, 0.1)[1] == pytest.approx(-0.1)
-    assert springs(6.0, 0.1)[1] == pytest.approx(0.1)
+    shaped = (0.6, 3.0, 9.0, 5.0, 5.0, 2.0, 0.1)
+    assert spacing_band(4.0, 4.0, *shaped)[2] == pytest.approx(-0.1)
+    assert spacing_band(6.0, 6.0, *shaped)[2] == pytest.approx(0.1)
 
 
 def spacing_by_pair(pp, pos):
-    """J2's spacing part summed pair by pair in Python, both orders of each (as in (3))."""
+    """J2's spacing part summed pair by pair in Python, both orders of each (as in (3)), each
+    pair's band (its wall and springs) from its own parameters."""
     total = 0.0
     for i in range(len(pos)):
         for j in range(len(pos)):
@@ -247,10 +240,9 @@ def spacing_by_pair(pp, pos):
             d = np.linalg.norm(pos[i] - pos[j])
             flat = np.linalg.norm(pos[i, :2] - pos[j, :2])
             contact = pp.body_radius[i] + pp.body_radius[j]
-            wall_range = pp.spacing_min[i, j] - contact
-            total += repulsion(d - contact, wall_range, pp.spacing_gain[i, j])[0]
-            band = (pp.spacing_max[i, j], pp.spacing_rest[i, j])
-            total += spacing_springs(flat, *band, pp.spacing_spring, pp.spacing_shape)[0]
+            band = (pp.spacing_min[i, j], pp.spacing_max[i, j], pp.spacing_rest[i, j])
+            gains = (pp.spacing_gain[i, j], pp.spacing_spring, pp.spacing_shape)
+            total += spacing_band(d, flat, contact, *band, *gains)[0]
     return total
 
 
@@ -259,9 +251,9 @@ def spacing_by_pair(pp, pos):
     squeeze=st.floats(0.05, 2.0), offsets=st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12)
 )
 def test_the_spacing_part_sums_every_pairs_wall_and_springs(squeeze, offsets):
-    """The vectorised rows of cost_gradient add up each ordered pair's wall (squeezed: some
-    inside their band's lower edge) and springs (stretched: beyond its upper edge), and their
-    gradient is that of the sum."""
+    """cost_gradient adds up each ordered pair's wall (squeezed: some inside their band's
+    lower edge) and springs (stretched: beyond its upper edge), and its gradient is that of
+    the sum."""
     pp = params()
     pos = START * np.array([squeeze, squeeze, 1.0]) + np.array(offsets).reshape(4, 3)
     parts = np.zeros(3)

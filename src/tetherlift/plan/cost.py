@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import math
 
-from tetherlift.jit import inline_kernel, kernel, reduction_kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.plan.footprint import footprint_term, swept_center
-from tetherlift.plan.potentials import repulsion, spacing_springs, target_bowl
+from tetherlift.plan.potentials import repulsion, spacing_band, target_bowl
 
 
 @kernel
@@ -154,84 +154,7 @@ def separation_guard(pp, pos, observed, grad):
     return value
 
 
-@inline_kernel
-def _pair_springs(pp, xyz, i, j):
-    """The springs of V_ij for the ordered pair (i, j), which act on the horizontal
-    distance: their value (m^2/s), their gradient on UAV i (m/s, xy), and whether the pair
-    is inside its band's lower edge (its wall then acts too, see :func:`_pair_wall`)."""
-    dx = xyz[3 * i] - xyz[3 * j]
-    dy = xyz[3 * i + 1] - xyz[3 * j + 1]
-    dz = xyz[3 * i + 2] - xyz[3 * j + 2]
-    flat2 = dx * dx + dy * dy
-    flat = math.sqrt(flat2)
-    value, slope = spacing_springs(
-        flat, pp.spacing_max[i, j], pp.spacing_rest[i, j], pp.spacing_spring, pp.spacing_shape
-    )
-    s_flat = 2.0 * slope / max(flat, 1e-12)
-    close = flat2 + dz * dz < pp.spacing_min[i, j] * pp.spacing_min[i, j]
-    return value, s_flat * dx, s_flat * dy, close
-
-
-@inline_kernel
-def _pair_wall(pp, pos, i, j):
-    """The wall of V_ij for the ordered pair (i, j), on the 3D distance: its value (m^2/s)
-    and gradient on UAV i (m/s, xyz)."""
-    dx = pos[i, 0] - pos[j, 0]
-    dy = pos[i, 1] - pos[j, 1]
-    dz = pos[i, 2] - pos[j, 2]
-    d = math.sqrt(dx * dx + dy * dy + dz * dz)
-    contact = pp.body_radius[i] + pp.body_radius[j]
-    v, dv = repulsion(d - contact, pp.spacing_min[i, j] - contact, pp.spacing_gain[i, j])
-    s = 2.0 * dv / max(d, 1e-12)
-    return v, s * dx, s * dy, s * dz
-
-
-@inline_kernel
-def _spacing_bands(pp, pos, grad):
-    """Add the gradient of sum_i sum_j V_ij (both orders of each pair, as in (3)) to ``grad``
-    (n, 3) m/s at desired positions ``pos`` (n, 3) m and return the sum (m^2/s).
-
-    Each UAV's row sums its springs over every other UAV without a branch: a reduction
-    that the compiler vectorises (the caller lets it reassociate), which costs half what
-    visiting each pair once did, writing both UAVs. The bands are symmetric. The walls are
-    summed only in a row where a UAV is inside its band's lower edge."""
-    n = pos.shape[0]
-    xyz = pos.reshape(3 * n)  # a flat view: its stride, 3, is known to the compiler
-    total = 0.0
-    for i in range(n):
-        v = 0.0
-        gx = 0.0
-        gy = 0.0
-        close = 0
-        for j in range(i):
-            dv, dx, dy, near = _pair_springs(pp, xyz, i, j)
-            v += dv
-            gx += dx
-            gy += dy
-            close += near
-        for j in range(i + 1, n):
-            dv, dx, dy, near = _pair_springs(pp, xyz, i, j)
-            v += dv
-            gx += dx
-            gy += dy
-            close += near
-        gz = 0.0
-        if close > 0:
-            for j in range(n):
-                if j != i:
-                    dv, dx, dy, dz = _pair_wall(pp, pos, i, j)
-                    v += dv
-                    gx += dx
-                    gy += dy
-                    gz += dz
-        total += v
-        grad[i, 0] += gx
-        grad[i, 1] += gy
-        grad[i, 2] += gz
-    return total
-
-
-@reduction_kernel
+@kernel
 def cost_gradient(
     pp,
     pos,
@@ -256,7 +179,36 @@ def cost_gradient(
     for i in range(n):
         for a in range(3):
             grad[i, a] = 0.0
-    spacing = _spacing_bands(pp, pos, grad)
+    # V_ij over ordered pairs: each unordered pair counted twice. The wall acts on the 3D
+    # distance, the spring on the horizontal one (a UAV may climb or sink to share the load).
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            dz = pos[i, 2] - pos[j, 2]
+            flat = math.sqrt(dx * dx + dy * dy)
+            d = math.sqrt(flat * flat + dz * dz)
+            contact = pp.body_radius[i] + pp.body_radius[j]
+            v, dv, dv_flat = spacing_band(
+                d,
+                flat,
+                contact,
+                pp.spacing_min[i, j],
+                pp.spacing_max[i, j],
+                pp.spacing_rest[i, j],
+                pp.spacing_gain[i, j],
+                pp.spacing_spring,
+                pp.spacing_shape,
+            )
+            spacing += 2.0 * v
+            s = 2.0 * dv / max(d, 1e-12)
+            s_flat = 2.0 * dv_flat / max(flat, 1e-12)
+            grad[i, 0] += (s + s_flat) * dx
+            grad[i, 1] += (s + s_flat) * dy
+            grad[i, 2] += s * dz
+            grad[j, 0] -= (s + s_flat) * dx
+            grad[j, 1] -= (s + s_flat) * dy
+            grad[j, 2] -= s * dz
     cx = 0.0
     cy = 0.0
     cz = 0.0

@@ -54,16 +54,21 @@ def repulsion(rho, rho0, gain):
 
 
 @kernel
-def spacing_springs(flat, d_max, rest, gain_spring, gain_shape):
-    """(V, dV/dflat) of the springs of V_ij at the horizontal distance ``flat`` (m) of two UAVs:
-    beyond the band's upper edge ``d_max`` and towards the start's ``rest``, see the module
-    docstring. Written without a branch, so that a loop over pairs vectorises; the band's
-    inner wall is :func:`repulsion` on the clearance ``d - d_contact`` with range
-    ``d_min - d_contact``."""
+def spacing_band(d, flat, d_contact, d_min, d_max, rest, gain_repel, gain_spring, gain_shape):
+    """(V, dV/dd, dV/dflat) of the spacing potential V_ij at the distance ``d`` (m) of two UAVs
+    and their horizontal distance ``flat`` <= d (m): see the module docstring."""
+    value = 0.0
+    slope_d = 0.0
+    if d < d_min:
+        value, slope_d = repulsion(d - d_contact, d_min - d_contact, gain_repel)
     offset = flat - rest
-    stretch = max(flat - d_max, 0.0)
-    value = 0.5 * (gain_shape * offset * offset + gain_spring * stretch * stretch)
-    return value, gain_shape * offset + gain_spring * stretch
+    value += 0.5 * gain_shape * offset * offset
+    slope_flat = gain_shape * offset
+    if flat > d_max:
+        stretch = flat - d_max
+        value += 0.5 * gain_spring * stretch * stretch
+        slope_flat += gain_spring * stretch
+    return value, slope_d, slope_flat
 
 
 @kernel
