@@ -66,8 +66,8 @@ def uniform(owner):
 
 @inline_kernel
 def normal(owner, std):
-    """A normal number of standard deviation ``std`` (0: none drawn), by Box-Muller from
-    :func:`uniform`, the second of each pair kept for the next call."""
+    """A normal number of standard deviation ``std`` (0: none drawn) from ``owner``'s stream
+    (:func:`_normal`)."""
     return _normal(owner.rng, owner.spare_normal, std)
 
 
