@@ -241,21 +241,25 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5, parts: bool = Fals
     return row
 
 
-def _env_steps_per_s(env, steps: int) -> float:
+def _env_steps_per_s(env, steps: int, repeats: int = 3) -> float:
     """Environment steps per second of ``env`` (a single or a vector environment: each of
-    its environments counts) over ``steps`` calls of zero actions, after 20 untimed ones;
-    restarts inside the timing count, as they do in training."""
+    its environments counts), the best of ``repeats`` timings of ``steps`` calls of zero
+    actions, after 20 untimed ones; restarts inside the timing count, as they do in
+    training."""
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     count = getattr(env, "num_envs", 1)
     env.reset(seed=0)
     for _ in range(20):
         env.step(action)  # compile / load from cache
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(action)
-        if count == 1 and (terminated or truncated):
-            env.reset()
-    return steps * count / (time.perf_counter() - t0)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(action)
+            if count == 1 and (terminated or truncated):
+                env.reset()
+        best = min(best, time.perf_counter() - t0)
+    return steps * count / best
 
 
 def bench_env(steps: int = 5_000, num_envs: int = 0) -> dict:
@@ -265,7 +269,8 @@ def bench_env(steps: int = 5_000, num_envs: int = 0) -> dict:
     (``vector_env_steps_per_s``, its ``steps`` / B calls counting B each) and Gymnasium's
     ``AsyncVectorEnv`` over as many single environments as there are cores, one process
     each (``async_env_steps_per_s``), all in this run: ``vector_over_async`` is their
-    ratio."""
+    ratio. Each figure is the best of three timings (this machine's speed wanders by a
+    third from one second to the next)."""
     import os
 
     import gymnasium
