@@ -30,7 +30,27 @@ def test_a_payload_in_mid_air_and_a_payload_too_heavy_are_named():
     falling = _notices(payload={**data["payload"], "position": [0.0, 0.0, 2.0]})
     assert any("starts in free fall" in n for n in falling)
     heavy = _notices(payload={**data["payload"], "mass": 40.0})
-    assert any("of the team's spare thrust" in n for n in heavy)
+    assert any("of the team's spare thrust" in n and "little margin" in n for n in heavy)
+    # four 4 kg UAVs have 471 N of thrust over their weight: 48 kg weighs more than that
+    too_heavy = _notices(payload={**data["payload"], "mass": 48.5})
+    assert any("cannot hold it up, and it pulls the team down" in n for n in too_heavy)
+    on_ground = _notices(payload={**data["payload"], "mass": 48.5}, ground={"height": -0.1})
+    assert any("cannot lift it off the ground" in n for n in on_ground)
+    assert not any("cannot" in n for n in _notices(payload={**data["payload"], "mass": 47.5}))
+
+
+def test_a_uav_a_cable_or_the_payload_starting_inside_a_cylinder_is_named():
+    # UAV 1 starts at (5, 3, 5) m, its body 0.3 m: a cylinder of 1 m there holds it 1.3 m deep
+    on_uav = _notices(obstacles=[{"center": [5.0, 3.0], "radius": 1.0}])
+    assert "uavs[0]: UAV 1 starts inside obstacles[0] (its body 1.3 m into it)" in on_uav[0]
+    assert "cables: cable 1 starts through obstacles[0]" in on_uav[1]
+    # halfway along cable 2, from UAV 2 at (4, -4) m to the payload near the origin
+    on_cable = _notices(obstacles=[{"center": [2.0, -2.0], "radius": 0.5}])
+    assert len(on_cable) == 1 and on_cable[0].startswith("cables: cable 2 starts through")
+    on_payload = _notices(obstacles=[{"center": [0.0, 0.0], "radius": 0.2}])
+    assert any(n.startswith("payload.position: the payload starts inside") for n in on_payload)
+    clear = _notices(obstacles=[{"center": [5.0, 3.0 + 1.0 + 0.3 + 0.01], "radius": 1.0}])
+    assert not any("starts" in n for n in clear)
 
 
 @pytest.mark.parametrize("name", builtin_names())

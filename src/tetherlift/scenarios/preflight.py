@@ -5,11 +5,14 @@ Each is one line for the run's notices (the mission still flies):
 * the target inside a cylinder at some time of the mission (moving cylinders followed every
   0.1 s), or, when the mission ends, closer to one than the arrival tolerance and two UAV
   bodies (the centroid cannot settle there with UAVs around it);
+* a UAV body, a cable or the payload that starts inside a cylinder: a contact from the
+  first step;
 * a payload placed where its cables do not hold it and no ground carries it: it starts in free
   fall and snaps the cables taut;
 * a payload that takes more than ``LIFT_MARGIN`` of the team's spare thrust (the thrust left
   over the UAVs' own weight): little left to climb, tilt and reject disturbances, and none
-  when a cable carries more than its share.
+  when a cable carries more than its share; one that weighs more than all of it cannot be
+  lifted at all (without a ground, it pulls the team down).
 
 Cylinders are numbered as in the file (``obstacles[k]``).
 """
@@ -68,6 +71,28 @@ def _target_notices(scenario: Scenario, sim: Simulator) -> list[str]:
     return notices
 
 
+def _start_contact_notices(sim: Simulator) -> list[str]:
+    """Each UAV body, cable and payload that starts inside a cylinder (the simulator's own
+    clearance and intersection reports at the start)."""
+    state = sim.state
+    notices = []
+    for i, k in zip(*np.nonzero(state.uav_clearance < 0.0), strict=True):
+        notices.append(
+            f"uavs[{i}]: UAV {i + 1} starts inside obstacles[{k}] (its body "
+            f"{-state.uav_clearance[i, k]:.3g} m into it): a contact from the first step"
+        )
+    for i, k in zip(*np.nonzero(state.cable_hits), strict=True):
+        notices.append(
+            f"cables: cable {i + 1} starts through obstacles[{k}]: a contact from the first step"
+        )
+    for k in np.flatnonzero(state.payload_hits):
+        notices.append(
+            f"payload.position: the payload starts inside obstacles[{k}]: a contact from the "
+            "first step"
+        )
+    return notices
+
+
 def _free_fall_notice(scenario: Scenario, sim: Simulator) -> list[str]:
     given = scenario.payload.position
     if given is None:
@@ -92,17 +117,22 @@ def _lift_notice(scenario: Scenario, sim: Simulator) -> list[str]:
     weight = scenario.payload.mass * GRAVITY_M_S2
     if weight <= LIFT_MARGIN * spare:
         return []
-    return [
+    share = (
         f"payload.mass: its weight ({weight:.3g} N) takes {weight / spare:.0%} of the team's "
-        f"spare thrust ({spare:.3g} N over the UAVs' own weight): little margin to climb, "
-        "tilt and hold against disturbances"
-    ]
+        f"spare thrust ({spare:.3g} N over the UAVs' own weight)"
+    )
+    if weight <= spare:
+        return [f"{share}: little margin to climb, tilt and hold against disturbances"]
+    if scenario.ground is None:
+        return [f"{share}: the team cannot hold it up, and it pulls the team down"]
+    return [f"{share}: the team cannot lift it off the ground"]
 
 
 def preflight_notices(scenario: Scenario, sim: Simulator) -> list[str]:
     """The warnings of the module docstring for the scenario and its simulator at the start."""
     return [
         *_target_notices(scenario, sim),
+        *_start_contact_notices(sim),
         *_free_fall_notice(scenario, sim),
         *_lift_notice(scenario, sim),
     ]
