@@ -51,6 +51,25 @@ def build(**over):
             lambda: build(ground=Ground(1.0)),
             r"payload_position\[0\]: z = .* m is below the ground at 1.0 m",
         ),
+        (
+            lambda: build(
+                uav_positions=np.vstack([[25.0, 3.0, 5.0], PAPER_UAVS[1:]]), payload_position=None
+            ),
+            r"uav_positions\[0\], uav_positions\[2\]: UAVs 1 and 3 start 32\.28 m apart, more "
+            r"than cables 1 and 3 reach together \(17\.52 m\)",
+        ),
+        (  # three cables of 5.2 m from a triangle of 10 m sides: any two meet, all three not
+            lambda: build(
+                cables=Cables.build([5.2, 5.2, 5.2, 20.0]),
+                payload_position=None,
+                uav_positions=[
+                    [10.0 / np.sqrt(3.0) * np.cos(a), 10.0 / np.sqrt(3.0) * np.sin(a), 5.0]
+                    for a in (0.0, 2.0 * np.pi / 3.0, 4.0 * np.pi / 3.0)
+                ]
+                + [[0.0, 0.0, 5.0]],
+            ),
+            r"uav_positions, cables\.lengths: no payload position keeps every cable within",
+        ),
         (lambda: build(dt=0.0), r"dt: must be in"),
         (lambda: build(attitude_model="quaternionish"), r"attitude_model: expected"),
     ],

@@ -67,7 +67,7 @@ def build_simulator(scenario: Scenario) -> Simulator:
     except ConfigError as err:  # named as the scenario names them
         text = (
             str(err)
-            .replace("uav_positions[", "uavs[")
+            .replace("uav_positions", "uavs")
             .replace("payload_position", "payload.position")
         )
         raise ConfigError(text) from None

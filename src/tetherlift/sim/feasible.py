@@ -68,11 +68,27 @@ def nearest_feasible_point(point: np.ndarray, centers: np.ndarray, radii: np.nda
     )
     excess = np.linalg.norm(centers - x, axis=1) - radii
     if np.max(excess) > 1e-9:
-        raise ConfigError(
-            "initial positions: the cables' spheres do not intersect, no payload position "
-            "keeps every cable within its length"
-        )
+        raise ConfigError(_no_common_point(centers, radii))
     return x
+
+
+def _no_common_point(centers: np.ndarray, radii: np.ndarray) -> str:
+    """Why no point lies inside every ball: the two balls farthest apart, if any two miss
+    each other (numbered from 1, as the UAVs and cables are), else all of them together."""
+    gap = np.linalg.norm(centers[:, None] - centers[None], axis=2) - radii[:, None] - radii[None]
+    i, j = np.unravel_index(int(np.argmax(gap)), gap.shape)
+    if gap[i, j] > 0.0:
+        i, j = min(i, j), max(i, j)
+        return (
+            f"uav_positions[{i}], uav_positions[{j}]: UAVs {i + 1} and {j + 1} start "
+            f"{gap[i, j] + radii[i] + radii[j]:.4g} m apart, more than cables {i + 1} and "
+            f"{j + 1} reach together ({radii[i] + radii[j]:.4g} m): no payload position is within "
+            "reach of both"
+        )
+    return (
+        "uav_positions, cables.lengths: no payload position keeps every cable within its "
+        "length (each pair of cables reaches a common point, but not all of them at once)"
+    )
 
 
 def lowest_feasible_point(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
