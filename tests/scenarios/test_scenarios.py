@@ -59,6 +59,25 @@ def minimal():
             lambda d: d.update(faults={"cable_snap": [{"cable": 1, "at_s": 1000.0}]}),
             "faults.cable_snap[0].at_s: 1000 s is not before the mission ends (duration 5 s)",
         ),
+        (
+            lambda d: d.update(
+                faults={"uav_lost": [{"uav": 2, "at_s": 1.0}, {"uav": 2, "at_s": 2.0}]}
+            ),
+            "faults.uav_lost[1].uav: UAV 2 is lost already, in faults.uav_lost[0]",
+        ),
+        (
+            lambda d: d.update(
+                faults={
+                    "uav_lost": [{"uav": 3, "at_s": 1.0, "mode": "cable"}],
+                    "cable_snap": [{"cable": 1, "at_s": 1.0}, {"cable": 3, "at_s": 2.0}],
+                }
+            ),
+            "faults.cable_snap[1].cable: cable 3 is released already, in faults.uav_lost[0]",
+        ),
+        (
+            lambda d: d.update(faults={"cable_snap": [{"cable": 1, "at_s": 1.0}] * 2}),
+            "faults.cable_snap[1].cable: cable 1 is released already, in faults.cable_snap[0]",
+        ),
         # a name names the output folder: never a path out of results/
         (lambda d: d.update(name="../../escape"), "name: a name, not a path"),
         (lambda d: d.update(name="/abs/path"), "got '/abs/path'"),
