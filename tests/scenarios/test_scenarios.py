@@ -201,6 +201,14 @@ def test_random_scenarios_are_reproducible_and_cover_every_class_and_layout():
     assert len(seen) == 12  # 3 classes x 4 layouts
 
 
+def test_a_loss_fault_gets_the_team_it_needs_or_the_given_size_is_refused():
+    # a drawn team is raised to the loss's minimum; a given one is kept or refused, never changed
+    assert min(len(random_scenario(s, fault="rotor_loss").uavs) for s in range(6)) >= 5
+    assert len(random_scenario(0, fault="cable_release", uav_count=4).uavs) == 4
+    with pytest.raises(ConfigError, match="uav_count: fault 'rotor_loss' needs 5 UAVs or more"):
+        random_scenario(0, fault="rotor_loss", uav_count=4)
+
+
 # A fixed sample from every class (lab, field, heavy) and layout (clear, slim, cup, traffic).
 # Of seeds 0-199 the planner passes 198 (README); these are among them.
 SAMPLE = list(range(12))  # every class x layout (seed % 3, seed // 3 % 4)

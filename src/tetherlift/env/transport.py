@@ -160,11 +160,6 @@ class TransportEnv(gymnasium.Env):
         draws = {**self.draws, **{k: v for k, v in options.items() if k in self.draws}}
         mission = random_scenario(seed, uav_count=self.uav_count, **draws)
         _check_planner(mission)
-        if len(mission.uavs) != self.uav_count:
-            raise ConfigError(
-                f"uav_count: fault {draws['fault']!r} needs {len(mission.uavs)} UAVs or more, "
-                f"got {self.uav_count}"
-            )
         return mission
 
     @property

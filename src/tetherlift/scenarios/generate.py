@@ -143,7 +143,8 @@ def random_scenario(
     (a UAV of at least four releases its cable 30-60 % of the way), ``rotor_loss`` (a UAV of
     at least five loses its rotors there) or ``pickup`` (the payload's mass doubles there).
     A fault class flies lab sensors seeded by ``seed``.
-    ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms.
+    ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms
+    (at least the fault's LOSS_MIN_UAVS; a drawn size is raised to it).
     ``payload`` is ``point`` (the paper's) or ``rigid`` (a plate, see the module docstring;
     everything else is drawn as for the point mass)."""
     team_class = ("lab", "field", "heavy")[seed % 3] if team_class is None else team_class
@@ -159,11 +160,17 @@ def random_scenario(
     rng = np.random.default_rng(seed)
     (mass_lo, mass_hi), (cable_lo, cable_hi), thrust_to_weight = CLASSES[team_class]
     n = int(rng.integers(3, 17))
+    least = LOSS_MIN_UAVS.get(fault, 3)
     if uav_count is not None:
         if not 3 <= uav_count <= 4096:
             raise ConfigError(f"uav_count: must be in [3, 4096], got {uav_count}")
+        if uav_count < least:
+            raise ConfigError(
+                f"uav_count: fault {fault!r} needs {least} UAVs or more (one is lost), got "
+                f"{uav_count}"
+            )
         n = int(uav_count)
-    n = max(n, LOSS_MIN_UAVS.get(fault, 3))
+    n = max(n, least)
     mass = float(math.exp(rng.uniform(math.log(mass_lo), math.log(mass_hi))))
     uav = _airframe(mass, thrust_to_weight)
     # neighbours at least four body radii apart: the ring needs that radius, the cables more
