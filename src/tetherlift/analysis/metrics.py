@@ -73,7 +73,12 @@ import math
 
 import numpy as np
 
-from tetherlift.analysis.contacts import contact_episodes, obstacle_in_polygon, system_clearances
+from tetherlift.analysis.contacts import (
+    contact_episodes,
+    obstacle_in_polygon,
+    payload_corners,
+    system_clearances,
+)
 from tetherlift.analysis.endurance import endurance_metrics
 from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import ConditionMargins
@@ -153,15 +158,23 @@ def crew_contacts(clearances: dict[str, np.ndarray], lost: np.ndarray) -> int:
 
 def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict]) -> bool:
     """Whether the team set the payload down safely after a UAV stopped following: it called
-    one ``not_following``, the payload rests on the floor at the end (within REST_HEIGHT_M
-    of it, slower than ``settle_speed``), and nothing still in the team touched anything."""
+    one ``not_following``, the payload rests on the floor at the end
+    (:func:`rests_on_floor`), and nothing still in the team touched anything."""
     if scenario.ground is None or not any(u["cause"] == "not_following" for u in lost):
         return False
-    resting = (
-        log.payload_pos[-1, 2] - scenario.ground.height <= REST_HEIGHT_M
+    resting = rests_on_floor(log, scenario)
+    return resting and crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
+
+
+def rests_on_floor(log: RunLog, scenario: Scenario) -> bool:
+    """Whether the payload rests on the scenario's floor at the end: its lowest point (a
+    rigid payload's lowest corner) within REST_HEIGHT_M of it, slower than
+    ``settle_speed``."""
+    lowest = float(payload_corners(log, scenario)[-1, :, 2].min())
+    return (
+        lowest - scenario.ground.height <= REST_HEIGHT_M
         and float(np.linalg.norm(log.payload_vel[-1])) <= scenario.settle_speed
     )
-    return resting and crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
 
 
 SUCCESSES = ("reached", "landed_safely")
