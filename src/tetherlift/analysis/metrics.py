@@ -169,11 +169,15 @@ def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict
 def rests_on_floor(log: RunLog, scenario: Scenario) -> bool:
     """Whether the payload rests on the scenario's floor at the end: its lowest point (a
     rigid payload's lowest corner) within REST_HEIGHT_M of it, slower than
-    ``settle_speed``."""
+    ``settle_speed``, and the cables holding up less than CARRIED_SHARE of its weight (the
+    floor carries the rest: a payload hung just above it does not rest)."""
     lowest = float(payload_corners(log, scenario)[-1, :, 2].min())
+    weight = float(payload_mass_at(scenario, log.time[-1:])[0]) * GRAVITY_M_S2
+    lifted = float(log.tension[-1, :, 2].sum()) / weight
     return (
         lowest - scenario.ground.height <= REST_HEIGHT_M
         and float(np.linalg.norm(log.payload_vel[-1])) <= scenario.settle_speed
+        and lifted < CARRIED_SHARE
     )
 
 
