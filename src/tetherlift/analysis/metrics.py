@@ -162,8 +162,8 @@ def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict
     (:func:`rests_on_floor`), and nothing still in the team touched anything."""
     if scenario.ground is None or not any(u["cause"] == "not_following" for u in lost):
         return False
-    resting = rests_on_floor(log, scenario)
-    return resting and crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
+    crew_untouched = crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
+    return rests_on_floor(log, scenario) and crew_untouched
 
 
 def rests_on_floor(log: RunLog, scenario: Scenario) -> bool:

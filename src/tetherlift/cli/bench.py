@@ -269,8 +269,9 @@ def bench_env(steps: int = 5_000, num_envs: int = 0) -> dict:
     (``vector_env_steps_per_s``, its ``steps`` / B calls counting B each) and Gymnasium's
     ``AsyncVectorEnv`` over as many single environments as there are cores, one process
     each (``async_env_steps_per_s``), all in this run: ``vector_over_async`` is their
-    ratio. Each figure is the best of three timings (this machine's speed wanders by a
-    third from one second to the next)."""
+    ratio. Each figure is the best of three timings: one timing of the vector environment
+    gave anything from 13,000 to 24,000 env steps/s in three runs in a row on this 2-core
+    machine."""
     import os
 
     import gymnasium

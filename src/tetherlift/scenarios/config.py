@@ -155,44 +155,8 @@ class Scenario(StrictModel):
             check_mass_ratio(self.airframe_array("mass"), self.payload.mass)
         except ConfigError as err:
             raise ValueError(str(err)) from None
-        for k, lost in enumerate(self.faults.uav_lost):
-            if lost.uav > len(self.uavs):
-                raise ValueError(f"faults.uav_lost[{k}].uav: no UAV {lost.uav} in {len(self.uavs)}")
-        for k, snap in enumerate(self.faults.cable_snap):
-            if snap.cable > len(self.uavs):
-                raise ValueError(
-                    f"faults.cable_snap[{k}].cable: no cable {snap.cable} in {len(self.uavs)}"
-                )
-        self._check_each_fault_once()
-        for kind in ("uav_lost", "cable_snap", "payload_mass"):
-            for k, fault in enumerate(getattr(self.faults, kind)):
-                if fault.at_s >= self.duration:
-                    raise ValueError(
-                        f"faults.{kind}[{k}].at_s: {fault.at_s:g} s is not before the mission "
-                        f"ends (duration {self.duration:g} s); it would never happen"
-                    )
+        self.faults.check(len(self.uavs), self.duration)
         return self
-
-    def _check_each_fault_once(self) -> None:
-        """A UAV is lost once, and a cable released once (snapped, or let go by its UAV)."""
-        lost: dict[int, int] = {}
-        released: dict[int, str] = {}
-        for k, fault in enumerate(self.faults.uav_lost):
-            if fault.uav in lost:
-                raise ValueError(
-                    f"faults.uav_lost[{k}].uav: UAV {fault.uav} is lost already, in "
-                    f"faults.uav_lost[{lost[fault.uav]}]; a UAV is lost once"
-                )
-            lost[fault.uav] = k
-            if fault.mode == "cable":
-                released[fault.uav] = f"faults.uav_lost[{k}]"
-        for k, snap in enumerate(self.faults.cable_snap):
-            if snap.cable in released:
-                raise ValueError(
-                    f"faults.cable_snap[{k}].cable: cable {snap.cable} is released already, in "
-                    f"{released[snap.cable]}; a cable is released once"
-                )
-            released[snap.cable] = f"faults.cable_snap[{k}]"
 
     def _check_sizes(self) -> None:
         """Bounds on what a mission allocates and how long it runs."""

@@ -213,6 +213,42 @@ class FaultSpec(StrictModel):
     cable_snap: list[CableSnapSpec] = []
     payload_mass: list[PayloadMassSpec] = []
 
+    def check(self, n_uavs: int, duration: float) -> None:
+        """Raise ValueError naming the entry unless every fault names a UAV or cable of the
+        ``n_uavs``, happens before the mission's ``duration`` (s) ends, and loses a UAV once
+        and releases a cable once (snapped, or let go by its UAV)."""
+        for k, lost in enumerate(self.uav_lost):
+            if lost.uav > n_uavs:
+                raise ValueError(f"faults.uav_lost[{k}].uav: no UAV {lost.uav} in {n_uavs}")
+        for k, snap in enumerate(self.cable_snap):
+            if snap.cable > n_uavs:
+                raise ValueError(f"faults.cable_snap[{k}].cable: no cable {snap.cable} in {n_uavs}")
+        lost_at: dict[int, int] = {}
+        released: dict[int, str] = {}
+        for k, fault in enumerate(self.uav_lost):
+            if fault.uav in lost_at:
+                raise ValueError(
+                    f"faults.uav_lost[{k}].uav: UAV {fault.uav} is lost already, in "
+                    f"faults.uav_lost[{lost_at[fault.uav]}]; a UAV is lost once"
+                )
+            lost_at[fault.uav] = k
+            if fault.mode == "cable":
+                released[fault.uav] = f"faults.uav_lost[{k}]"
+        for k, snap in enumerate(self.cable_snap):
+            if snap.cable in released:
+                raise ValueError(
+                    f"faults.cable_snap[{k}].cable: cable {snap.cable} is released already, in "
+                    f"{released[snap.cable]}; a cable is released once"
+                )
+            released[snap.cable] = f"faults.cable_snap[{k}]"
+        for kind in ("uav_lost", "cable_snap", "payload_mass"):
+            for k, fault in enumerate(getattr(self, kind)):
+                if fault.at_s >= duration:
+                    raise ValueError(
+                        f"faults.{kind}[{k}].at_s: {fault.at_s:g} s is not before the mission "
+                        f"ends (duration {duration:g} s); it would never happen"
+                    )
+
 
 class EstimationSpec(StrictModel):
     """How the team reads its own signals: ``air_separation`` tells the air's push from the
