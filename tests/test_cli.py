@@ -125,7 +125,7 @@ def test_bench_loop_prints_json_lines(capsys):
     assert main(["bench", "loop", "--sizes", "4", "--steps", "200", "--parts"]) == EXIT_OK
     row = json.loads(capsys.readouterr().out)
     assert row["bench"] == "loop" and row["n_uavs"] == 4 and row["n_obstacles"] == 6
-    from tetherlift.loop.compiled import PARTS
+    from tetherlift.loop.stack import PARTS
 
     assert list(row["parts_us"]) == list(PARTS)  # every box timed alone
     assert all(us > 0.0 for us in row["parts_us"].values())

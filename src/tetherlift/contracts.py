@@ -61,11 +61,20 @@ class LoopStatus(IntEnum):
         return "" if name == self.name else name.replace("_", " ").lower().replace("uav", "UAV")
 
 
+class BoxArrays(NamedTuple):
+    """One box of the loop as its step reads them: ``params`` fixed, ``state`` its own and
+    mutable (each a named tuple of numbers and arrays). Every box's ``build`` gives one."""
+
+    params: Any
+    state: Any
+
+
 # the statuses a box's step returns, as plain integers for the kernels
 STATUS_OK = int(LoopStatus.OK)
 STATUS_CONTROL_NONFINITE = int(LoopStatus.CONTROL_NONFINITE)
 STATUS_REPLAN = int(LoopStatus.REPLAN)
 STATUS_UAV_LOST = int(LoopStatus.UAV_LOST)
+STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
 
 
 class SensorReadings(NamedTuple):

@@ -54,12 +54,15 @@ class PlannerContext:
     start : (n, 3) m, the desired positions it takes over (at rest) when it starts.
     dt : s, the control step.
     waypoints : (k, 3) m, points to fly through in order before the observation's target.
+    crew : (n,) int64, which of the loop's UAVs (counted from 0) the planner's rows are, in
+        order: all of them at the start, the others after the team lost some; ``None``: all.
     """
 
     team: UavTeam
     start: np.ndarray
     dt: float
     waypoints: np.ndarray
+    crew: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

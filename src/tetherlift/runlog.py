@@ -13,9 +13,10 @@ trimmed, immutable one the analysis reads. The two are mapped field by field nam
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numba import njit
 
 from tetherlift.contracts import PLANNER_COST_TERMS
 from tetherlift.jit import kernel
@@ -110,7 +111,8 @@ def write_log_row(log, st, signals, planning):
     row = log.count[0]
     if row >= log.time.shape[0]:
         return
-    _, health, losses, obs, _, cable, ref, cmd, plan, ctrl = signals
+    health, losses, obs, cable = signals.health, signals.losses, signals.obs, signals.cable
+    ref, cmd, plan, ctrl = signals.ref, signals.cmd, signals.planner, signals.controller
     log.time[row] = st.time[0]
     for i in range(st.uav_pos.shape[0]):
         for c in range(3):
@@ -150,6 +152,23 @@ def write_log_row(log, st, signals, planning):
     log.route_index[row] = plan.route_index[0]
     log.stalls[row] = plan.stalls[0]
     log.count[0] = row + 1
+
+
+class LogRowArguments(NamedTuple):
+    """What :func:`write_log_row` reads, by name, to bind once (:func:`write_bound_row`)."""
+
+    log: LogArrays
+    st: Any  # the simulator's StateArrays
+    signals: Any  # the Signals the row records
+    planning: bool
+
+
+@njit(cache=True)  # a structref needs numba's runtime
+def write_bound_row(bound) -> None:
+    """:func:`write_log_row` on :class:`LogRowArguments` bound by
+    :func:`tetherlift.binding.bind` (one pointer from Python: a row costs no unboxing)."""
+    a = bound.args
+    write_log_row(a.log, a.st, a.signals, a.planning)
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,11 @@ from tetherlift.control import FlightStack, hold_reference
 from tetherlift.control.stack import ControlParams, ControlState
 from tetherlift.estimation.air_separation import AirParams, AirSeparation, AirState
 from tetherlift.estimation.state_estimator import EstimatorParams, EstimatorState, StateEstimator
+from tetherlift.loop.sensing import Sensor
 from tetherlift.observation import Observation
 from tetherlift.plan.gains import PlannerGains, PlannerParams
 from tetherlift.plan.planner import PlannerState
 from tetherlift.sim import Cables, Payload, Simulator, UavTeam
-from tetherlift.sim.sensors import Sensor
 
 PACKAGE = Path(tetherlift.__file__).parent
 FORBIDDEN_WORDS = ("payload", "cable", "length", "tension", "taut")

@@ -9,9 +9,10 @@ from tests.conftest import PAPER_UAVS, paper_simulator
 from tetherlift import ConfigError, SimulationDiverged
 from tetherlift.control import ControlGains, FlightStack, hold_reference
 from tetherlift.loop import ClosedLoop
+from tetherlift.loop.sensing import Sensor
 from tetherlift.plan.scripted import FormationTranslation
 from tetherlift.sim import UavTeam
-from tetherlift.sim.sensors import MotionCapture, Sensor
+from tetherlift.sim.sensors import MotionCapture
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,7 @@
 """The learning environments: API checkers, and the environment flies the real loop."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -159,3 +161,39 @@ def test_a_generated_mission_without_cylinders_renders_and_its_slots_are_zeros()
     assert env.render().shape[2] == 3  # no cylinder to be touching
     obs, *_ = env.step(np.zeros((4, 3), np.float32))
     assert obs.shape == (9 * 4 + 5 * 8,) and np.all(obs[9 * 4 :] == 0.0)
+
+
+def test_a_released_cable_re_forms_the_team_and_the_episode_flies_on_as_tetherlift_run(
+    tmp_path,
+):
+    env = TransportEnv()  # a generated mission
+    env.reset(seed=0, options={"fault": "cable_release"})
+    zero = np.zeros(env.action_space.shape, np.float32)
+    losses, terminated, truncated = [], False, False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, info = env.step(zero)
+        losses += info.get("losses", [])
+        assert "diverged" not in info, info["diverged"]
+    assert len(losses) == 1
+    assert re.fullmatch(r"UAV \d lost: cable released \(called at \d+\.\d\d s\)", losses[0])
+    assert len(env.loop.crew) == env.n - 1  # the team flies on without it
+    assert terminated and info["distance_m"] <= env.mission.target_tolerance
+    # the same code flies the scenario file of the episode
+    env.write_scenario(tmp_path / "episode.yaml")
+    loop = build_loop(load_scenario(tmp_path / "episode.yaml"))
+    loop.run(int(env.loop.sim.live_state.step[0]) * env.mission.dt, log_every=100)
+    np.testing.assert_allclose(
+        loop.sim.state.payload_pos, env.loop.sim.state.payload_pos, rtol=0, atol=1e-9
+    )
+    assert [text for _, text in loop.events] == losses
+
+
+def test_a_diverged_episode_names_what_stopped_being_finite():
+    env = TransportEnv("paper-experiment-3uav")
+    env.reset(seed=0)
+    bad = np.zeros((3, 3), np.float32)
+    bad[0, 0] = np.nan
+    _, _, terminated, _, info = env.step(bad)
+    assert terminated
+    assert re.fullmatch(r"the controller.s .* not finite at t = \d+\.\d{3} s", info["diverged"])
+    assert "status" not in info["diverged"]

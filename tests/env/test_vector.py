@@ -111,3 +111,18 @@ def test_generated_missions_batch_as_they_fly_alone():
         step_b = theirs.step(actions[k].astype(np.float32))
         for x, y in zip(step_a[:4], step_b[:4], strict=True):
             np.testing.assert_allclose(x, y, rtol=0, atol=1e-9, err_msg=f"step {k}")
+
+
+def test_batched_episodes_with_a_released_cable_re_form_and_fly_on():
+    envs = TransportVectorEnv(3, fault="cable_release")
+    envs.reset(seed=0)
+    zero = np.zeros(envs.action_space.shape, np.float32)
+    ended = np.zeros(3, bool)
+    called = np.zeros(3, int)
+    while not ended.all():
+        _, _, terminated, truncated, info = envs.step(zero)
+        assert "diverged" not in info
+        for k in np.flatnonzero(info.get("_losses", np.zeros(3, bool)) & ~ended):
+            called[k] += len(info["losses"][k])
+        ended |= terminated | truncated
+    assert np.all(called >= 1)  # each team called its loss, and none ended on it

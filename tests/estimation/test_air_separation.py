@@ -5,10 +5,11 @@ tensions with it (and does not without it)."""
 import numpy as np
 import pytest
 
-from tetherlift.analysis.metrics import compute_metrics, tension_spread
+from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.contracts import AirSignals, make_estimate_arrays
 from tetherlift.control.reference import hold_reference
 from tetherlift.estimation.air_separation import AirSeparation, separate_air
+from tetherlift.measures import tension_spread
 from tetherlift.scenarios.config import load_scenario, validate_scenario
 from tetherlift.scenarios.mission import fly
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam

@@ -166,7 +166,7 @@ def test_outlier_bursts_are_gated_out_and_dropouts_coasted_through():
     loop = _flying_loop(faulty)
     log = loop.run(3.0, log_every=1)
     error = np.linalg.norm(log.pos_est[1:] - log.uav_pos[:-1], axis=2)  # same instants
-    health = loop.estimator[1].health
+    health = loop.estimator.state.health
     # about 2 % of 600 frames per UAV start a burst of 3 on average: all of them rejected,
     # and the estimate never jumps toward an outlier
     assert np.all(health.frames_rejected >= 10) and np.all(health.resets == 0)

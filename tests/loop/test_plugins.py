@@ -80,6 +80,7 @@ def test_the_contexts_carry_nothing_of_the_payload_or_the_cables():
         "start",
         "dt",
         "waypoints",
+        "crew",
     }
 
 

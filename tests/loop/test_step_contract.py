@@ -6,7 +6,7 @@ import inspect
 import numpy as np
 import pytest
 
-from tetherlift.contracts import STATUS_CONTROL_NONFINITE, STATUS_REPLAN
+from tetherlift.contracts import STATUS_CONTROL_NONFINITE, STATUS_REPLAN, LoopStatus
 from tetherlift.control.geometric import geometric_step
 from tetherlift.control.stack import FlightStack, smc_step
 from tetherlift.env.corrected import corrected_step
@@ -15,6 +15,8 @@ from tetherlift.estimation.air_separation import separate_air
 from tetherlift.estimation.loss_monitor import watch_losses
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.loop import ClosedLoop
+from tetherlift.loop.stack import ANSWERED, STACK
+from tetherlift.loop.status import status_message
 from tetherlift.plan.decentralized import decentralized_step
 from tetherlift.plan.fixed import fixed_step
 from tetherlift.plan.planner import plan_step
@@ -91,3 +93,37 @@ def test_a_controllers_nonfinite_status_stops_the_loop_at_that_step():
     with pytest.raises(SimulationDiverged, match="control command") as caught:
         loop.run(0.05)
     assert caught.value.step == 7  # seven steps flown, the eighth refused
+
+
+DECLARED = [(box.name, status) for box in STACK for status in box.statuses]
+
+
+@pytest.mark.parametrize(("box", "status"), DECLARED, ids=[f"{b}-{s.name}" for b, s in DECLARED])
+def test_every_declared_status_is_named_and_answered_as_the_stack_declares(box, status):
+    message = status_message(int(status), 12.5)
+    what, _, when = message.rpartition(" at t = ")
+    assert when == "12.500 s" and not any(c.isdigit() for c in what)  # words, not codes
+    assert "status" not in what and status.name not in what
+    sim = build_simulator(load_scenario("paper-experiment-3uav"))
+    loop = ClosedLoop(sim, planner=_ReplanOnce)
+    goes_on = int(status) in ANSWERED
+    assert loop.respond(int(status)) is goes_on
+    assert goes_on == (status in (LoopStatus.REPLAN, LoopStatus.UAV_LOST))
+    if status == LoopStatus.REPLAN:
+        assert loop.planner.replans == [0]  # the planner was asked to route
+
+
+def test_the_environment_answers_a_route_and_reports_a_divergence_by_name():
+    pytest.importorskip("gymnasium")
+    from tetherlift.env import TransportEnv
+
+    env = TransportEnv("paper-experiment-3uav")
+    env.reset(seed=0)
+    asked = []
+    env.planner.replan = asked.append
+    assert env.route_on(STATUS_REPLAN) == 0 and len(asked) == 1  # routed, then flew on
+    status = int(LoopStatus.PAYLOAD_VELOCITY_NONFINITE)
+    assert env.route_on(status) == status  # a divergence is not answered: it ends the episode
+    _, reward, terminated, _, info = env.conclude(status)
+    assert terminated and reward == -env.contact_penalty
+    assert info["diverged"].startswith("the simulator's payload velocity is not finite")

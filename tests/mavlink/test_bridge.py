@@ -11,17 +11,20 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from tetherlift.analysis.metrics import compute_metrics, truth_metrics
 from tetherlift.errors import ConfigError
 from tetherlift.mavlink.bridge import Bridge, Phase, Safety
 from tetherlift.mavlink.px4 import AutoMode, Flight, MainMode
 from tetherlift.mavlink.sitl import SimulatedFleet
 from tetherlift.mavlink.team_link import TeamLink
 from tetherlift.scenarios.config import load_scenario
-from tetherlift.scenarios.mission import build_simulator
+from tetherlift.scenarios.generate import random_scenario
+from tetherlift.scenarios.mission import build_simulator, fly
 
 from .conftest import free_ports, sitl_process
 
 RATE_HZ = 100.0
+ARMED_AT_S = 2.0  # s: a lock-stepped flight starts after 1.2 s of setpoints and the arming
 
 
 def _pair(scenario, fleet_size=None, vision_timeout_s=None, **bridge):
@@ -119,7 +122,7 @@ def test_position_setpoints_fly_the_vehicles_own_loops_and_the_reported_thrust_f
         assert bridge.phase == Phase.FLYING
         assert all(v.commander.flight == Flight.OFFBOARD_POSITION for v in fleet.vehicles)
         true = fleet.sim.live_state.tension  # (n, 3) N, payload towards each UAV
-        error = np.linalg.norm(bridge._plan.est.tension - true, axis=1)
+        error = np.linalg.norm(bridge.stack.signals.est.tension - true, axis=1)
         assert error.max() < 0.02 * np.linalg.norm(true, axis=1).min()
         _fly(fleet, bridge, 3.0, until=lambda: bridge.phase == Phase.HOLDING)
         moved = fleet.sim.live_state.uav_pos.mean(axis=0) - start
@@ -220,12 +223,17 @@ def test_a_vehicle_that_never_answers_is_named_before_anything_is_armed(scenario
 
 def test_tetherlift_fly_against_tetherlift_sitl_writes_its_metrics(tmp_path):
     base = free_ports(4)
-    with sitl_process(base):
+    served = tmp_path / "fleet"
+    with sitl_process(base, 600.0, "--out", str(served)):
         fly = [sys.executable, "-m", "tetherlift", "fly", "paper-sim-4uav"]
         fly += ["--base-port", str(base), "--duration", "2", "--out", str(tmp_path), "--mcap"]
         done = subprocess.run(fly, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+    truth = json.loads((served / "metrics.json").read_text())  # written when sitl stopped
+    assert truth["collisions"] == 0 and truth["n_uavs"] == 4 and truth["duration_s"] > 2.0
+    assert truth["estimator_rms_N"] is None and "tension_spread_final" in truth
     metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["uavs_lost"] == [] and len(metrics["tension_est_N"]) == 4
     events = [e.split(": ", 1)[1] for e in metrics["events"]]
     assert events[-3:] == [
         "holding: the mission's time is up",
@@ -392,3 +400,27 @@ def test_sigterm_makes_tetherlift_fly_hold_then_land_and_still_write_its_metrics
     ]
     assert "flying" in events
     assert events[-3:] == ["holding: interrupted", "landing", "done: every vehicle landing"]
+
+
+def test_a_cable_released_over_mavlink_is_called_as_in_a_simulated_run_and_the_team_re_forms():
+    scenario = random_scenario(1, fault="cable_release", uav_count=4)
+    fault = scenario.faults.uav_lost[0]
+    flown = fly(scenario)  # the same mission, tetherlift run's way
+    simulated = compute_metrics(flown.log, scenario, flown.wall_time_s)["uavs_lost"]
+    fleet, link, bridge = _pair(
+        scenario, duration_s=fault.at_s + 8.0, safety=Safety(hold_s=0.5, geofence_margin_m=20.0)
+    )
+    try:
+        _fly(fleet, bridge, fault.at_s + 12.0, until=lambda: bridge.phase == Phase.HOLDING)
+        metrics = bridge.metrics()
+        truth = truth_metrics(fleet.truth_log(), scenario, 1.0)
+    finally:
+        fleet.close()
+        link.close()
+    [lost] = metrics["uavs_lost"]  # the same UAV, called for the same cause, as in the run
+    assert (lost["uav"], lost["cause"]) == (simulated[0]["uav"], "cable") == (fault.uav, "cable")
+    assert 0.0 < lost["detected_at_s"] + ARMED_AT_S - fault.at_s <= 7.0  # the flight's clock
+    assert any(f"UAV {fault.uav} lost: cable released" in e for e in metrics["events"])
+    assert bridge.stack.crew.active.tolist() == [i for i in range(4) if i != fault.uav - 1]
+    assert truth["collisions"] == 0 and truth["tracking_rms_m"] is None  # the truth's own
+    assert truth["cables_cut"] == 1

@@ -9,9 +9,10 @@ payload carried; and the final tension spread within twice the simulated run's. 
 import numpy as np
 import pytest
 
-from tetherlift.analysis.metrics import compute_metrics, tension_spread
+from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.mavlink.bridge import Phase, Safety
 from tetherlift.mavlink.sitl import LinkQuality
+from tetherlift.measures import tension_spread
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import fly
 from tetherlift.vehicles import GRAVITY_M_S2

@@ -104,7 +104,7 @@ def test_a_python_loop_of_the_public_parts_reproduces_the_compiled_loop():
     from tetherlift.contracts import AirSignals, make_estimate_arrays
     from tetherlift.control import FlightStack
     from tetherlift.estimation.air_separation import AirSeparation, separate_air
-    from tetherlift.sim.sensors import Sensor
+    from tetherlift.loop.sensing import Sensor
 
     target = (12.0, 70.0, 7.0)
     steps = 400

@@ -22,7 +22,7 @@ BASE = {
     "hold": 0.1,
     "planner": {"c": 0.5, "k1": 1.4},
     "controller": {"kind": "smc", "max_tilt_rad": 0.7},
-    "sensors": {"delay_steps": 2, "seed": 1},
+    "sensors": {"kind": "ideal", "delay_steps": 2, "seed": 1},
     "log_every": 10,
     "wind": {"mean_m_s": [1.0, 0.0, 0.0], "gust_m_s": [0.5, 0.5, 0.2], "gust_time_s": 1.0},
     "faults": {"uav_lost": [{"uav": 2, "at_s": 0.2, "mode": "cable"}]},

@@ -10,6 +10,7 @@ from tetherlift.errors import ConfigError
 from tetherlift.scenarios.config import builtin_names, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import random_scenario
 from tetherlift.scenarios.mission import build_loop, fly
+from tetherlift.scenarios.parts import IdealSensorSpec
 from tetherlift.vehicles import GRAVITY_M_S2
 
 BUILTINS = [
@@ -49,7 +50,16 @@ def minimal():
         (lambda d: d.update(uavs=[[0, 0, 5], [1, 0, 5]]), "uavs: need at least 3 UAVs"),
         (
             lambda d: d.update(sensors={"kind": "lab", "delay_steps": 3}),
-            "sensors.delay_steps: unknown field",
+            "sensors.delay_steps: a field of sensors kind: ideal, not of kind lab",
+        ),
+        (  # no kind: the lab's, the default
+            lambda d: d.update(sensors={"velocity_noise_m_s": 0.01}),
+            "sensors.velocity_noise_m_s: a field of sensors kind: ideal, not of kind lab "
+            "(the default): write kind: ideal",
+        ),
+        (
+            lambda d: d.update(sensors={"kind": "ideal", "mocap_rate_hz": 120.0}),
+            "sensors.mocap_rate_hz: a field of sensors kind: lab, not of kind ideal",
         ),
         (
             lambda d: d.update(sensors={"kind": "lab", "mocap_rate_hz": 0.0}),
@@ -216,7 +226,9 @@ SAMPLE = list(range(12))  # every class x layout (seed % 3, seed // 3 % 4)
 
 @pytest.mark.parametrize("seed", SAMPLE)
 def test_the_planner_flies_random_teams_at_every_scale_with_no_contact(seed):
-    scenario = random_scenario(seed)
+    # the planner's claim, on the paper's full-state feedback (the generator's lab sensors
+    # are flown by the fault-class missions below)
+    scenario = random_scenario(seed).model_copy(update={"sensors": IdealSensorSpec()})
     flight = fly(scenario)
     assert flight.diverged is None
     m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
@@ -306,6 +318,7 @@ def test_the_paper_mission_holds_up_under_motion_capture_noise_and_delay():
     air separation)."""
     data = load_scenario("paper-sim-4uav").model_dump()
     data["sensors"] = {
+        "kind": "ideal",
         "position_noise_m": 0.001,
         "velocity_noise_m_s": 0.005,
         "attitude_noise_rad": 0.001,
@@ -378,7 +391,7 @@ def test_without_the_loss_monitor_a_released_uav_is_still_flown_as_one_of_the_te
     # campaign below); without the monitor it stops short, reserving the freed UAV's place
     scenario = random_scenario(11, fault="cable_release")
     loop = build_loop(scenario)
-    loop.monitor = (loop.monitor[0]._replace(enabled=False), loop.monitor[1])
+    loop.stack.monitor = loop.monitor._replace(params=loop.monitor.params._replace(enabled=False))
     flight = fly(scenario, loop)
     m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     assert m["uavs_lost"] == [] and not flight.log.lost.any()
@@ -452,7 +465,7 @@ def test_a_team_that_loses_a_uavs_rotors_sets_the_payload_down_on_its_floor():
     assert not log.taut[-1, crew].all()  # set down: the cables no longer all carry it
     # a team that knows no floor flies on with the load (and this one does not make it)
     loop = build_loop(scenario)
-    loop.floor_height_m = None
+    loop.stack.floor_height_m = None
     flown_on = fly(scenario, loop)
     m = compute_metrics(flown_on.log, scenario, flown_on.wall_time_s, flown_on.waypoints)
     assert m["outcome"] != "landed_safely" and m["final_distance_to_target_m"] < 2.1
@@ -503,3 +516,20 @@ def test_generated_rigid_missions_start_taut_and_level_and_fly():
     assert m["outcome"] == "reached" and m["payload_tilt_max_deg"] < 10.0
     with pytest.raises(ConfigError, match="payload: one of point, rigid"):
         random_scenario(0, payload="box")
+
+
+def test_a_scenario_that_names_no_sensor_kind_flies_them_through_the_state_estimator():
+    # the fields a user reaches for first, with no kind: the lab's, estimator and all
+    sensors = {"dropout_rate": 0.1, "outlier_rate": 0.01, "outlier_m": 0.05}
+    scenario = validate_scenario(minimal() | {"sensors": sensors})
+    assert scenario.sensors.kind == "lab" and validate_scenario(minimal()).sensors.kind == "lab"
+    loop = build_loop(scenario)
+    assert loop.estimator.params.enabled  # the loop fuses the frames, it does not pass them on
+    with pytest.raises(ConfigError) as refused:
+        validate_scenario(minimal() | {"sensors": {"kind": "ideal", **sensors}})
+    message = str(refused.value)
+    assert message.startswith("scenario: sensors.dropout_rate: ") and "kind: lab" in message
+    assert "\n" not in message
+    # the paper's scenarios keep its full-state feedback
+    for name in ("paper-sim-4uav", "paper-sim-8uav", "paper-experiment-3uav"):
+        assert load_scenario(name).sensors.kind == "ideal"

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from tests.conftest import ring
+from tetherlift.loop.sensing import Sensor
 from tetherlift.sim import GRAVITY_M_S2, Cables, Faults, Payload, Simulator, UavTeam, Wind
-from tetherlift.sim.sensors import MotionCapture, Sensor
+from tetherlift.sim.sensors import MotionCapture
 
 
 def held(faults=None, wind=None, payload_drag=0.0):

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from tests.conftest import ring
+from tetherlift.loop.sensing import Sensor
 from tetherlift.sim import Cables, Payload, Simulator, UavTeam
-from tetherlift.sim.sensors import LabSensors, MotionCapture, Sensor
+from tetherlift.sim.sensors import LabSensors, MotionCapture
 
 
 def _moving_team() -> Simulator:

@@ -44,8 +44,8 @@ from tetherlift.analysis.endurance import (
     power_w,
 )
 from tetherlift.analysis.geometry import convex_hull, pair_distance_percentiles, pair_distances
-from tetherlift.analysis.metrics import tension_j1
 from tetherlift.contracts import CostTerm
+from tetherlift.measures import tension_j1
 from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario

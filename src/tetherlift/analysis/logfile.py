@@ -32,8 +32,9 @@ import pyarrow.parquet as pq
 import yaml
 
 from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
-from tetherlift.analysis.metrics import payload_swing_deg, payload_tilt_deg, tension_j1
+from tetherlift.analysis.metrics import payload_swing_deg, payload_tilt_deg
 from tetherlift.contracts import PLANNER_COST_TERMS
+from tetherlift.measures import tension_j1
 from tetherlift.outputs import atomic_path
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario

@@ -26,9 +26,10 @@ import numpy as np
 from mcap.writer import Writer
 
 from tetherlift.analysis.contacts import KINDS, contacts_per_sample, system_clearances
-from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
+from tetherlift.analysis.metrics import payload_swing_deg
 from tetherlift.analysis.scene import scene_rows, tension_rgba
 from tetherlift.contracts import CostTerm
+from tetherlift.measures import tension_spread
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario

@@ -70,6 +70,7 @@ carried).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -82,7 +83,8 @@ from tetherlift.analysis.contacts import (
 from tetherlift.analysis.endurance import endurance_metrics
 from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import ConditionMargins
-from tetherlift.estimation.loss_monitor import LossCause
+from tetherlift.estimation.loss_monitor import LossCause, loss_call
+from tetherlift.measures import crew_mean, tension_j1, tension_spread
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
 from tetherlift.vehicles import GRAVITY_M_S2
@@ -91,17 +93,6 @@ FINAL_WINDOW_S = 5.0
 CARRIED_SHARE = 0.5  # of the payload's weight the cables must hold up for a mission to count
 REST_HEIGHT_M = 0.05  # m above the floor: a payload this low rests on it
 ESTIMATOR_SKIP_S = 2.0
-
-
-def tension_spread(gamma: np.ndarray) -> np.ndarray:
-    """(max - min) / mean over the cables (NaN: a cut cable, left out)."""
-    mean = np.nanmean(gamma, axis=-1)
-    return (np.nanmax(gamma, axis=-1) - np.nanmin(gamma, axis=-1)) / np.maximum(mean, 1e-12)
-
-
-def tension_j1(gamma: np.ndarray) -> np.ndarray:
-    """J1 over the cables (NaN: a cut cable, left out)."""
-    return np.nansum((gamma - np.nanmean(gamma, axis=-1, keepdims=True)) ** 2, axis=-1)
 
 
 def payload_mass_at(scenario: Scenario, t: np.ndarray) -> np.ndarray:
@@ -117,12 +108,10 @@ def uavs_lost(log: RunLog) -> list[dict]:
     """The UAVs the team called lost: their number (from 1), when (s) and why
     (``cable``: its cable stopped carrying; ``not_following``: it stopped following its
     commands)."""
-    names = {int(c): c.name.lower() for c in LossCause if c}
     out = []
     for i in np.flatnonzero(log.lost[-1]) if len(log.time) else []:
         row = int(np.argmax(log.lost[:, i]))
-        cause = names[int(log.loss_cause[row, i])]
-        out.append({"uav": int(i) + 1, "detected_at_s": float(log.time[row]), "cause": cause})
+        out.append(loss_call(int(i), int(log.loss_cause[row, i]), float(log.time[row])))
     return out
 
 
@@ -208,17 +197,9 @@ def _min_or_none(values: np.ndarray) -> float | None:
 def payload_swing_deg(log: RunLog) -> np.ndarray:
     """(K,) deg, the angle between the downward vertical and the line from the UAVs'
     centroid to the payload: 0 with the payload straight below the formation."""
-    drop = crew_mean(log, log.uav_pos) - log.payload_pos
+    drop = crew_mean(~log.lost, log.uav_pos) - log.payload_pos
     horizontal = np.linalg.norm(drop[:, :2], axis=1)
     return np.degrees(np.arctan2(horizontal, drop[:, 2]))
-
-
-def crew_mean(log: RunLog, values: np.ndarray) -> np.ndarray:
-    """(K, ...) the mean over the UAVs still in the team (not called lost) of ``values``
-    (K, n, ...)."""
-    crew = ~log.lost
-    weights = crew / np.maximum(crew.sum(axis=1, keepdims=True), 1)
-    return np.einsum("kn,kn...->k...", weights, values)
 
 
 def payload_in_hull(log: RunLog) -> np.ndarray:
@@ -261,8 +242,8 @@ def compute_metrics(
     controller's own margins of the conditions (17) and (19) (its ``margins``), when known."""
     t = log.time
     gamma = np.where(log.cable_cut, np.nan, np.linalg.norm(log.tension, axis=2))  # (K, n) N
-    centroid = crew_mean(log, log.uav_pos)  # of the UAVs still in the team
-    centroid_speed = np.linalg.norm(crew_mean(log, log.uav_vel), axis=1)
+    centroid = crew_mean(~log.lost, log.uav_pos)  # of the UAVs still in the team
+    centroid_speed = np.linalg.norm(crew_mean(~log.lost, log.uav_vel), axis=1)
     off_target = np.linalg.norm(centroid - np.array(scenario.goal), axis=1)
     within = off_target <= scenario.target_tolerance
     final = t >= t[-1] - FINAL_WINDOW_S
@@ -347,3 +328,31 @@ def compute_metrics(
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
     }
+
+
+# the metrics that read the team's signals (its estimates, its reference, its loss calls,
+# its planner): a log of the truth alone (a simulated fleet's) has none of them
+TEAM_SIDE = (
+    "planned_from_s",
+    "tracking_rms_m",
+    "estimator_rms_N",
+    "estimator_rms_share",
+    "stalled",
+    "stalls",
+    "waypoints",
+    "uavs_lost",
+    "state_estimator",
+    "condition_17_margin",
+    "condition_19_margin",
+)
+
+
+def truth_metrics(log: RunLog, scenario: Scenario, wall_time_s: float) -> dict:
+    """The metrics of a log of the truth alone (the simulated vehicles' own log, whose team
+    side is empty): :func:`compute_metrics`, the same fields as ``tetherlift run`` writes
+    (contacts by kind, the target reached, the true tensions), those of :data:`TEAM_SIDE`
+    None. No loss call is known to the truth: a UAV whose cable is cut (released or
+    snapped) counts out of the crew from then on, as the team's call would count it."""
+    judged = replace(log, loss_cause=np.where(log.cable_cut, int(LossCause.CABLE), 0))
+    metrics = compute_metrics(judged, scenario, wall_time_s)
+    return {**metrics, **dict.fromkeys(TEAM_SIDE)}

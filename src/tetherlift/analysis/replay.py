@@ -26,10 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from tetherlift.analysis.contacts import contacts_per_sample, system_clearances
-from tetherlift.analysis.metrics import payload_swing_deg, tension_spread
+from tetherlift.analysis.metrics import payload_swing_deg
 from tetherlift.analysis.scene import scene_rows, tension_rgba
 from tetherlift.contracts import CostTerm
 from tetherlift.errors import ConfigError
+from tetherlift.measures import tension_spread
 from tetherlift.rotations import quat_from_euler
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario

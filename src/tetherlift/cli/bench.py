@@ -26,7 +26,7 @@ from tetherlift.errors import ConfigError
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.jit import kernel
 from tetherlift.loop import ClosedLoop
-from tetherlift.loop.compiled import PARTS
+from tetherlift.loop.stack import PARTS
 from tetherlift.plan.gains import PlannerGains
 from tetherlift.sim import GRAVITY_M_S2, Cables, Cylinder, Payload, Simulator, UavTeam
 from tetherlift.sim.sensors import LabSensors
@@ -232,7 +232,7 @@ def bench_loop(n: int, steps: int = 20_000, repeats: int = 5, parts: bool = Fals
         "centroid_speed_m_s": speed,
     }
     if parts:
-        every = {"monitor": int(lab_loop.monitor[0].check_steps), "log": 10}
+        every = {"monitor": int(lab_loop.monitor.params.check_steps), "log": 10}
         per_call = _parts_us(lab_loop, steps, repeats)
         row["parts_us"] = per_call
         row["monitor_every_steps"] = every["monitor"]

@@ -128,6 +128,11 @@ def _parser() -> argparse.ArgumentParser:
     sitl.add_argument("--jitter-ms", type=float, default=0.0, help="plus up to this much")
     sitl.add_argument("--loss", type=float, default=0.0, help="share of messages lost")
     sitl.add_argument(
+        "--out",
+        default=None,
+        help="write the truth's metrics.json here when it stops (the fields of tetherlift run)",
+    )
+    sitl.add_argument(
         "--vision-timeout",
         type=float,
         default=None,
@@ -334,6 +339,7 @@ def _dispatch(args) -> int:
                 args.jitter_ms * 1e-3,
                 args.loss,
                 args.vision_timeout,
+                args.out,
             )
         if args.command == "export":
             from tetherlift.cli import export

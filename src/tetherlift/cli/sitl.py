@@ -9,9 +9,13 @@ position only while external vision arrives. It runs in real time until
 
 from __future__ import annotations
 
+import json
 import signal
+import time
+from pathlib import Path
 
 from tetherlift.errors import ConfigError
+from tetherlift.outputs import owned_dir, write_text_atomic
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_simulator
 
@@ -29,8 +33,12 @@ def run(
     jitter_s: float = 0.0,
     loss: float = 0.0,
     vision_timeout_s: float | None = None,
+    out: str | None = None,
 ) -> int:
-    """Serve the fleet; returns 0 when the duration ends or it is interrupted."""
+    """Serve the fleet; returns 0 when the duration ends or it is interrupted. With ``out``,
+    the truth's ``metrics.json`` (the same fields as ``tetherlift run`` writes, judged on the
+    truth alone: contacts by kind, the target reached, the true tensions) is written there
+    when it stops."""
     from tetherlift.mavlink.sitl import LinkQuality, SimulatedFleet
 
     if duration_s is not None and not duration_s > 0.0:
@@ -47,6 +55,7 @@ def run(
         vision_timeout_s=vision_timeout_s,
     )
     fleet.advance(fleet.sim.dt)  # compiled (or loaded) before the clock starts
+    started = time.perf_counter()
     last = [len(v.commander.events) for v in fleet.vehicles]
 
     def report() -> bool:
@@ -67,4 +76,21 @@ def run(
         signal.signal(signal.SIGTERM, previous)
         report()
         fleet.close()
+        if out is not None:
+            _write_truth(fleet, scenario, Path(out), time.perf_counter() - started)
     return 0
+
+
+def _write_truth(fleet, scenario, folder: Path, wall_s: float) -> None:
+    """The truth's metrics.json of the flight served, in ``folder``."""
+    from tetherlift.analysis.metrics import truth_metrics
+
+    log = fleet.truth_log()
+    if len(log.time) < 2:
+        print("tetherlift: nothing flown, no metrics written", flush=True)
+        return
+    sampled = scenario.model_copy(update={"log_steps": fleet.log_steps})
+    metrics = truth_metrics(log, sampled, wall_s)
+    folder = owned_dir(folder)
+    write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    print(f"tetherlift: wrote {folder / 'metrics.json'}", flush=True)

@@ -130,14 +130,6 @@ class ControlGains:
             require_positive("controller.rate_scale", scale)
             object.__setattr__(self, "rate_scale", float(scale))
 
-    def __call__(self, context):
-        """The paper's flight stack flying these gains, built from a
-        :class:`~tetherlift.plugins.ControllerContext` (a gains object is a controller's
-        builder, as ``ClosedLoop(controller=...)`` takes one)."""
-        from tetherlift.control.stack import FlightStack  # it imports this module
-
-        return FlightStack.from_context(context, self)
-
     def for_team(self, start_positions=None) -> ControlGains:
         """The gains a team starting at ``start_positions`` ((n, 3) m, its own) flies: every
         rate multiplied by ``rate_scale`` (or, when it is None, by

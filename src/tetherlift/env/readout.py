@@ -11,12 +11,13 @@ one), so both score with the same code.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
 
 from tetherlift.jit import kernel
+from tetherlift.measures import crew_centroid_kernel, crew_spread_kernel
 
 # the entries of a terms row
 DISTANCE, SPREAD, CONTACTS, SPEED, STEP, TIME = 0, 1, 2, 3, 4, 5
@@ -55,29 +56,44 @@ def make_rows(count: int, size: int) -> EpisodeRows:
     )
 
 
+class ReadArguments(NamedTuple):
+    """What :func:`readout` reads and fills, bound once per episode (and again after the team
+    re-formed)."""
+
+    obs: Any  # the team's ObservationArrays
+    est: Any  # the cables' tension estimates (EstimateArrays)
+    truth: Any  # the simulator's StateArrays (contacts: a training signal, not an input)
+    body_radius: np.ndarray  # (n,) m
+    crew: np.ndarray  # (k,) int64, the UAVs still in the team
+    scratch: np.ndarray  # (2, 3)
+    vector: np.ndarray  # the observation vector this environment fills
+    terms: np.ndarray  # (TERMS,) its terms row
+
+
 @kernel
-def read_env(obs, est, st, body_radius, vector, terms):
+def read_env(obs, est, st, body_radius, crew, scratch, vector, terms):
     """Fill ``vector`` (the observation of :mod:`tetherlift.env.transport`, with as many
     cylinder slots as it has room for, those past the mission's cylinders zeros) and
     ``terms``:
-    the centroid's distance to the target (m), the estimated tension spread, the contacts
-    of the tethered system (truth), the centroid's speed (m/s), the step and the time (s)."""
+    the crew's centroid's distance to the target (m), the crew's estimated tension spread,
+    the contacts of the tethered system (truth, every UAV's), the crew's centroid's speed
+    (m/s), the step and the time (s). The crew: the UAVs ``crew`` (k,) still in the team
+    (all of them until the team calls one lost), as the metrics count them
+    (:mod:`tetherlift.measures`); ``scratch`` (2, 3) room for its centroid and velocity."""
     n = obs.uav_pos.shape[0]
     m = obs.obstacle_center.shape[0]
-    cx = cy = cz = vx = vy = vz = 0.0
     k = 0
     for i in range(n):
-        cx += obs.uav_pos[i, 0] / n
-        cy += obs.uav_pos[i, 1] / n
-        cz += obs.uav_pos[i, 2] / n
-        vx += obs.uav_vel[i, 0] / n
-        vy += obs.uav_vel[i, 1] / n
-        vz += obs.uav_vel[i, 2] / n
         for a in range(3):
             vector[k] = obs.uav_pos[i, a] - obs.target[a]
             vector[3 * n + k] = obs.uav_vel[i, a]
             vector[6 * n + k] = est.tension[i, a]
             k += 1
+    centroid, velocity = scratch[0], scratch[1]
+    crew_centroid_kernel(obs.uav_pos, crew, centroid)
+    crew_centroid_kernel(obs.uav_vel, crew, velocity)
+    cx, cy, cz = centroid[0], centroid[1], centroid[2]
+    vx, vy, vz = velocity[0], velocity[1], velocity[2]
     base = 9 * n
     slots = (vector.shape[0] - base) // 5  # m or more: the slots past m are zeros
     for j in range(slots):
@@ -90,12 +106,7 @@ def read_env(obs, est, st, body_radius, vector, terms):
     dx, dy, dz = cx - obs.target[0], cy - obs.target[1], cz - obs.target[2]
     terms[DISTANCE] = math.sqrt(dx * dx + dy * dy + dz * dz)
     terms[SPEED] = math.sqrt(vx * vx + vy * vy + vz * vz)
-    low, high, mean = math.inf, 0.0, 0.0
-    for i in range(n):
-        t = est.tension[i]
-        gamma = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
-        low, high, mean = min(low, gamma), max(high, gamma), mean + gamma / n
-    terms[SPREAD] = (high - low) / max(mean, 1e-12)
+    terms[SPREAD] = crew_spread_kernel(est.tension, crew)
     contacts = 0
     for i in range(n):
         for j in range(m):
@@ -118,7 +129,7 @@ def read_env(obs, est, st, body_radius, vector, terms):
 def readout(bound) -> None:
     """:func:`read_env` on arguments bound by :func:`tetherlift.binding.bind`."""
     a = bound.args
-    read_env(a[0], a[1], a[2], a[3], a[4], a[5])
+    read_env(a.obs, a.est, a.truth, a.body_radius, a.crew, a.scratch, a.vector, a.terms)
 
 
 @njit(cache=True)

@@ -31,8 +31,13 @@ many parts of the tethered system touch something at the step's end (UAV-cylinde
 cylinder, payload-cylinder, UAV-UAV; the simulator's truth: a training signal, not an input).
 
 Episodes end (``terminated``) when the centroid settles within the scenario's tolerance of
-the target, or when the simulation diverges (reward ``-contact_penalty``, ``info["diverged"]``);
-they are truncated at the scenario's duration. ``reset`` rebuilds the mission and flies the
+the target, or when the simulation diverges (reward ``-contact_penalty``, ``info["diverged"]``
+naming what stopped being finite and when, :func:`~tetherlift.loop.status.status_message`);
+they are truncated at the scenario's duration. A UAV the team calls lost does not end the
+episode: the team re-forms without it as in every runner
+(:meth:`~tetherlift.loop.ClosedLoop.respond`), the lost UAV's row of the action no longer
+acts, and the step's ``info["losses"]`` lists each new call
+(``"UAV 3 lost: cable released (called at 29.12 s)"``). ``reset`` rebuilds the mission and flies the
 scripted part (take-off and hold) before the first step; its observation is the team's view
 then (where it starts, with nothing flown), and the first reward's progress is measured
 from it.
@@ -44,13 +49,15 @@ noise nor gusts flies the same whatever the seed.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 from numba.typed import List
 
 from tetherlift.binding import bind
-from tetherlift.contracts import STATUS_OK, STATUS_REPLAN
+from tetherlift.contracts import STATUS_OK
 from tetherlift.env.corrected import CorrectedPlanner
 from tetherlift.env.readout import (
     CONTACTS,
@@ -58,17 +65,20 @@ from tetherlift.env.readout import (
     SPREAD,
     TIME,
     EpisodeRows,
+    ReadArguments,
     apply_actions,
     make_rows,
     readout,
     score,
 )
 from tetherlift.errors import ConfigError
+from tetherlift.loop.status import ANSWERED, status_message
 from tetherlift.runlog import make_log
 from tetherlift.scenarios.config import Scenario, load_scenario
 from tetherlift.scenarios.generate import random_scenario
 from tetherlift.scenarios.mission import build_loop
 from tetherlift.scenarios.phases import plan_start_s
+from tetherlift.scenarios.yamlfile import scenario_yaml
 from tetherlift.vehicles import GRAVITY_M_S2
 
 NEVER = np.iinfo(np.int64).max // 2  # a log interval no run reaches
@@ -147,6 +157,7 @@ class TransportEnv(gymnasium.Env):
         self._view = None
         self.output_into(make_rows(1, size), 0)
         self._steps = np.zeros(1, dtype=np.int64)  # the control steps an apply asks for
+        self.offset = np.zeros((self.n, 3))  # m/s^2, the correction of every UAV, all episodes
         self.metadata = {
             **self.metadata,
             "render_fps": 1.0 / (self.mission.dt * self.control_steps),
@@ -192,12 +203,15 @@ class TransportEnv(gymnasium.Env):
             update={"seed": int(self.np_random.integers(0, 2**32))}
         )
         scenario = self.mission.model_copy(update={"sensors": sensors})
+        self.flown = scenario  # what this episode flies: write_scenario gives it as a file
 
-        def wrap(planner):
-            self.planner = CorrectedPlanner(planner)
+        def wrap(planner, context):  # again for the planner of a re-formed team
+            self.planner = CorrectedPlanner(planner, self.offset, context.crew)
             return self.planner
 
+        self.offset[:] = 0.0
         self.loop = build_loop(scenario, wrap_planner=wrap)
+        self._losses_told = 0
         start_step = self.loop.plan_start_step
         dt = self.mission.dt
         if start_step > 0:
@@ -205,26 +219,27 @@ class TransportEnv(gymnasium.Env):
         else:  # nothing flown yet: the team's view is where it starts, at rest
             self.loop.signals.obs.uav_pos[:] = self.loop.base
         total = round(self.mission.duration / dt)
-        log = make_log(1, self.n, len(self.mission.obstacles))  # never written (NEVER)
-        self.bound = self.loop.bound_arguments(log, total - start_step)
+        self._log = make_log(1, self.n, len(self.mission.obstacles))  # never written (NEVER)
+        self._bind()
         limit = self.planner.gains.max_accel_m_s2
         self.max_offset = float(limit if self._max_offset is None else self._max_offset)
         rows, k = self._rows, self._row
         rows.max_offset[k] = self.max_offset
-        self._offsets = List([self.planner.offset])
+        self._offsets = List([self.offset])
         rows.cruise_step[k] = self.planner.gains.approach_speed_m_s * dt * self.control_steps
         rows.end_step[k] = total
         rows.tolerance[k] = self.mission.target_tolerance
         rows.settle[k] = self.mission.settle_speed
-        signals, st = self.loop.signals, self.loop.sim.live_state
+        st = self.loop.sim.live_state
         self._state = st
-        radius = np.asarray(self.loop.sim.team.body_radius, dtype=float)
-        self.read = bind(
-            (signals.obs, signals.cable, st, radius, rows.observation[k], rows.terms[k])
-        )
         readout(self.read)
         rows.previous[k] = rows.terms[k, DISTANCE]
         return rows.observation[k].copy(), {"time_s": float(st.time[0])}
+
+    def write_scenario(self, path) -> None:
+        """The mission of this episode (drawn and seeded as :meth:`reset` flew it) as a
+        scenario file at ``path``: ``tetherlift run`` of it flies what a zero action flies."""
+        Path(path).write_text(scenario_yaml(self.flown))
 
     def render(self):
         """The plan view now as an (H, W, 3) uint8 image (``render_mode="rgb_array"``), else
@@ -264,6 +279,27 @@ class TransportEnv(gymnasium.Env):
         figure.canvas.draw()
         return np.asarray(figure.canvas.buffer_rgba())[..., :3].copy()
 
+    def _bind(self) -> None:
+        """The loop's arguments, and what the readout reads, bound (again, after the team
+        re-formed) for the rest of the mission."""
+        loop, k = self.loop, self._row
+        total = round(self.mission.duration / self.mission.dt)
+        left = total - int(loop.sim.live_state.step[0])
+        self.bound = loop.bound_arguments(self._log, max(left, 0))
+        radius = np.asarray(loop.sim.team.body_radius, dtype=float)
+        self.read = bind(
+            ReadArguments(
+                obs=loop.signals.obs,
+                est=loop.signals.cable,
+                truth=loop.sim.live_state,
+                body_radius=radius,
+                crew=loop.crew,
+                scratch=np.zeros((2, 3)),
+                vector=self._rows.observation[k],
+                terms=self._rows.terms[k],
+            )
+        )
+
     def _advance(self, n_steps: int) -> int:
         return self.loop.run_bound(self.bound, NEVER, n_steps)
 
@@ -282,12 +318,24 @@ class TransportEnv(gymnasium.Env):
         return int(steps[0])
 
     def route_on(self, status: int) -> int:
-        """After the loop ran with ``status``: route and run on to the step's end while the
-        planner asks; returns the last status."""
-        while status == STATUS_REPLAN:
-            self.planner.replan(self.loop.signals.obs)
+        """After the loop ran with ``status``: while it is one the team's stack answers (a
+        route asked for, a UAV called lost), let the loop answer it
+        (:meth:`~tetherlift.loop.ClosedLoop.respond`) and run on to the step's end; returns
+        the last status."""
+        while status in ANSWERED:
+            revision = self.loop.revision
+            self.loop.respond(status)
+            if self.loop.revision != revision:
+                self._bind()
             status = self._advance(self._rows.goal_step[self._row] - int(self._state.step[0]))
         return status
+
+    def new_losses(self) -> list[str]:
+        """The loss calls since the last time this was asked (each as
+        :func:`~tetherlift.loop.status.loss_message` words it)."""
+        events = self.loop.events
+        told, self._losses_told = self._losses_told, len(events)
+        return [text for _, text in events[told:]]
 
     def conclude(self, status: int):
         """The second half of :meth:`step`, after the loop ran with ``status``: route on
@@ -304,7 +352,7 @@ class TransportEnv(gymnasium.Env):
         rows = self._rows
         t = rows.terms[k].tolist()
         if int(rows.status[k]) != STATUS_OK:  # an IntEnum against numpy costs 5 us
-            info = {"time_s": t[TIME], "diverged": diverged_message(rows.status[k], t[TIME])}
+            info = {"time_s": t[TIME], "diverged": status_message(rows.status[k], t[TIME])}
         else:
             info = {
                 "time_s": t[TIME],
@@ -313,12 +361,9 @@ class TransportEnv(gymnasium.Env):
                 "contacts": int(t[CONTACTS]),
                 "distance_m": t[DISTANCE],
             }
+        if len(self.loop.events) > self._losses_told:
+            info["losses"] = self.new_losses()
         return float(rows.reward[k]), bool(rows.terminated[k]), bool(rows.truncated[k]), info
-
-
-def diverged_message(status: int, time_s: float) -> str:
-    """What ``info["diverged"]`` says: the loop's status and when."""
-    return f"loop status {int(status)} at t = {float(time_s)} s"
 
 
 def _check_planner(scenario: Scenario) -> None:

@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 from numba.typed import List
 
 from tetherlift.binding import bind
-from tetherlift.contracts import STATUS_OK, STATUS_REPLAN
+from tetherlift.contracts import STATUS_OK
 from tetherlift.env.readout import (
     CONTACTS,
     DISTANCE,
@@ -40,8 +40,9 @@ from tetherlift.env.readout import (
     readout_all,
     score,
 )
-from tetherlift.env.transport import NEVER, TransportEnv, diverged_message
+from tetherlift.env.transport import NEVER, TransportEnv
 from tetherlift.errors import ConfigError
+from tetherlift.loop.status import ANSWERED, status_message
 
 
 class TransportVectorEnv(VectorEnv):
@@ -100,7 +101,7 @@ class TransportVectorEnv(VectorEnv):
             infos = self._add_info(infos, info, k)
         self._bounds = List([env.bound for env in self.envs])
         self._reads = List([env.read for env in self.envs])
-        self._offsets = List([env.planner.offset for env in self.envs])
+        self._offsets = List([env.offset for env in self.envs])
         self._ended[:] = False
         return self._rows.observation.copy(), infos
 
@@ -112,8 +113,10 @@ class TransportVectorEnv(VectorEnv):
         steps = self._steps
         apply_actions(self._scored, self._offsets, actions, 0, first.control_steps, restart, steps)
         first.loop.run_batch(self._bounds, NEVER, steps, rows.status)
-        for k in np.flatnonzero(rows.status == STATUS_REPLAN):
-            rows.status[k] = self.envs[k].route_on(rows.status[k])
+        for k in np.flatnonzero(np.isin(rows.status, list(ANSWERED))):
+            env = self.envs[k]
+            rows.status[k] = env.route_on(rows.status[k])
+            self._bounds[k], self._reads[k] = env.bound, env.read  # new if the team re-formed
         readout_all(self._reads)
         score(self._scored, first.spread_weight, first.contact_penalty)
         infos = self._infos(~restart)
@@ -121,11 +124,7 @@ class TransportVectorEnv(VectorEnv):
             _, info = self.envs[k].reset()
             infos = self._add_info(infos, info, k)
             env = self.envs[k]
-            self._bounds[k], self._reads[k], self._offsets[k] = (
-                env.bound,
-                env.read,
-                env.planner.offset,
-            )
+            self._bounds[k], self._reads[k], self._offsets[k] = env.bound, env.read, env.offset
             rows.reward[k] = 0.0
             rows.terminated[k] = rows.truncated[k] = False
         self._ended = rows.terminated | rows.truncated
@@ -157,8 +156,16 @@ class TransportVectorEnv(VectorEnv):
         if diverged.any():
             messages = np.full(self.num_envs, None, dtype=object)
             for k in np.flatnonzero(diverged):
-                messages[k] = diverged_message(rows.status[k], t[k, TIME])
+                messages[k] = status_message(rows.status[k], t[k, TIME])
             infos["diverged"], infos["_diverged"] = messages, diverged
+        told = {k: self.envs[k].new_losses() for k in np.flatnonzero(stepped)}
+        told = {k: calls for k, calls in told.items() if calls}
+        if told:
+            losses = np.full(self.num_envs, None, dtype=object)
+            for k, calls in told.items():
+                losses[k] = calls
+            infos["losses"] = losses
+            infos["_losses"] = np.isin(np.arange(self.num_envs), list(told))
         return infos
 
 

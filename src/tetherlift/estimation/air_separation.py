@@ -37,7 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tetherlift.contracts import EstimateArrays
+from tetherlift.contracts import BoxArrays, EstimateArrays
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -75,7 +75,7 @@ class AirSeparation:
         if not (math.isfinite(self.filter_s) and self.filter_s > 0.0):
             raise ConfigError(f"air_separation.filter_s: must be > 0 s, got {self.filter_s}")
 
-    def build(self, team: UavTeam, dt: float) -> tuple[AirParams, AirState]:
+    def build(self, team: UavTeam, dt: float) -> BoxArrays:
         """Parameters and state for the team ``team`` flown at ``dt`` s."""
         params = AirParams(
             enabled=bool(self.enabled),
@@ -89,7 +89,7 @@ class AirSeparation:
             air_force=np.zeros(3),
             carried_mass_est=np.zeros(1),
         )
-        return params, state
+        return BoxArrays(params, state)
 
 
 @inline_kernel

@@ -48,7 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from tetherlift.contracts import STATUS_UAV_LOST, LossReport, make_loss_report
+from tetherlift.contracts import STATUS_UAV_LOST, BoxArrays, LossReport, make_loss_report
 from tetherlift.errors import ConfigError
 from tetherlift.jit import kernel
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
@@ -65,6 +65,23 @@ class LossCause(IntEnum):
     NONE = 0
     CABLE = 1  # its cable stopped carrying while the others carried
     NOT_FOLLOWING = 2  # it stopped following its commands
+
+
+def loss_call(uav: int, cause: int, at_s: float) -> dict:
+    """One loss call as ``metrics.json`` lists it (``uavs_lost``): the UAV's number (from 1;
+    ``uav`` counts from 0), when it was called (s) and why (``cable``: its cable stopped
+    carrying; ``not_following``: it stopped following its commands)."""
+    return {
+        "uav": int(uav) + 1,
+        "detected_at_s": float(at_s),
+        "cause": LossCause(cause).name.lower(),
+    }
+
+
+# the causes as plain integers for the kernels
+CAUSE_NONE = int(LossCause.NONE)
+CAUSE_CABLE = int(LossCause.CABLE)
+CAUSE_NOT_FOLLOWING = int(LossCause.NOT_FOLLOWING)
 
 
 @dataclass(frozen=True)
@@ -150,7 +167,7 @@ class LossMonitor:
             scratch=np.zeros(n),
             report=make_loss_report(n),
         )
-        return params, state
+        return BoxArrays(params, state)
 
 
 class MonitorParams(NamedTuple):
@@ -263,13 +280,13 @@ def watch_losses(mp, ms, signals) -> int:
             ms.off_checks[i] += 1
         else:
             ms.off_checks[i] = 0
-        cause = 0
+        cause = CAUSE_NONE
         if quiet:
             continue
         if ms.off_checks[i] >= mp.follow_checks:
-            cause = 2
+            cause = CAUSE_NOT_FOLLOWING
         elif ms.slack_checks[i] >= mp.cable_checks:
-            cause = 1
+            cause = CAUSE_CABLE
         if cause:
             report.lost[i] = True
             report.cause[i] = cause

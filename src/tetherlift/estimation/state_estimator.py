@@ -55,7 +55,7 @@ import numpy as np
 from scipy.stats import chi2
 
 from tetherlift import datasheets
-from tetherlift.contracts import EstimatorHealth, make_estimator_health
+from tetherlift.contracts import BoxArrays, EstimatorHealth, make_estimator_health
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.rotations import (
@@ -155,7 +155,7 @@ class StateEstimator:
             **{name: getattr(sensors, name) for name in CALIBRATION},
         )
 
-    def build(self, n: int, dt: float) -> tuple[EstimatorParams, EstimatorState]:
+    def build(self, n: int, dt: float) -> BoxArrays:
         """The filter's parameters and a fresh state for n UAVs at the control step ``dt``."""
         latency = round(float(self.mocap_latency_s) / dt)
         params = EstimatorParams(
@@ -195,7 +195,7 @@ class StateEstimator:
             scratch=f((3, 3)),
             health=make_estimator_health(n),
         )
-        return params, state
+        return BoxArrays(params, state)
 
 
 class EstimatorParams(NamedTuple):

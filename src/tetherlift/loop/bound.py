@@ -1,28 +1,35 @@
 """The closed loop's arguments by name, bound once with :func:`tetherlift.binding.bind`
-(the generated ``run_bound`` of :mod:`tetherlift.loop.compiled` unpacks them inside compiled
-code)."""
+(the generated ``run_bound`` and ``run_team_bound`` of :mod:`tetherlift.loop.template`
+unpack them inside compiled code)."""
 
 from __future__ import annotations
 
 from typing import Any, NamedTuple
 
 
+class TeamArguments(NamedTuple):
+    """What one step of the team's side reads and writes (``team_step`` of the generated
+    loop): each box's :class:`~tetherlift.contracts.BoxArrays`, the crew and the signals."""
+
+    script: Any  # the scripted phase before the planner: BoxArrays(ScriptParams, its clock)
+    planner: Any  # the planner's BoxArrays
+    controller: Any  # the controller's BoxArrays
+    air: Any  # the air separation's BoxArrays
+    monitor: Any  # the loss monitor's BoxArrays
+    crew: Any  # the tetherlift.loop.crew.Crew the planner flies
+    signals: Any  # the Signals between the boxes
+    plan_start_step: int  # the control step the planner takes over at
+
+
 class LoopArguments(NamedTuple):
-    """The arguments of the generated ``run_steps`` but the last two (``log_every``,
-    ``n_steps``), by name: each a stage's (params, state) or the signals and log they share."""
+    """The closed loop's arguments, by name: the truth's, the team's sensing and its side
+    (each box a :class:`~tetherlift.contracts.BoxArrays`) and the log."""
 
     model: Any  # the simulator's ModelArrays
     st: Any  # its live StateArrays
     ws: Any  # its Workspace
-    sensor: Any  # the sensors' (params, state)
-    estimator: Any  # the state estimator's (params, state)
-    air: Any  # the air separation's (params, state)
-    monitor: Any  # the loss monitor's (params, state)
-    crew: Any  # (active UAV indices, their observation, estimates and reference buffers)
-    signals: Any  # the Signals between the stages
-    planner: Any  # the planner's (params, state)
-    controller: Any  # the controller's (params, state)
-    script: Any  # the scripted phase before the planner: (ScriptParams, its clock)
-    plan_start_step: int  # the step the planner takes over at
+    sensor: Any  # the sensors' BoxArrays
+    estimator: Any  # the state estimator's BoxArrays
+    team: TeamArguments  # the team's side
     f_ext: Any  # (n, 3) N, a constant external force on each UAV
     log: Any  # the LogArrays rows are written into

@@ -6,7 +6,21 @@ of the observation and the estimates into buffers of that size, runs the planner
 scatters its reference back (the lost UAVs keep the reference the host gave them).
 """
 
+from typing import NamedTuple
+
+import numpy as np
+
+from tetherlift.contracts import EstimateArrays, ObservationArrays, ReferenceArrays
 from tetherlift.jit import kernel
+
+
+class Crew(NamedTuple):
+    """The UAVs the planner flies and their rows of the signals (sized by the crew)."""
+
+    active: np.ndarray  # (k,) int64, which of the loop's UAVs (from 0), in order
+    obs: ObservationArrays  # their rows of the observation (gathered each step)
+    est: EstimateArrays  # their rows of the cables' tension estimates (gathered)
+    ref: ReferenceArrays  # the planner's reference for them (scattered back)
 
 
 @kernel

@@ -109,12 +109,12 @@ def autopilot_step(params, cs, signals):
 @kernel
 def fly_vehicles(sensor, sensing, autopilot, piloting, model, truth, simulating, n_steps):
     """``n_steps`` steps of the fleet: each vehicle's state estimate, its autopilot, the truth
-    simulator. ``sensor`` and ``autopilot`` are (params, state) pairs, the others their
-    signals and the simulator's model and (state, workspace); returns the first status that
-    is not 0, or 0."""
+    simulator. ``sensor`` and ``autopilot`` are :class:`~tetherlift.contracts.BoxArrays`, the
+    others their signals and the simulator's model and (state, workspace); returns the first
+    status that is not 0, or 0."""
     for _ in range(n_steps):
-        observe(sensor[0], sensor[1], sensing)
-        status = autopilot_step(autopilot[0], autopilot[1], piloting)
+        observe(sensor.params, sensor.state, sensing)
+        status = autopilot_step(autopilot.params, autopilot.state, piloting)
         if status != 0:
             return status
         status = step_kernel(model, truth, simulating)

@@ -47,26 +47,19 @@ from enum import Enum
 import numpy as np
 
 from tetherlift.contracts import (
-    ControllerSignals,
-    PlannerSignals,
-    make_command_arrays,
-    make_controller_report,
-    make_estimate_arrays,
     make_observation_arrays,
-    make_planner_report,
 )
 from tetherlift.control.gains import ControlGains
-from tetherlift.control.reference import hold_reference
 from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError
-from tetherlift.jit import warm_up
+from tetherlift.loop.status import status_message
+from tetherlift.loop.team import BEFORE_FLIGHT, TeamStack
 from tetherlift.mavlink.flight_log import FlightLog
 from tetherlift.mavlink.frames import ThrustMap
 from tetherlift.mavlink.px4 import AutoMode, MainMode
 from tetherlift.mavlink.reported_observer import ReportedForceObserver
 from tetherlift.mavlink.team_link import TeamLink
 from tetherlift.mavlink.wire import run_paced
-from tetherlift.plugins import ControllerContext, PlannerContext, plugin_buffer
 from tetherlift.rotations import euler_from_quat
 from tetherlift.scenarios.kinds import build_or_config_error
 from tetherlift.scenarios.phases import plan_start_s, takeoff_reference
@@ -176,7 +169,8 @@ class Bridge:
         self.phase = Phase.CONNECTING
         self._clock0 = self._phase_since = link.clock()
         self._last_tick: float | None = None
-        self._controller = self._planner = self._observer = None
+        self.stack: TeamStack | None = None  # built once every vehicle is heard
+        self._observer = None
         self._fly_start: float | None = None
         self._fence: tuple[np.ndarray, np.ndarray] | None = None
         self._last_command_s = -math.inf
@@ -342,47 +336,45 @@ class Bridge:
         ]
 
     def _preflight(self) -> None:
-        """Checks before any vehicle is armed; builds the team's controller and planner from
-        where the vehicles are."""
+        """Checks before any vehicle is armed; builds the team's stack (the controller, the
+        planner and its scripted phase, the air separation, the loss monitor: the same
+        :class:`~tetherlift.loop.team.TeamStack` a simulated run flies) from where the
+        vehicles are."""
         self.link.observe(self.obs, 0.0)
         start = self.obs.uav_pos.copy()
         goal = np.array(self.scenario.goal)
         corners = np.vstack([start, goal, *map(np.asarray, self.scenario.waypoints)])
         margin = self.safety.geofence_margin_m
         self._fence = (corners.min(axis=0) - margin, corners.max(axis=0) + margin)
-        route = np.array(self.scenario.waypoints, dtype=float).reshape(-1, 3)
-        self._takeoff = takeoff_reference(self.scenario, start)
-        self._plan_start_s = plan_start_s(self.scenario)
-        self._delta = np.zeros_like(start) if self._takeoff is None else self._takeoff.delta(start)
-        plan = PlannerContext(self.team, start + self._delta, self.dt, route)
-        self._planner = build_or_config_error(self.scenario.planner, plan, "planner")
-        n = self.team.n
-        self.ref = hold_reference(start, yaw=0.0)
-        self.ref.yaw[:] = self.obs.euler[:, 2]
-        self._hold = hold_reference(start.copy())
-        self._hold.yaw[:] = self.ref.yaw
+        scenario = self.scenario
+        self.stack = TeamStack(
+            self.team,
+            self.dt,
+            start,
+            len(scenario.obstacles),
+            controller=lambda context: build_or_config_error(
+                scenario.controller, context, "controller"
+            ),
+            planner=lambda context: build_or_config_error(scenario.planner, context, "planner"),
+            reference=takeoff_reference(scenario, start),
+            plan_start_s=plan_start_s(scenario),
+            target=scenario.goal,
+            waypoints=scenario.waypoints,
+            air_separation=scenario.estimation.build(),
+            floor_height_m=None if scenario.ground is None else scenario.ground.height,
+        )
+        signals = self.stack.signals
+        for name in signals.obs._fields:  # what the vehicles said so far, into the stack's
+            getattr(signals.obs, name)[...] = getattr(self.obs, name)
+        self.obs = signals.obs
+        signals.ref.yaw[:] = self.obs.euler[:, 2]  # each vehicle keeps its heading
+        self._end_step = round(self.duration_s / self.dt) + 1
         if self.position_setpoints:
             gains = self._observer_gains().for_team(start)
             self._observer = ReportedForceObserver(self.team, self.dt, gains, self.obs)
-            est = self._observer.est
-        else:
-            context = ControllerContext(self.team, self.dt, start)
-            spec = self.scenario.controller
-            self._controller = build_or_config_error(spec, context, "controller")
-            est = plugin_buffer(self._controller, "estimates", lambda: make_estimate_arrays(n))
-            self._control = ControllerSignals(
-                self.obs,
-                self.ref,
-                est,
-                plugin_buffer(self._controller, "commands", lambda: make_command_arrays(n)),
-                plugin_buffer(self._controller, "report", lambda: make_controller_report(n)),
-            )
-        report = plugin_buffer(self._planner, "report", make_planner_report)
-        self._plan = PlannerSignals(self.obs, est, self.ref, report)
-        planner = self._planner  # first called in flight: compiled (or loaded) now, not then
-        warm_up(planner.step, planner.params, planner.state, self._plan)
-        if self._observer is not None:
             self._observer.warm_up()
+        # first called in flight: compiled (or loaded) now, not then
+        self.stack.step(BEFORE_FLIGHT, self._end_step, fly_controller=not self.position_setpoints)
         self.link.request_pose_rate(1.0 / self.dt, thrust=self.position_setpoints)
         self._event("connected: every vehicle heard, healthy, its pose flowing")
         self._enter(Phase.STREAMING)
@@ -397,42 +389,32 @@ class Bridge:
         return ControlGains()
 
     def _fly_step(self, now: float, flying: bool) -> None:
-        """Observe, write the reference, send every vehicle its setpoint."""
+        """Observe, run the team's stack one step, send every vehicle its setpoint."""
         t = 0.0 if self._fly_start is None else now - self._fly_start
         self.link.observe(self.obs, t)
         self._tracks.centers(t, self.obs.obstacle_center)  # where they are told to be, on
         self._tracks.velocities(t, self.obs.obstacle_velocity)  # the flight's clock
+        signals = self.stack.signals
         if self.position_setpoints and flying:  # the estimates of the vehicles' own thrust
-            self._observer.step(self._reported_thrust())
-        if flying and t >= self._plan_start_s:
-            if self._planner.step(self._planner.params, self._planner.state, self._plan) != 0:
-                self._planner.replan(self.obs)
-        else:
-            self._scripted(t if flying else 0.0)
+            estimate = self._observer.step(self._reported_thrust())
+            signals.est.tension[...] = estimate.tension
+            signals.est.tension_rate[...] = estimate.tension_rate
+        step = min(round(t / self.dt), self._end_step) if flying else BEFORE_FLIGHT
+        called = len(self.stack.events)
+        status = self.stack.step(step, self._end_step, fly_controller=not self.position_setpoints)
+        for _, text in self.stack.events[called:]:
+            self._event(f"{text}; the team flies on without it")
+        if status != 0:
+            self.stop(status_message(status, t))
+            return
         sent = self._send_position() if self.position_setpoints else self._send_attitude()
-        if sent is None:
-            return
         thrust, euler_d, normalised = sent
-        self.obs.thrust_cmd[:] = thrust
+        self.obs.thrust_cmd[:] = thrust  # the team's own commands, as the monitor reads them
         if flying:
-            error = np.linalg.norm(self.obs.uav_pos - self.ref.pos, axis=1)
+            error = np.linalg.norm(self.obs.uav_pos - signals.ref.pos, axis=1)
             self.record.errors_m.append(float(np.sqrt(np.mean(error * error))))
-            tension = self._plan.est.tension
-            self.log.append(t, self.obs, self.ref, tension, thrust, euler_d, normalised)
-
-    def _scripted(self, t: float) -> None:
-        """The reference before the planner: the take-off at ``t`` s, or the start held."""
-        hold = self._hold
-        self.ref.yaw[:] = hold.yaw
-        if self._takeoff is None:
-            for name in ("pos", "vel", "acc", "jerk"):
-                getattr(self.ref, name)[...] = getattr(hold, name)
-            return
-        row = self._takeoff.profile_at([t])[0]  # fraction done and its derivatives
-        self.ref.pos[:] = hold.pos + row[0] * self._delta
-        self.ref.vel[:] = row[1] * self._delta
-        self.ref.acc[:] = row[2] * self._delta
-        self.ref.jerk[:] = row[3] * self._delta
+            tension = signals.cable.tension  # the cables' share, as a simulated run logs it
+            self.log.append(t, self.obs, signals.ref, tension, thrust, euler_d, normalised)
 
     def _reported_thrust(self) -> np.ndarray:
         """(n,) N: the thrust each vehicle says its loops ask for (ATTITUDE_TARGET)."""
@@ -440,15 +422,10 @@ class Bridge:
         return np.array([float(m.newtons(v.thrust_setpoint)) for m, v in pairs])
 
     def _send_attitude(self):
-        """The controller's step, each vehicle's attitude setpoint sent (its tilt clipped);
-        (thrust N, desired attitude rad, normalised thrust), or None when the controller
-        failed (the team then holds)."""
-        controller = self._controller
-        status = controller.step(controller.params, controller.state, self._control)
-        if status != 0:
-            self.stop("the controller's inputs or commands are not finite")
-            return None
-        cmd, report = self._control.cmd, self._control.report
+        """Each vehicle's attitude setpoint sent from the controller's step of this tick
+        (its tilt clipped); (thrust N, desired attitude rad, normalised thrust)."""
+        signals = self.stack.signals
+        cmd, report = signals.cmd, signals.controller
         tilt = self.safety.max_tilt_rad
         thrusts = zip(self.thrust_maps, cmd.thrust, strict=True)
         normalised = [float(thrust_map.normalised(t)) for thrust_map, t in thrusts]
@@ -456,13 +433,14 @@ class Bridge:
             roll, pitch, yaw = report.euler_d[i]
             euler = (min(tilt, max(-tilt, roll)), min(tilt, max(-tilt, pitch)), yaw)
             self.link.attitude(i, euler, normalised[i])
+        self.obs.torque_cmd[:] = cmd.torque
         return cmd.thrust, report.euler_d, normalised
 
     def _send_position(self):
         """Each vehicle's position setpoint sent, the acceleration feed-forward's horizontal
         part within ``g tan(max_tilt)``; (the reported thrust N, the reported attitude target
         rad, its normalised thrust)."""
-        ref = self.ref
+        ref = self.stack.signals.ref
         horizontal_max = GRAVITY_M_S2 * np.tan(self.safety.max_tilt_rad)
         euler_d = np.zeros((self.team.n, 3))
         for i, vehicle in enumerate(self.link.vehicles):
@@ -522,7 +500,10 @@ class Bridge:
         return self.record
 
     def metrics(self) -> dict:
-        """What ``metrics.json`` says of a flight: link health and tracking."""
+        """What ``metrics.json`` says of a flight: link health and tracking, and what the team
+        can tell of its flight from its own signals
+        (:meth:`~tetherlift.loop.team.TeamStack.own_view`: the UAVs it called lost, whether
+        its crew reached the target by its own estimates, its tension estimates)."""
         periods = np.array(self.record.periods_s) * 1e3
         errors = np.array(self.record.errors_m)
         link = self.link.vehicles
@@ -541,4 +522,11 @@ class Bridge:
             "mocap_poses_forwarded": list(self.forwarded) if self.mocap is not None else None,
             "tracking_rms_m": float(np.sqrt(np.mean(errors * errors))) if errors.size else None,
             "events": [f"{t:.3f} s: {text}" for t, text in self.record.events],
+            **self._own_view(),
         }
+
+    def _own_view(self) -> dict:
+        if self.stack is None:  # never connected: the team knows nothing of a flight
+            return {"uavs_lost": []}
+        scenario = self.scenario
+        return self.stack.own_view(scenario.target_tolerance, scenario.settle_speed)

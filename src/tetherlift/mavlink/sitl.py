@@ -38,8 +38,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tetherlift.contracts import make_observation_arrays, make_sensor_readings
+from tetherlift.binding import bind
+from tetherlift.contracts import (
+    BoxArrays,
+    CommandArrays,
+    Signals,
+    make_controller_report,
+    make_estimate_arrays,
+    make_estimator_health,
+    make_loss_report,
+    make_observation_arrays,
+    make_planner_report,
+    make_sensor_readings,
+)
 from tetherlift.control.gains import ControlGains
+from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError
 from tetherlift.mavlink import frames
 from tetherlift.mavlink.autopilot import fleet_signals, fly_vehicles, make_setpoints
@@ -47,10 +60,12 @@ from tetherlift.mavlink.px4 import FORCE_DISARM, AutoMode, Flight, MainMode, Off
 from tetherlift.mavlink.wire import check_ports, load_pymavlink, run_paced
 from tetherlift.plugins import ControllerContext
 from tetherlift.rotations import euler_from_quat, quat_from_euler
+from tetherlift.runlog import LogRowArguments, RunLog, make_log, write_bound_row
 from tetherlift.sim.sensors import MotionCapture
 from tetherlift.vehicles import GRAVITY_M_S2
 
 TICK_S = 0.004  # s of simulated time between two looks at the links (250 Hz)
+LOG_CHUNK_ROWS = 25_000  # rows of the truth's log a chunk (100 s at a row a tick)
 LAND_SPEED_M_S = 0.5  # the descent of LAND (PX4's MPC_LAND_SPEED)
 LANDED_SPEED_M_S = 0.2  # slower than this, and near the floor: landed
 DEFAULT_RATES_HZ = {
@@ -164,8 +179,9 @@ class SimulatedFleet:
         sensors = MotionCapture().build(n, sim.dt)
         self._obs = make_observation_arrays(n, len(sim.obstacles))
         start = sim.live_state.uav_pos.copy()
-        stack = AUTOPILOT_GAINS(ControllerContext(sim.team, sim.dt, start))
-        self._autopilot = (stack.params, stack.state)
+        context = ControllerContext(sim.team, sim.dt, start)
+        stack = FlightStack.from_context(context, AUTOPILOT_GAINS)
+        self._autopilot = BoxArrays(stack.params, stack.state)
         self.setpoints = make_setpoints(start)
         readings = make_sensor_readings(n)
         self._signals = fleet_signals(sim, self._obs, readings, self.setpoints, stack.state)
@@ -202,6 +218,20 @@ class SimulatedFleet:
             self._hold_on_stand(i)
         self._last_vel = sim.live_state.uav_vel.copy()
         self._last_time = self.time_s
+        self._truth_signals = Signals(
+            readings=readings,
+            health=make_estimator_health(n),
+            losses=make_loss_report(n),
+            obs=self._obs,
+            est=make_estimate_arrays(n),
+            cable=make_estimate_arrays(n),
+            ref=self.setpoints.ref,
+            cmd=CommandArrays(stack.state.thrust_cmd, stack.state.torque_cmd),
+            planner=make_planner_report(),
+            controller=make_controller_report(n),
+        )
+        self._logs: list[RunLog] = []
+        self._new_log_chunk()
 
     # -- the vehicles' bodies ---------------------------------------------------------------
 
@@ -215,7 +245,7 @@ class SimulatedFleet:
     def _release(self, i: int) -> None:
         """Vehicle i armed: it flies on its own thrust, its observer started afresh."""
         self.sim.model.uav_inv_mass[i] = self._inv_mass[i]
-        cs = self._autopilot[1]
+        cs = self._autopilot.state
         cs.xi1[i] = 0.0  # at rest: T^ = xi1 - m L1 v starts at 0
         cs.xi2[i] = 0.0
         cs.thrust_cmd[i] = self.sim.team.mass[i] * GRAVITY_M_S2
@@ -255,6 +285,21 @@ class SimulatedFleet:
 
         run_paced(self._tick, tick_s, going)
 
+    def _new_log_chunk(self) -> None:
+        self._log = make_log(LOG_CHUNK_ROWS, self.sim.n, len(self.sim.obstacles))
+        row = LogRowArguments(self._log, self.sim.live_state, self._truth_signals, False)
+        self._log_row = bind(row)
+
+    def truth_log(self) -> RunLog:
+        """The truth of the flight so far, a row a tick (:class:`~tetherlift.runlog.RunLog`;
+        the team's fields empty: the fleet knows only the truth and its own autopilots)."""
+        return RunLog.concatenate([*self._logs, RunLog.from_arrays(self._log)])
+
+    @property
+    def log_steps(self) -> int:
+        """Control steps between two rows of :meth:`truth_log`."""
+        return self._steps_per_tick
+
     def close(self) -> None:
         """Close every link."""
         for vehicle in self.vehicles:
@@ -292,6 +337,10 @@ class SimulatedFleet:
             steps,
         )
         self.sim.check_status(status)
+        write_bound_row(self._log_row)
+        if self._log.count[0] == LOG_CHUNK_ROWS:
+            self._logs.append(RunLog.from_arrays(self._log))
+            self._new_log_chunk()
         now = self.time_s
         for i, vehicle in enumerate(self.vehicles):
             self._telemetry(i, vehicle, now)
@@ -508,7 +557,7 @@ class SimulatedFleet:
     def _attitude_target(self, i: int, vehicle: _Vehicle, boot_ms: int):
         """What vehicle i's own loops ask for (as PX4 streams it): the attitude setpoint
         (NED, FRD) and the thrust, normalised by its full thrust."""
-        cs = self._autopilot[1]
+        cs = self._autopilot.state
         q = frames.attitude(quat_from_euler(*cs.euler_d[i]))
         thrust = float(vehicle.thrust_map.normalised(cs.thrust_cmd[i]))
         ignore_rates = 0b111

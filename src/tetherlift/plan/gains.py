@@ -238,14 +238,6 @@ class PlannerGains:
                 f"planner.spacing_min_m: must be > 0 and below spacing_max_m ({hi}), got {lo}"
             )
 
-    def __call__(self, context):
-        """The paper's planner flying these gains, built from a
-        :class:`~tetherlift.plugins.PlannerContext` (a gains object is a planner's builder,
-        as ``ClosedLoop(planner=...)`` takes one)."""
-        from tetherlift.plan.planner import FormationPlanner  # it imports this module
-
-        return FormationPlanner.from_context(context, self)
-
     @property
     def target_gain_m_s(self) -> float:
         """|grad V_tar| far from the target, m/s (from the cruise speed, see the module)."""

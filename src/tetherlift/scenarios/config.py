@@ -48,6 +48,7 @@ from tetherlift.scenarios.kinds import (
     TensionBalanceSpec,
 )
 from tetherlift.scenarios.parts import (
+    DEFAULT_SENSOR_KIND,
     SENSOR_KINDS,
     CableSpec,
     EstimationSpec,
@@ -309,6 +310,11 @@ def _describe(error: dict, root: type[BaseModel] | None) -> str:
     message = error["msg"].removeprefix("Value error, ")
     if error["type"] == "missing":
         message = "required field is missing"
+    elif error["type"] == "extra_forbidden" and _other_sensor_kinds(error["loc"]):
+        chosen = error["loc"][-2]
+        owners = " or ".join(f"kind: {k}" for k in _other_sensor_kinds(error["loc"]))
+        default = " (the default)" if chosen == DEFAULT_SENSOR_KIND else ""
+        message = f"a field of sensors {owners}, not of kind {chosen}{default}: write {owners}"
     elif error["type"] == "extra_forbidden":
         name = str(error["loc"][-1])
         known = known_fields(error["loc"][:-1], root)
@@ -324,6 +330,14 @@ def _describe(error: dict, root: type[BaseModel] | None) -> str:
     if where and named:  # a sub-model's check names its own field: join the paths
         where, message = f"{where}.{named[1]}", message[named.end() :]
     return f"{where}: {message}" if where else message
+
+
+def _other_sensor_kinds(loc: tuple) -> list[str]:
+    """The sensor kinds, other than the one chosen, that have the unknown field at ``loc``
+    (``(..., "sensors", kind, field)``); none elsewhere."""
+    if len(loc) < 3 or loc[-3] != "sensors" or loc[-2] not in SENSOR_KINDS:
+        return []
+    return [k for k, spec in SENSOR_KINDS.items() if k != loc[-2] and loc[-1] in spec.model_fields]
 
 
 def validate_scenario(

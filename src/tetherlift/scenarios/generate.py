@@ -102,8 +102,8 @@ def _fault(
     fault: str, seed: int, n: int, start_s: float, cruise_s: float, payload_kg: float
 ) -> dict:
     """The scenario fields of a fault class (drawn apart from the layout's stream). Every
-    fault class flies lab sensors seeded by the mission's seed (the noise differs from
-    mission to mission); no fault keeps the scenario's default sensors."""
+    mission, with a fault or none, flies lab sensors seeded by the mission's seed (the noise
+    differs from mission to mission)."""
     rng = np.random.default_rng([seed, 1])
     sensors = {"kind": "lab", "seed": seed}
     midway = start_s + float(rng.uniform(0.3, 0.6)) * cruise_s
@@ -126,7 +126,7 @@ def _fault(
     if fault == "pickup":  # the payload's mass doubles midway (cargo picked up)
         pickup = {"at_s": midway, "mass": 2.0 * payload_kg}
         return {"sensors": sensors, "faults": {"payload_mass": [pickup]}}
-    return {}  # no fault: the scenario's default sensors
+    return {"sensors": sensors}  # no fault
 
 
 def random_scenario(
@@ -142,7 +142,7 @@ def random_scenario(
     the frames start a burst 5 cm off), ``wind`` (5 m/s mean and gusts), ``cable_release``
     (a UAV of at least four releases its cable 30-60 % of the way), ``rotor_loss`` (a UAV of
     at least five loses its rotors there) or ``pickup`` (the payload's mass doubles there).
-    A fault class flies lab sensors seeded by ``seed``.
+    Every mission flies lab sensors seeded by ``seed``.
     ``uav_count`` replaces the drawn team size (3-16) with a given one (3-4096), for swarms
     (at least the fault's LOSS_MIN_UAVS; a drawn size is raised to it).
     ``payload`` is ``point`` (the paper's) or ``rigid`` (a plate, see the module docstring;

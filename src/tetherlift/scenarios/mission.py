@@ -122,11 +122,13 @@ def build_loop(
 ) -> ClosedLoop:
     """The scenario's closed loop: simulator, motion capture, controller, planner
     (``compiled``: as in :class:`~tetherlift.loop.ClosedLoop`; ``wrap_planner``: a function
-    of the scenario's planner that returns the planner to fly, for example a learned
-    correction of it)."""
+    ``wrap(planner, context)`` of the scenario's planner and the
+    :class:`~tetherlift.plugins.PlannerContext` it was built from that returns the planner to
+    fly, for example a learned correction of it; called again for the planner of a team
+    that re-formed)."""
     sim = build_simulator(scenario)
     takeoff = takeoff_reference(scenario)
-    wrap = (lambda planner: planner) if wrap_planner is None else wrap_planner
+    wrap = (lambda planner, _: planner) if wrap_planner is None else wrap_planner
     loop = ClosedLoop(
         sim,
         controller=lambda context: build_or_config_error(
@@ -136,7 +138,9 @@ def build_loop(
         air_separation=scenario.estimation.build(),
         floor_height_m=None if scenario.ground is None else scenario.ground.height,
         reference=takeoff,
-        planner=lambda context: wrap(build_or_config_error(scenario.planner, context, "planner")),
+        planner=lambda context: wrap(
+            build_or_config_error(scenario.planner, context, "planner"), context
+        ),
         plan_start_s=plan_start_s(scenario),
         target=scenario.goal,
         waypoints=scenario.waypoints,

@@ -281,9 +281,11 @@ Rate = Annotated[float, Strict(), Field(ge=0.0, lt=1.0)]
 
 
 class IdealSensorSpec(StrictModel):
-    """``sensors: {kind: ideal}``: every UAV's full state at every step, with white noise, a
-    delay, lost frames and one-step outliers (:class:`~tetherlift.sim.sensors.MotionCapture`:
-    the paper's full-state feedback)."""
+    """``sensors: {kind: ideal}``: every UAV's full state at every step, with white noise
+    and a delay, handed straight to the controllers
+    (:class:`~tetherlift.sim.sensors.MotionCapture`: the paper's full-state feedback). No
+    state estimator stands between them, so lost frames and outliers are refused here: they
+    belong to ``kind: lab``, whose estimator bridges the one and gates the other."""
 
     kind: Literal["ideal"] = "ideal"
     position_noise_m: NonNegative = 0.0
@@ -295,6 +297,18 @@ class IdealSensorSpec(StrictModel):
     outlier_rate: Rate = 0.0
     outlier_m: NonNegative = 0.0
     seed: Seed = 0
+
+    @model_validator(mode="after")
+    def _no_unfiltered_faults(self):
+        for name in ("dropout_rate", "outlier_rate"):
+            if getattr(self, name) > 0.0:
+                raise ValueError(
+                    f"{name}: the ideal sensors hand each UAV's state straight to the "
+                    "controllers, with no state estimator to bridge a lost frame or gate an "
+                    f"outlier; write kind: lab (motion capture and an IMU through the "
+                    f"estimator) for a {name} of {getattr(self, name):g}"
+                )
+        return self
 
     def build(self):
         """The sensors this spec describes."""
@@ -334,7 +348,7 @@ class LabSensorSpec(StrictModel):
 
 
 SENSOR_KINDS = {"ideal": IdealSensorSpec, "lab": LabSensorSpec}
-DEFAULT_SENSOR_KIND = "ideal"
+DEFAULT_SENSOR_KIND = "lab"  # a scenario that names no kind flies a lab's sensing
 
 
 def _sensor_kind(data) -> str:

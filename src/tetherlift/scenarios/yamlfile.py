@@ -118,3 +118,9 @@ def read_yaml(path: Path):
         raise ConfigError(f"{name}: nested too deeply to read") from None
     finally:
         loader.dispose()
+
+
+def scenario_yaml(scenario) -> str:
+    """A validated scenario (or any scenario part) as the YAML a scenario file holds: the
+    fields it was given, in their order (loading the text gives the same scenario)."""
+    return yaml.safe_dump(scenario.model_dump(mode="json", exclude_unset=True), sort_keys=False)

@@ -16,7 +16,13 @@ import math
 
 from numba import njit
 
-from tetherlift.contracts import CommandArrays, LoopStatus, SimulatorSignals
+from tetherlift.contracts import (
+    STATUS_OK,
+    STATUS_TENSION_SOLVE,
+    CommandArrays,
+    LoopStatus,
+    SimulatorSignals,
+)
 from tetherlift.cylinders import obstacle_centers
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.sim.attitude import attitude_step, pack_attitude, unpack_attitude
@@ -26,7 +32,6 @@ from tetherlift.sim.random_stream import normal
 from tetherlift.sim.translation import translation_step
 
 CUT_LENGTH_M = 1e9  # a cut cable's length: it never comes taut again
-STATUS_TENSION_SOLVE = int(LoopStatus.TENSION_SOLVE)
 INPUT_NONFINITE = int(LoopStatus.INPUT_NONFINITE)
 UAV_POSITION = int(LoopStatus.UAV_POSITION_NONFINITE)
 UAV_VELOCITY = int(LoopStatus.UAV_VELOCITY_NONFINITE)
@@ -182,7 +187,7 @@ def step_kernel(model, state, signals):
             st.body_rate,
             st.rotation,
         )
-        if translation_step(model, st, st.thrust_applied, ws.force_held, h, ws) < 0:
+        if translation_step(model, st, st.thrust_applied, ws.force_held, h, ws) != STATUS_OK:
             status = STATUS_TENSION_SOLVE
         for i in range(n):
             taut_now = ws.lam_avg[i] > 0.0 or st.impulse[i] > 0.0

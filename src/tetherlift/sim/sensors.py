@@ -30,11 +30,12 @@ from typing import NamedTuple
 import numpy as np
 
 from tetherlift import datasheets
-from tetherlift.contracts import SensorSignals, make_observation_arrays, make_sensor_readings
+from tetherlift.contracts import (
+    BoxArrays,
+)
 from tetherlift.cylinders import obstacle_velocities
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
-from tetherlift.observation import Observation
 from tetherlift.rotations import quat_from_euler
 from tetherlift.sim.random_stream import normal, shift_along, stream_state, uniform
 from tetherlift.validation import as_array, require_non_negative
@@ -103,27 +104,28 @@ class MotionCapture:
             _check_rate(name, getattr(self, name))
         require_non_negative("sensors.outlier_m", as_array("sensors.outlier_m", self.outlier_m, ()))
 
-    def build(self, n: int, dt: float) -> tuple[SensorParams, SensorState]:
+    def build(self, n: int, dt: float) -> BoxArrays:
         """Allocate the sensor's buffers for n UAVs at the control step ``dt`` (s) and seed
         the generator."""
-        noise = (
-            self.position_noise_m,
-            self.velocity_noise_m_s,
-            self.attitude_noise_rad,
-            self.rate_noise_rad_s,
-            self.rate_noise_rad_s,
-        )
-        return _build(
-            n,
+        params = SensorParams(
             lab=False,
-            noise=noise,
-            history_steps=int(self.delay_steps),
+            dt=float(dt),
+            position_std_m=float(self.position_noise_m),
+            velocity_std_m_s=float(self.velocity_noise_m_s),
+            attitude_std_rad=float(self.attitude_noise_rad),
+            euler_rate_std_rad_s=float(self.rate_noise_rad_s),
+            body_rate_std_rad_s=float(self.rate_noise_rad_s),
+            dropout_rate=float(self.dropout_rate),
+            outlier_rate=float(self.outlier_rate),
+            outlier_m=float(self.outlier_m),
+            outlier_frames=1.0,
+            gyro_std_rad_s=0.0,
+            accel_std_m_s2=0.0,
+            gyro_walk_rad_s=0.0,
+            accel_walk_m_s2=0.0,
             frame_every=1,
-            faults=(self.dropout_rate, self.outlier_rate, self.outlier_m, 1.0),
-            imu=(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            dt=dt,
-            seed=self.seed,
         )
+        return _build(n, params, int(self.delay_steps), 0.0, 0.0, self.seed)
 
 
 @dataclass(frozen=True)
@@ -202,7 +204,7 @@ class LabSensors:
         """The latency in whole control steps."""
         return round(float(self.mocap_latency_s) / dt)
 
-    def build(self, n: int, dt: float) -> tuple[SensorParams, SensorState]:
+    def build(self, n: int, dt: float) -> BoxArrays:
         """Allocate the sensors' buffers for n UAVs at the control step ``dt`` (s), draw the
         starting biases and seed the generator."""
         root = 1.0 / math.sqrt(dt)  # per-sample std of white noise of a given density
@@ -210,40 +212,35 @@ class LabSensors:
         # step, the walks cost as much as the rest of the sensors; a frame period is far
         # shorter than any time over which a bias matters)
         walk = math.sqrt(self.frame_steps(dt) * dt)
-        return _build(
-            n,
+        params = SensorParams(
             lab=True,
-            noise=(self.position_noise_m, 0.0, self.attitude_noise_rad, 0.0, 0.0),
-            history_steps=self.latency_steps(dt),
-            frame_every=self.frame_steps(dt),
-            faults=(self.dropout_rate, self.outlier_rate, self.outlier_m, self.outlier_frames),
-            imu=(
-                self.gyro_noise_density * root,
-                self.accel_noise_density * root,
-                self.gyro_bias_walk * walk,
-                self.accel_bias_walk * walk,
-                self.gyro_bias_rad_s,
-                self.accel_bias_m_s2,
-            ),
-            dt=dt,
-            seed=self.seed,
+            dt=float(dt),
+            position_std_m=float(self.position_noise_m),
+            velocity_std_m_s=0.0,
+            attitude_std_rad=float(self.attitude_noise_rad),
+            euler_rate_std_rad_s=0.0,
+            body_rate_std_rad_s=0.0,
+            dropout_rate=float(self.dropout_rate),
+            outlier_rate=float(self.outlier_rate),
+            outlier_m=float(self.outlier_m),
+            outlier_frames=float(self.outlier_frames),
+            gyro_std_rad_s=float(self.gyro_noise_density * root),
+            accel_std_m_s2=float(self.accel_noise_density * root),
+            gyro_walk_rad_s=float(self.gyro_bias_walk * walk),
+            accel_walk_m_s2=float(self.accel_bias_walk * walk),
+            frame_every=int(self.frame_steps(dt)),
         )
+        history = self.latency_steps(dt)
+        return _build(n, params, history, self.gyro_bias_rad_s, self.accel_bias_m_s2, self.seed)
 
 
-def _build(
-    n, lab, noise, history_steps, frame_every, faults, imu, dt, seed
-) -> tuple[SensorParams, SensorState]:
+def _build(n, params, history_steps, gyro_bias_std, accel_bias_std, seed) -> BoxArrays:
+    """The sensors' buffers for ``params``: a history of ``history_steps`` steps (the delay,
+    or the latency), the IMU's starting biases drawn with these standard deviations (rad/s,
+    m/s^2), the generator seeded."""
     d = int(history_steps)
-    gyro_bias = np.random.default_rng(int(seed)).normal(0.0, imu[4], (n, 3))
-    accel_bias = np.random.default_rng(int(seed) + 1).normal(0.0, imu[5], (n, 3))
-    params = SensorParams(
-        lab=bool(lab),
-        dt=float(dt),
-        noise_std=np.array(noise, dtype=float),
-        faults=np.array(faults, dtype=float),
-        imu_std=np.array(imu[:4], dtype=float),
-        frame_every=int(frame_every),
-    )
+    gyro_bias = np.random.default_rng(int(seed)).normal(0.0, gyro_bias_std, (n, 3))
+    accel_bias = np.random.default_rng(int(seed) + 1).normal(0.0, accel_bias_std, (n, 3))
     state = SensorState(
         history=np.zeros((d + 1, n, _MEASURED)),
         history_time=np.zeros(d + 1),
@@ -257,48 +254,7 @@ def _build(
         rng=np.array([stream_state(int(seed))], dtype=np.uint64),
         spare_normal=np.zeros(2),
     )
-    return params, state
-
-
-class Sensor:
-    """Sensors attached to a simulator, for Python-level loops.
-
-    ``observe()`` measures the simulator's current state and returns an
-    :class:`~tetherlift.observation.Observation` whose command fields are the last ones given
-    to :meth:`record_commands`: for :class:`MotionCapture` the measurement itself, for
-    :class:`LabSensors` the team's state estimate from the readings (``estimator``, default
-    the one matched to the sensors, :meth:`StateEstimator.for_sensors
-    <tetherlift.estimation.state_estimator.StateEstimator.for_sensors>`); the raw readings of
-    the step are in :attr:`readings`.
-    """
-
-    def __init__(self, sim, config=None, target=(0.0, 0.0, 0.0), estimator=None):
-        from tetherlift.estimation.state_estimator import StateEstimator
-
-        config = MotionCapture() if config is None else config
-        self.sim = sim
-        self.params, self.state = config.build(sim.n, sim.dt)
-        self.readings = make_sensor_readings(sim.n)
-        self.obs = make_observation_arrays(sim.n, len(sim.obstacles))
-        self.obs.target[:] = as_array("target", target, (3,))
-        if estimator is None:
-            estimator = StateEstimator.for_sensors(config)
-        self.estimator = estimator.build(sim.n, sim.dt)
-
-    def record_commands(self, thrust, torque) -> None:
-        """Remember the team's own commands, reported in the next observations."""
-        self.obs.thrust_cmd[:] = thrust
-        self.obs.torque_cmd[:] = torque
-
-    def observe(self) -> Observation:
-        """Measure (and estimate) now."""
-        from tetherlift.contracts import EstimatorSignals
-        from tetherlift.estimation.state_estimator import estimate_states
-
-        model, st = self.sim.arrays
-        observe(self.params, self.state, SensorSignals(model, st, self.readings, self.obs))
-        estimate_states(*self.estimator, EstimatorSignals(self.readings, self.obs))
-        return Observation.snapshot(self.obs)
+    return BoxArrays(params, state)
 
 
 class SensorParams(NamedTuple):
@@ -306,10 +262,20 @@ class SensorParams(NamedTuple):
 
     lab: bool  # LabSensors (frames at a rate plus an IMU into the readings), else ideal
     dt: float  # s, the control step
-    noise_std: np.ndarray  # (5,) std of position, velocity, angles, Euler rates, body rates
-    faults: np.ndarray  # (4,) dropout rate, outlier rate, outlier size (m), burst frames
-    imu_std: np.ndarray  # (4,) per sample: gyro and accel noise; per frame period: their
-    # biases' walks
+    # the standard deviations of the measurements' white noise, per axis and sample
+    position_std_m: float
+    velocity_std_m_s: float
+    attitude_std_rad: float  # of each Euler angle
+    euler_rate_std_rad_s: float
+    body_rate_std_rad_s: float
+    dropout_rate: float  # the chance a UAV's measurement (a frame) is lost
+    outlier_rate: float  # the chance a measurement is an outlier (lab: starts a burst)
+    outlier_m: float  # m, how far off an outlier is
+    outlier_frames: float  # the mean length of an outlier burst, frames (ideal: 1)
+    gyro_std_rad_s: float  # the IMU's noise per sample
+    accel_std_m_s2: float
+    gyro_walk_rad_s: float  # its biases' random walk per frame period
+    accel_walk_m_s2: float
     frame_every: int  # control steps between two frames
 
 
@@ -376,17 +342,21 @@ def _ideal_observation(params, sensor, obs):
     lag = min(slots - 1, sensor.count[0])
     slot = (sensor.head[0] - lag) % slots
     obs.time[0] = sensor.history_time[slot]
-    dropout, outlier_rate, outlier_m = params.faults[0], params.faults[1], params.faults[2]
+    dropout, outlier_rate, outlier_m = params.dropout_rate, params.outlier_rate, params.outlier_m
     for i in range(n):
         if dropout > 0.0 and sensor.count[0] > 0 and uniform(sensor) < dropout:
             continue  # this UAV's frame is lost: the team keeps its last view of it
         for c in range(3):
             measured = sensor.history[slot, i]
-            obs.uav_pos[i, c] = measured[POSITION + c] + normal(sensor, params.noise_std[0])
-            obs.uav_vel[i, c] = measured[VELOCITY + c] + normal(sensor, params.noise_std[1])
-            obs.euler[i, c] = measured[EULER + c] + normal(sensor, params.noise_std[2])
-            obs.euler_rate[i, c] = measured[EULER_RATE + c] + normal(sensor, params.noise_std[3])
-            obs.body_rate[i, c] = measured[BODY_RATE + c] + normal(sensor, params.noise_std[4])
+            obs.uav_pos[i, c] = measured[POSITION + c] + normal(sensor, params.position_std_m)
+            obs.uav_vel[i, c] = measured[VELOCITY + c] + normal(sensor, params.velocity_std_m_s)
+            obs.euler[i, c] = measured[EULER + c] + normal(sensor, params.attitude_std_rad)
+            obs.euler_rate[i, c] = measured[EULER_RATE + c] + normal(
+                sensor, params.euler_rate_std_rad_s
+            )
+            obs.body_rate[i, c] = measured[BODY_RATE + c] + normal(
+                sensor, params.body_rate_std_rad_s
+            )
         if outlier_rate > 0.0 and uniform(sensor) < outlier_rate:
             _displace(sensor, obs.uav_pos[i], outlier_m)
 
@@ -400,8 +370,8 @@ def _lab_readings(params, sensor, st, readings, gravity):
     step = sensor.count[0]
     dt = params.dt
     readings.time[0] = st.time[0]
-    gyro_std, accel_std = params.imu_std[0], params.imu_std[1]
-    gyro_walk, accel_walk = params.imu_std[2], params.imu_std[3]
+    gyro_std, accel_std = params.gyro_std_rad_s, params.accel_std_m_s2
+    gyro_walk, accel_walk = params.gyro_walk_rad_s, params.accel_walk_m_s2
     for i in range(n):
         if step == 0:
             for c in range(3):
@@ -433,17 +403,19 @@ def _lab_readings(params, sensor, st, readings, gravity):
         return
     else:
         slot = (sensor.head[0] - latency) % slots
-    dropout = params.faults[0]
-    outlier_rate, outlier_m, burst = params.faults[1], params.faults[2], params.faults[3]
+    dropout = params.dropout_rate
+    outlier_rate, outlier_m, burst = params.outlier_rate, params.outlier_m, params.outlier_frames
     for i in range(n):
         if step > 0 and dropout > 0.0 and uniform(sensor) < dropout:
             continue
         measured = sensor.history[slot, i]
         for c in range(3):
-            readings.frame_pos[i, c] = measured[POSITION + c] + normal(sensor, params.noise_std[0])
-        roll = measured[EULER] + normal(sensor, params.noise_std[2])
-        pitch = measured[EULER + 1] + normal(sensor, params.noise_std[2])
-        yaw = measured[EULER + 2] + normal(sensor, params.noise_std[2])
+            readings.frame_pos[i, c] = measured[POSITION + c] + normal(
+                sensor, params.position_std_m
+            )
+        roll = measured[EULER] + normal(sensor, params.attitude_std_rad)
+        pitch = measured[EULER + 1] + normal(sensor, params.attitude_std_rad)
+        yaw = measured[EULER + 2] + normal(sensor, params.attitude_std_rad)
         w, x, y, z = quat_from_euler(roll, pitch, yaw)
         readings.frame_quat[i, 0] = w
         readings.frame_quat[i, 1] = x

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from tetherlift.binding import bind
-from tetherlift.contracts import LoopStatus
+from tetherlift.contracts import STATUS_TENSION_SOLVE, LoopStatus
 from tetherlift.cylinders import CylinderTracks
 from tetherlift.errors import ConfigError, SimulationDiverged
 from tetherlift.rotations import quat_from_euler, rotation_from_quat
@@ -25,7 +25,6 @@ from tetherlift.sim.feasible import hanging_pose, lowest_feasible_point, nearest
 from tetherlift.sim.kernel import (
     CUT_LENGTH_M,
     INPUT_NONFINITE,
-    STATUS_TENSION_SOLVE,
     advance_bound_kernel,
     advance_series_kernel,
     refresh_reports,
@@ -402,7 +401,8 @@ class Simulator:
             return self._inputs(
                 steps, thrust, torque, external_force, payload_force, uav_accel, True
             )
-        if uav_accel is not None and not self.kinematic.any() and np.any(arrays[4] != 0.0):
+        accel = arrays[[name for name, _, _ in given].index("uav_accel")]
+        if uav_accel is not None and not self.kinematic.any() and np.any(accel != 0.0):
             raise ConfigError("uav_accel: only kinematic UAVs follow it (Simulator(kinematic=))")
         return arrays, series
 

@@ -56,6 +56,7 @@ lifts off (N <= 0). A UAV at the floor whose non-cable force points down stands 
 
 import math
 
+from tetherlift.contracts import STATUS_OK, STATUS_TENSION_SOLVE
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.sim.cable_geometry import cable_anchors, cables_at, is_movable
 from tetherlift.sim.cable_lcp import solve_workspace
@@ -378,7 +379,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
     ``thrust`` (n,) N is the saturated collective thrust, ``ws.thrust_dir`` (4, n, 3) the thrust
     directions at the RK4 stage points, ``f_ext`` (n, 3) N extra world-frame forces on the UAVs.
     Leaves the RK4-weighted mean tension magnitude of the step in ``ws.lam_avg`` (N). Returns
-    -1 if a tension solve hit its pivot limit, else 0.
+    STATUS_TENSION_SOLVE if a tension solve hit its pivot limit, else STATUS_OK.
     """
     n = st.uav_pos.shape[0]
     _select_contacts(model, st, thrust, f_ext, ws)
@@ -392,7 +393,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
     for c in range(3):
         ws.pl0[0, c] = st.payload_pos[c]
         ws.pl0[1, c] = st.payload_vel[c]
-    status = 0
+    status = STATUS_OK
     weights = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
     for s in range(4):
         a = 0.0 if s == 0 else (h if s == 3 else 0.5 * h)
@@ -417,7 +418,7 @@ def translation_step(model, st, thrust, f_ext, h, ws):
             )
             < 0
         ):
-            status = -1
+            status = STATUS_TENSION_SOLVE
         _accelerations(
             model, ws.force, landed, ws, ws.lam, ws.kvel[s], ws.kpl[s, 1], ws.sprot, ws.kprot[s]
         )

@@ -40,7 +40,6 @@ from typing import Annotated, Literal
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 import tetherlift
@@ -55,7 +54,7 @@ from tetherlift.scenarios.config import (
 )
 from tetherlift.scenarios.generate import CLASSES, FAULTS, LAYOUTS, PAYLOADS, random_scenario
 from tetherlift.scenarios.parts import Name
-from tetherlift.scenarios.yamlfile import read_yaml
+from tetherlift.scenarios.yamlfile import read_yaml, scenario_yaml
 from tetherlift.studies.engine import run_missions
 from tetherlift.studies.sweep import assign_field
 
@@ -196,10 +195,7 @@ def _save(out: Path, label: str, settings: dict, scenario: Scenario, metrics: di
     files = _mission_files(out, label)
     with contextlib.suppress(FileNotFoundError):
         (folder / "done.json").unlink()  # not done until the manifest below is written
-    write_text_atomic(
-        files["scenario.yaml"],
-        yaml.safe_dump(scenario.model_dump(mode="json", exclude_unset=True), sort_keys=False),
-    )
+    write_text_atomic(files["scenario.yaml"], scenario_yaml(scenario))
     table = pa.Table.from_pylist([_row(label, settings, metrics)])
     with atomic_path(files["table"]) as temporary:
         pq.write_table(table, temporary)

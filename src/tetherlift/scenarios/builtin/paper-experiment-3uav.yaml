@@ -35,6 +35,8 @@ takeoff:
 obstacles:
   - {center: [0.1, 0.8], radius: 0.4}
   - {center: [0.3083, -0.8712], radius: 0.23, velocity: [-0.08, 0.0]}
+# the paper's full-state feedback: each UAV's exact state, as its simulations and figures
+sensors: {kind: ideal}
 target: [1.5, 0.0, 1.2]
 target_tolerance: 0.1
 settle_speed: 0.02

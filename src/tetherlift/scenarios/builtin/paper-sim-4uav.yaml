@@ -25,6 +25,8 @@ obstacles:
   - {center: [34.0, 48.0], radius: 1.5, velocity: [-0.8, 0.0]}
   - {center: [-10.0, 56.0], radius: 1.8, velocity: [0.5, 0.0]}
   - {center: [17.0, 63.0], radius: 1.0}
+# the paper's full-state feedback: each UAV's exact state, as its simulations and figures
+sensors: {kind: ideal}
 target: [12.0, 70.0, 7.0]
 target_tolerance: 0.5
 planner:

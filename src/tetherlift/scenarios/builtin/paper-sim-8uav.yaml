@@ -26,5 +26,7 @@ obstacles:
   - {center: [28.0, 34.0], radius: 1.5, velocity: [-0.7, 0.0]}
   - {center: [0.0, 42.0], radius: 2.0}
   - {center: [20.0, 52.0], radius: 1.2, velocity: [-0.3, 0.1]}
+# the paper's full-state feedback: each UAV's exact state, as its simulations and figures
+sensors: {kind: ideal}
 target: [10.0, 60.0, 7.0]
 target_tolerance: 0.5
