@@ -127,3 +127,28 @@ def test_the_environment_answers_a_route_and_reports_a_divergence_by_name():
     _, reward, terminated, _, info = env.conclude(status)
     assert terminated and reward == -env.contact_penalty
     assert info["diverged"].startswith("the simulator's payload velocity is not finite")
+
+
+def _bare(value, path: str) -> list[str]:
+    """The places in ``value`` (a box's arguments) that are neither an array, a number nor a
+    named tuple (recursively): a bare tuple or list is read by position."""
+    if isinstance(value, np.ndarray | bool | int | float | np.number | np.bool_):
+        return []
+    if hasattr(value, "_fields"):
+        return [p for f in value._fields for p in _bare(getattr(value, f), f"{path}.{f}")]
+    return [f"{path}: {type(value).__name__}"]
+
+
+@pytest.mark.parametrize("planner", ["tension-balance", "fixed-formation", "decentralized"])
+@pytest.mark.parametrize("controller", ["smc", "geometric"])
+def test_every_box_argument_is_named_down_to_its_arrays(planner, controller):
+    from tetherlift.runlog import make_log
+    from tetherlift.scenarios.config import validate_scenario
+    from tetherlift.scenarios.mission import build_loop
+
+    data = load_scenario("rigid-beam-4uav").model_dump(mode="json", exclude_unset=True)
+    data |= {"planner": {"kind": planner}, "controller": {"kind": controller}}
+    loop = build_loop(validate_scenario(data | {"sensors": {"kind": "lab"}}))
+    arguments = loop._arguments(10, make_log(1, loop.sim.n, len(loop.sim.obstacles)))
+    assert _bare(arguments, "arguments") == []
+    assert _bare((1, 2), "pair") == ["pair: tuple"]  # the check sees a positional pair
