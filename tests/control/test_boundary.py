@@ -40,7 +40,16 @@ TEAM_SIDE = [
     "mavlink/flight_mcap.py",
     "cylinders.py",
     "scenarios/phases.py",
+    # the team's side of the loop, which every runner flies
+    "loop/team.py",
+    "loop/stack.py",
+    "loop/status.py",
+    "loop/crew.py",
+    "loop/bound.py",
+    "loop/compiled.py",
 ]
+# the loop's modules that hold the truth: the simulator and the sensors under the team
+TRUTH_LOOP = ("tetherlift.loop.closed_loop", "tetherlift.loop.sensing", "tetherlift.loop.template")
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -64,7 +73,8 @@ def test_team_side_code_never_imports_the_simulator(part):
     assert files
     for path in files:
         for name in imported_modules(path):
-            assert not name.startswith(("tetherlift.sim", "tetherlift.loop", ".sim", "..sim")), (
+            truth = name.startswith(("tetherlift.sim", ".sim", "..sim", *TRUTH_LOOP))
+            assert not truth and name not in ("tetherlift.loop", "tetherlift.loop.ClosedLoop"), (
                 f"{path.relative_to(PACKAGE)} imports {name}"
             )
 
