@@ -133,7 +133,7 @@ def test_compiling_the_loop_does_not_advance_it():
     loop = ClosedLoop(sim, planner=PlannerGains(), target=(12.0, 70.0, 7.0))
     before = sim.state
     loop.compile()
-    assert len(loop._runner.run_steps.signatures) == 1  # compiled (or loaded) for these
+    assert len(loop.stack.runner.run_steps.signatures) == 1  # compiled (or loaded) for these
     after = sim.state
     assert after.time == before.time == 0.0 and after.step == 0
     np.testing.assert_array_equal(after.uav_pos, before.uav_pos)
