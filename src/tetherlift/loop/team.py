@@ -217,6 +217,8 @@ class TeamStack:
             compiled = is_compiled(self.planner.step) and is_compiled(self.controller.step)
         self.compiled = bool(compiled)
         self.runner = loop_runner(self.planner.step, self.controller.step, self.compiled)
+        self._bound: Any = None  # step's arguments, bound for (revision, end_step)
+        self._bound_for: tuple = ()
 
     def _profile(self, n_steps: int) -> np.ndarray:
         """The scripted profile covering steps 0..n_steps, computed once and extended only
@@ -331,16 +333,14 @@ class TeamStack:
         may reach (the scripted profile is computed up to it once). ``step`` BEFORE_FLIGHT
         (vehicles not yet flying): the scripted phase's start is held and nothing is
         planned or watched."""
-        if self._bound is None or self._bound_revision != (self.revision, end_step):
+        compiled = self.runner.run_team_bound is not None
+        if self._bound_for != (self.revision, end_step):  # built, or re-formed since
             arguments = self.arguments(step, end_step)
-            runner = self.runner
-            self._bound = bind(arguments) if runner.run_team_bound is not None else arguments
-            self._bound_revision = (self.revision, end_step)
+            self._bound = bind(arguments) if compiled else arguments
+            self._bound_for = (self.revision, end_step)
         self.script_clock[0] = max(step, 0)
-        if self.runner.run_team_bound is not None:
-            status = self.runner.run_team_bound(self._bound, step, fly_controller)
-        else:
-            status = self.runner.run_team(self._bound, step, fly_controller)
+        run = self.runner.run_team_bound if compiled else self.runner.run_team
+        status = run(self._bound, step, fly_controller)
         if status in ANSWERED:
             self.respond(status)
             return 0
@@ -370,6 +370,3 @@ class TeamStack:
             "tension_est_N": gamma.tolist(),
             "tension_spread_est": float(tension_spread(gamma[crew])),
         }
-
-    _bound: Any = None
-    _bound_revision: tuple = ()
