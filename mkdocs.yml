@@ -33,6 +33,7 @@ nav:
       - A learned correction: results/learning.md
       - "Fig. 4: c and the team term's range": results/fig4.md
       - "The lab transport's timing": results/experiment.md
+      - Over MAVLink and in simulation: results/link.md
   - API reference:
       - reference/index.md
       - Simulator: reference/simulator.md

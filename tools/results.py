@@ -295,6 +295,42 @@ def learning() -> None:
     _page("learning", "A learned correction", [command], "\n".join(lines), about, "python")
 
 
+def link() -> None:
+    """Generated missions flown over MAVLink against the simulated fleet and by run."""
+    command = ["-m", "tetherlift.studies.link_parity"]
+    done = subprocess.run([sys.executable, *command], cwd=ROOT, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(f"results: python {shlex.join(command)} failed:\n{done.stderr}")
+    rows = [json.loads(line) for line in done.stdout.splitlines() if line.strip()]
+    columns = ["fault", "seed", "UAVs", "outcome, run", "over MAVLink", "spread, run"]
+    columns += ["over MAVLink", "lost, run", "over MAVLink"]
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for row in rows:
+        run, over = row["run"], row["link"]
+
+        def calls(lost: list[dict]) -> str:
+            return (
+                ", ".join(
+                    f"UAV {c['uav']} ({c['cause']}, {c['detected_at_s']:.2f} s)" for c in lost
+                )
+                or "-"
+            )
+
+        cells = [row["fault"], row["seed"], row["n_uavs"], run["outcome"], over["outcome"]]
+        cells += [run["tension_spread_final"], over["tension_spread_final"]]
+        cells += [calls(row["run_lost"]), calls(row["link_lost"])]
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
+    about = (
+        "Each generated mission flown by `tetherlift run` and by `tetherlift fly` against "
+        "`tetherlift sitl` (lock-stepped on loopback, setpoints at 100 Hz through the "
+        "vehicles' attitude loops): the outcome and the final true tension spread, "
+        "(max - min) / mean over the cables still tied, judged on each side's truth, and the "
+        "team's loss calls (over MAVLink on the flight's clock, which starts at the arming, "
+        "2.0 s into the run's)."
+    )
+    _page("link", "Over MAVLink and in simulation", [command], "\n".join(lines), about, "python")
+
+
 WRITERS = {
     "builtins": builtins,
     "compare": compare,
@@ -306,6 +342,7 @@ WRITERS = {
     "learning": learning,
     "fig4": fig4,
     "experiment": experiment,
+    "link": link,
 }
 
 

@@ -1,7 +1,6 @@
 """A simulated fleet on free loopback ports, and a pymavlink ground station for it."""
 
 import os
-import socket
 import subprocess
 import sys
 from contextlib import contextmanager
@@ -14,32 +13,14 @@ pytest.importorskip("pymavlink")
 from pymavlink import mavutil
 
 from tetherlift.mavlink.sitl import SimulatedFleet
+from tetherlift.mavlink.wire import free_base_port
 from tetherlift.scenarios.config import load_scenario
 from tetherlift.scenarios.mission import build_simulator
 
 
 def free_ports(count: int) -> int:
     """A base port with ``count`` consecutive UDP ports free on loopback."""
-    for _ in range(50):
-        probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        probe.bind(("127.0.0.1", 0))
-        base = probe.getsockname()[1]
-        probe.close()
-        if base + count > 65535:
-            continue
-        sockets = []
-        try:
-            for port in range(base, base + count):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                sockets.append(s)
-                s.bind(("127.0.0.1", port))
-            return base
-        except OSError:
-            continue
-        finally:
-            for s in sockets:
-                s.close()
-    raise RuntimeError("no free UDP ports")
+    return free_base_port(count)
 
 
 class GroundStation:

@@ -12,7 +12,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from tetherlift.analysis.metrics import compute_metrics, truth_metrics
+from tetherlift.contracts import LoopStatus
 from tetherlift.errors import ConfigError
+from tetherlift.loop.stack import ANSWERED, STACK
+from tetherlift.loop.status import status_message
 from tetherlift.mavlink.bridge import Bridge, Phase, Safety
 from tetherlift.mavlink.px4 import AutoMode, Flight, MainMode
 from tetherlift.mavlink.sitl import SimulatedFleet
@@ -309,6 +312,98 @@ class _RecordingLink(TeamLink):
 
     def attitude(self, i, euler, normalised_thrust):
         self.sent.append((i, *euler, normalised_thrust))
+
+
+class _ArmedLink(_RecordingLink):
+    """A _RecordingLink whose vehicles are always heard and confirm offboard and arming; the
+    test moves them."""
+
+    def poll(self):
+        super().poll()
+        for vehicle in self.vehicles:
+            vehicle.heard_s = vehicle.pose_s = self.clock()
+            vehicle.armed, vehicle.mode = True, (int(MainMode.OFFBOARD), 0)
+
+
+def test_the_geofence_holds_a_vehicle_beyond_where_the_team_goes_and_no_other():
+    """A wide team (14 UAVs, its start formation's reach beyond the 5 m margin) arrived at the
+    goal in its start formation is inside the fence; one vehicle beyond the formation's reach,
+    the widest cylinder and the margin makes the team hold."""
+    scenario = random_scenario(2, fault="wind")
+    start = np.array(scenario.uavs, dtype=float)
+    offsets = start - start.mean(axis=0)
+    reach_m = float(np.max(np.linalg.norm(offsets[:, :2], axis=1)))
+    widest_m = max((o.radius for o in scenario.obstacles), default=0.0)
+    assert len(start) == 14 and reach_m > Safety().geofence_margin_m  # a fence the width matters to
+    link = _ArmedLink(scenario)
+    bridge = Bridge(scenario, link, rate_hz=RATE_HZ, safety=Safety(max_speed_m_s=1e9))
+    for _ in range(300):
+        bridge.tick()
+        if bridge.phase == Phase.FLYING:
+            break
+    assert bridge.phase == Phase.FLYING
+    goal = np.array(scenario.goal) + [0.0, 0.0, offsets[:, 2].max() + 1.0]
+    far = int(np.argmax(np.linalg.norm(offsets[:, :2], axis=1)))  # its farthest UAV
+    for vehicle, offset in zip(link.vehicles, offsets, strict=True):
+        vehicle.pos = goal + offset  # the team at the goal, in its start formation
+    for _ in range(10):
+        bridge.tick()
+    assert bridge.phase == Phase.FLYING, _events(bridge)
+    corners = np.vstack([start, scenario.goal, *scenario.waypoints])
+    edge_x = corners[:, 0].max() + reach_m + widest_m + Safety().geofence_margin_m  # m
+    link.vehicles[far].pos = np.array([edge_x - 0.5, goal[1], goal[2]])
+    bridge.tick()
+    assert bridge.phase == Phase.FLYING, _events(bridge)
+    link.vehicles[far].pos = np.array([edge_x + 0.5, goal[1], goal[2]])
+    bridge.tick()
+    assert bridge.phase == Phase.HOLDING
+    assert _events(bridge)[-1] == f"holding: geofence: vehicles [{far + 1}] outside it"
+
+
+TEAM_STATUSES = [(b.name, status) for b in STACK if b.side == "team" for status in b.statuses]
+
+
+@pytest.mark.parametrize(
+    ("box", "status"), TEAM_STATUSES, ids=[f"{b}-{s.name}" for b, s in TEAM_STATUSES]
+)
+def test_every_status_of_the_teams_boxes_is_answered_over_mavlink_as_the_stack_declares(
+    box, status
+):
+    """The team's step returns one status in flight: the stack's answers (a route, a
+    re-forming without the UAV called lost) fly on; any other holds every vehicle, the
+    event naming what happened in words."""
+    scenario = random_scenario(1, fault="cable_release", uav_count=4)
+    link = _ArmedLink(scenario)
+    bridge = Bridge(scenario, link, rate_hz=RATE_HZ)
+    while bridge.phase != Phase.FLYING:
+        bridge.tick()
+    stack, routes = bridge.stack, []
+    stack.planner.replan = routes.append
+    team_step = stack.runner.run_team_bound
+
+    def returns_once(bound, step, fly_controller):
+        stack.runner = stack.runner._replace(run_team_bound=team_step)
+        if status == LoopStatus.UAV_LOST:  # the monitor's call, as it makes it
+            report = stack.monitor.state.report
+            report.lost[2], report.cause[2], report.detected_at_s[2] = True, 1, 3.25
+        team_step(bound, step, fly_controller)
+        return int(status)
+
+    stack.runner = stack.runner._replace(run_team_bound=returns_once)
+    for _ in range(5):
+        bridge.tick()
+    answered = int(status) in ANSWERED
+    assert bridge.phase == (Phase.FLYING if answered else Phase.HOLDING), _events(bridge)
+    if status == LoopStatus.REPLAN:
+        assert len(routes) == 1
+    elif status == LoopStatus.UAV_LOST:
+        assert stack.crew.active.tolist() == [0, 1, 3]
+        assert _events(bridge)[-1] == (
+            "UAV 3 lost: cable released (called at 3.25 s); the team flies on without it"
+        )
+    else:
+        assert _events(bridge)[-1].startswith(f"holding: {status_message(int(status), 0.0)[:20]}")
+        assert not any(c.isdigit() for c in _events(bridge)[-1].split(" at t = ")[0])
 
 
 def test_the_bridge_reads_nothing_of_the_payload_or_the_cables(scenario):

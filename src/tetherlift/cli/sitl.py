@@ -83,14 +83,10 @@ def run(
 
 def _write_truth(fleet, scenario, folder: Path, wall_s: float) -> None:
     """The truth's metrics.json of the flight served, in ``folder``."""
-    from tetherlift.analysis.metrics import truth_metrics
-
-    log = fleet.truth_log()
-    if len(log.time) < 2:
+    metrics = fleet.truth_metrics(scenario, wall_s)
+    if metrics is None:
         print("tetherlift: nothing flown, no metrics written", flush=True)
         return
-    sampled = scenario.model_copy(update={"log_steps": fleet.log_steps})
-    metrics = truth_metrics(log, sampled, wall_s)
     folder = owned_dir(folder)
     write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     print(f"tetherlift: wrote {folder / 'metrics.json'}", flush=True)

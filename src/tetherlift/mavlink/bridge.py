@@ -25,7 +25,7 @@ one not seen for ``link_timeout_s`` in flight makes the team hold, then land.
 
 One :meth:`Bridge.tick` per setpoint period drives it through its phases: connect (every
 vehicle heard, healthy, its position and attitude flowing, its estimates settled: still and
-level), pre-flight checks (the geofence around the starts and the targets), stream
+level), pre-flight checks (the geofence around where the team goes: see :class:`Safety`), stream
 setpoints, offboard and arm (refused: every vehicle holds, then lands), fly, hold, land,
 and finish once every vehicle reports itself landing. A mode or arming command that a
 vehicle's heartbeat does not confirm is sent again every ``COMMAND_RETRY_S``, as a lossy
@@ -90,7 +90,9 @@ class Phase(Enum):
 class Safety:
     """The bridge's own limits (m, m/s, rad, s)."""
 
-    geofence_margin_m: float = 5.0  # around the box of the starts and the targets
+    # beyond the box of the starts, the goal and the waypoints, widened by the start
+    # formation's reach (its farthest UAV from the centroid) and the widest cylinder's radius
+    geofence_margin_m: float = 5.0
     max_speed_m_s: float = 5.0
     max_tilt_rad: float = 0.6
     link_timeout_s: float = 0.5
@@ -344,7 +346,12 @@ class Bridge:
         start = self.obs.uav_pos.copy()
         goal = np.array(self.scenario.goal)
         corners = np.vstack([start, goal, *map(np.asarray, self.scenario.waypoints)])
-        margin = self.safety.geofence_margin_m
+        # the team flies in formation round its centroid and round the cylinders: the box of
+        # where it goes, widened by the formation's reach and the widest cylinder's radius
+        xy = start[:, :2] - start[:, :2].mean(axis=0)
+        reach_m = float(np.max(np.linalg.norm(xy, axis=1)))
+        widest_m = max((o.radius for o in self.scenario.obstacles), default=0.0)
+        margin = reach_m + widest_m + self.safety.geofence_margin_m
         self._fence = (corners.min(axis=0) - margin, corners.max(axis=0) + margin)
         scenario = self.scenario
         self.stack = TeamStack(

@@ -300,6 +300,18 @@ class SimulatedFleet:
         """Control steps between two rows of :meth:`truth_log`."""
         return self._steps_per_tick
 
+    def truth_metrics(self, scenario, wall_time_s: float) -> dict | None:
+        """The truth's metrics of the flight so far, as ``tetherlift run`` writes them
+        (:func:`tetherlift.analysis.metrics.truth_metrics` of :meth:`truth_log`, sampled a
+        row a tick), for the ``scenario`` the fleet flies; None before two rows."""
+        from tetherlift.analysis.metrics import truth_metrics
+
+        log = self.truth_log()
+        if len(log.time) < 2:
+            return None
+        sampled = scenario.model_copy(update={"log_steps": self.log_steps})
+        return truth_metrics(log, sampled, wall_time_s)
+
     def close(self) -> None:
         """Close every link."""
         for vehicle in self.vehicles:

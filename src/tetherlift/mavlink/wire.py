@@ -4,6 +4,7 @@ MAVLink 2, as PX4 does), the vehicles' ports, and ticks paced to the wall clock.
 from __future__ import annotations
 
 import os
+import socket
 import time
 from collections.abc import Callable
 
@@ -28,6 +29,29 @@ def check_ports(base_port: int, n: int) -> None:
     """A ConfigError unless vehicles 1..n fit at ``base_port``, ``base_port + 1``, ..."""
     if not 1 <= base_port <= 65535 - n:
         raise ConfigError(f"base_port: must leave room for {n} ports, got {base_port}")
+
+
+def free_base_port(count: int, host: str = "127.0.0.1") -> int:
+    """A base port with ``count`` consecutive UDP ports free on ``host`` now (for vehicles
+    and a team on one machine; another program may still take one before they bind)."""
+    for _ in range(50):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.bind((host, 0))
+            base = probe.getsockname()[1]
+        if base + count > 65535:
+            continue
+        claimed = []
+        try:
+            for port in range(base, base + count):
+                claimed.append(socket.socket(socket.AF_INET, socket.SOCK_DGRAM))
+                claimed[-1].bind((host, port))
+            return base
+        except OSError:
+            continue
+        finally:
+            for s in claimed:
+                s.close()
+    raise ConfigError(f"no {count} consecutive free UDP ports on {host}")
 
 
 def run_paced(tick: Callable[[], None], period_s: float, going: Callable[[], bool]) -> None:
