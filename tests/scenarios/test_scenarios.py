@@ -7,6 +7,7 @@ import pytest
 from tetherlift.analysis.contacts import system_clearances
 from tetherlift.analysis.metrics import compute_metrics
 from tetherlift.errors import ConfigError
+from tetherlift.estimation.loss_monitor import LossMonitor
 from tetherlift.scenarios.config import builtin_names, load_scenario, validate_scenario
 from tetherlift.scenarios.generate import random_scenario
 from tetherlift.scenarios.mission import build_loop, fly
@@ -377,6 +378,16 @@ def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault)
         (lost,) = m["uavs_lost"]
         assert lost["uav"] == released["uav"] and lost["cause"] == "cable"
         assert 5.0 <= lost["detected_at_s"] - released["at_s"] <= 5.5
+        # it is sent clear at the clearance's speed, to above the crew, and holds there
+        k, log = released["uav"] - 1, flight.log
+        sent = log.time > lost["detected_at_s"] + 0.1
+        speed = LossMonitor().clear_speed_m_s
+        assert np.linalg.norm(log.ref_vel[sent, k], axis=1).max() == pytest.approx(speed)
+        step_m = np.linalg.norm(np.diff(log.ref_pos[sent, k], axis=0), axis=1)
+        assert step_m.max() <= speed * np.diff(log.time).max() * (1.0 + 1e-9)
+        crew = np.delete(log.uav_pos[-1], k, axis=0)
+        assert log.uav_pos[-1, k, 2] > crew[:, 2].max() + 0.9 * LossMonitor().clear_climb_m
+        assert np.linalg.norm(log.ref_vel[-1, k]) == 0.0
     else:
         assert m["faults"] == [] and m["uavs_lost"] == []
         health = m["state_estimator"]

@@ -28,11 +28,11 @@ rotors stopped reads a huge "tension", which would make every other cable look s
 
 A UAV noticed lost stays lost. The host (:class:`~tetherlift.loop.ClosedLoop`) then flies
 the others on as a team of their own (a planner built for them), and sends the lost UAV
-clear: it climbs to ``clear_climb_m`` above the team's highest UAV (now, and as it will fly
-at the target) and holds there. A UAV that stopped following its commands is doubt about
-the whole team (a UAV whose rotors stopped hangs from the payload on its cable, and the
-others now carry it too): with ``set_down`` and a floor the team knows, the others do not
-fly on to the target but set the payload down below them (see
+clear: it climbs at ``clear_speed_m_s`` to ``clear_climb_m`` above the team's highest UAV
+(now, and as it will fly at the target) and holds there. A UAV that stopped following its
+commands is doubt about the whole team (a UAV whose rotors stopped hangs from the payload on
+its cable, and the others now carry it too): with ``set_down`` and a floor the team knows,
+the others do not fly on to the target but set the payload down below them (see
 :meth:`~tetherlift.loop.ClosedLoop.set_down_target`). It reads no truth: the
 boundary holds (``tests/control/test_boundary.py``).
 
@@ -101,6 +101,7 @@ class LossMonitor:
     follow_window_s: float = 0.5
     follow_ratio: float = 5.0
     clear_climb_m: float = 2.0
+    clear_speed_m_s: float = 1.0
     settle_s: float = 5.0
     set_down: bool = True
 
@@ -110,6 +111,7 @@ class LossMonitor:
             "cable_window_s",
             "follow_window_s",
             "clear_climb_m",
+            "clear_speed_m_s",
             "follow_ratio",
             "settle_s",
         ):

@@ -3,9 +3,13 @@
 A team that calls a UAV lost (:mod:`tetherlift.estimation.loss_monitor`) flies on as a team
 of the others: the host builds a planner for them, and each step the loop gathers their rows
 of the observation and the estimates into buffers of that size, runs the planner on them and
-scatters its reference back (the lost UAVs keep the reference the host gave them).
+scatters its reference back. The lost UAVs are sent clear (:class:`Clearance`): each flies a
+straight line to the point the host gave it at a bounded speed (a reference that jumped there
+would fly it at whatever speed its controller reaches: 6.8 m/s up a 16 m climb on a
+14-UAV team, beyond the 5 m/s a MAVLink flight allows).
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -14,13 +18,29 @@ from tetherlift.contracts import EstimateArrays, ObservationArrays, ReferenceArr
 from tetherlift.jit import kernel
 
 
+class Clearance(NamedTuple):
+    """The UAVs sent clear of the team and where to (every UAV's row, the loop's size)."""
+
+    going: np.ndarray  # (n,) bool, sent clear
+    point_m: np.ndarray  # (n, 3) m, world frame: where each flies to, then holds
+    speed_m_s: float  # how fast each flies there
+    step_s: float  # s, the control step
+
+
+def make_clearance(n: int, speed_m_s: float, step_s: float) -> Clearance:
+    """No UAV sent clear yet, for n UAVs flown at ``step_s`` (s)."""
+    return Clearance(np.zeros(n, dtype=np.bool_), np.zeros((n, 3)), float(speed_m_s), step_s)
+
+
 class Crew(NamedTuple):
-    """The UAVs the planner flies and their rows of the signals (sized by the crew)."""
+    """The UAVs the planner flies and their rows of the signals (sized by the crew), and
+    the ones sent clear."""
 
     active: np.ndarray  # (k,) int64, which of the loop's UAVs (from 0), in order
     obs: ObservationArrays  # their rows of the observation (gathered each step)
     est: EstimateArrays  # their rows of the cables' tension estimates (gathered)
     ref: ReferenceArrays  # the planner's reference for them (scattered back)
+    clearance: Clearance  # the lost UAVs' way clear
 
 
 @kernel
@@ -60,3 +80,25 @@ def scatter_crew(active, crew_ref, ref):
             ref.acc[i, c] = crew_ref.acc[r, c]
             ref.jerk[i, c] = crew_ref.jerk[r, c]
         ref.yaw[i] = crew_ref.yaw[r]
+
+
+@kernel
+def steer_clear(clearance, ref):
+    """Each UAV sent clear one control step along the straight line from its reference to
+    its point, at ``speed_m_s``: the reference's position that much further (never past the
+    point), its velocity along the line (0 once there), its acceleration and jerk 0."""
+    step_m = clearance.speed_m_s * clearance.step_s
+    for i in range(clearance.going.shape[0]):
+        if not clearance.going[i]:
+            continue
+        left_m = 0.0
+        for c in range(3):
+            left_m += (clearance.point_m[i, c] - ref.pos[i, c]) ** 2
+        left_m = math.sqrt(left_m)
+        there = left_m <= step_m
+        for c in range(3):
+            along = 0.0 if there else (clearance.point_m[i, c] - ref.pos[i, c]) / left_m
+            ref.pos[i, c] = clearance.point_m[i, c] if there else ref.pos[i, c] + along * step_m
+            ref.vel[i, c] = along * clearance.speed_m_s
+            ref.acc[i, c] = 0.0
+            ref.jerk[i, c] = 0.0

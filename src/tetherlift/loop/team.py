@@ -43,7 +43,7 @@ from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor, loss_call
 from tetherlift.loop.bound import TeamArguments
 from tetherlift.loop.compiled import is_compiled, loop_runner
-from tetherlift.loop.crew import Crew
+from tetherlift.loop.crew import Crew, make_clearance
 from tetherlift.loop.stack import ANSWERED
 from tetherlift.loop.status import loss_message
 from tetherlift.measures import tension_spread
@@ -211,6 +211,7 @@ class TeamStack:
             make_observation_arrays(n, m),
             make_estimate_arrays(n),
             hold_reference(self.base),
+            make_clearance(n, self.loss_monitor.clear_speed_m_s, self.dt),
         )
         self.notices = [*self.controller.notices, *self.planner.notices]
         if compiled is None:
@@ -271,13 +272,17 @@ class TeamStack:
             self.setting_down = True
         self.loss_monitor.settle(self.monitor.state, self.dt)
         self.air.state.member[:] = ~report.lost
-        obs, ref = self.signals.obs, self.signals.ref
-        # clear of the team: above its highest UAV, now and when it reaches the target
+        obs, ref, clearance = self.signals.obs, self.signals.ref, self.crew.clearance
+        # clear of the team: above its highest UAV, now and when it reaches the target,
+        # flown to at the clearance's speed from where the UAV is (tetherlift.loop.crew)
         heights = obs.uav_pos[active, 2]
         top = max(heights.max(), obs.target[2] + heights.max() - heights.mean())
         for i in np.flatnonzero(report.lost):
-            ref.pos[i] = (*obs.uav_pos[i, :2], top + self.loss_monitor.clear_climb_m)
-            ref.vel[i] = ref.acc[i] = ref.jerk[i] = 0.0
+            if not clearance.going[i]:
+                ref.pos[i] = obs.uav_pos[i]
+                ref.vel[i] = ref.acc[i] = ref.jerk[i] = 0.0
+            clearance.point_m[i] = (*obs.uav_pos[i, :2], top + self.loss_monitor.clear_climb_m)
+            clearance.going[i] = True
         team = self.team.subset(active)
         route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
         context = PlannerContext(team, ref.pos[active].copy(), self.dt, route, active)
@@ -291,7 +296,9 @@ class TeamStack:
         )
         crew_ref = ReferenceArrays(*(np.array(getattr(ref, f)[active]) for f in ref._fields))
         k, m = len(active), self.obstacle_count
-        self.crew = Crew(active, make_observation_arrays(k, m), make_estimate_arrays(k), crew_ref)
+        self.crew = Crew(
+            active, make_observation_arrays(k, m), make_estimate_arrays(k), crew_ref, clearance
+        )
         self.revision += 1
 
     def set_down_target(self, active: np.ndarray) -> np.ndarray:

@@ -30,7 +30,7 @@ from tetherlift.estimation.loss_monitor import watch_losses
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.loop.compiled import resolve
-from tetherlift.loop.crew import gather_crew, scatter_crew
+from tetherlift.loop.crew import gather_crew, scatter_crew, steer_clear
 from tetherlift.loop.stack import Part
 from tetherlift.plan.scripted import scripted_step
 from tetherlift.runlog import write_log_row
@@ -129,6 +129,7 @@ def team_step(step, team, boxes, fly_controller):
         gather_crew(active, obs, cable, crew.obs, crew.est)
         plan_status = plan_step(planner.params, planner.state, planning_crew)
         scatter_crew(active, crew.ref, ref)
+        steer_clear(crew.clearance, ref)  # the lost ones fly clear
     status = 0
     if fly_controller:
         controller = team.controller
