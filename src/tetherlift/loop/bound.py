@@ -33,3 +33,11 @@ class LoopArguments(NamedTuple):
     team: TeamArguments  # the team's side
     f_ext: Any  # (n, 3) N, a constant external force on each UAV
     log: Any  # the LogArrays rows are written into
+
+
+def loop_keywords(args: LoopArguments) -> dict:
+    """``args``'s fields and its team's, by name, as the generated loop's ``run_steps``
+    takes them (one argument each: the loop reading them out of one nested argument runs
+    5 % slower a step, see its docstring)."""
+    fields = args._asdict()
+    return {**fields.pop("team")._asdict(), **fields}

@@ -24,7 +24,7 @@ from tetherlift.estimation.air_separation import AirSeparation
 from tetherlift.estimation.loss_monitor import LossMonitor
 from tetherlift.estimation.state_estimator import StateEstimator
 from tetherlift.jit import compile_notice
-from tetherlift.loop.bound import LoopArguments
+from tetherlift.loop.bound import LoopArguments, loop_keywords
 from tetherlift.loop.compiled import cache_dir
 from tetherlift.loop.stack import PARTS
 from tetherlift.loop.team import ControllerChoice, PlannerChoice, TeamStack
@@ -250,12 +250,12 @@ class ClosedLoop:
 
     def _batch(self, n_steps: int, log: LogArrays, log_every: int) -> int:
         end_step = int(self.sim.live_state.step[0]) + n_steps
-        args = self._arguments(end_step, log)
+        args = loop_keywords(self._arguments(end_step, log))
         try:
             if self.stack.runner in _RUN_BEFORE:
-                return self.stack.runner.run_steps(args, log_every, n_steps)
+                return self.stack.runner.run_steps(**args, log_every=log_every, n_steps=n_steps)
             with compile_notice("the closed loop", cache_dir() / "compile_seconds"):
-                status = self.stack.runner.run_steps(args, log_every, n_steps)
+                status = self.stack.runner.run_steps(**args, log_every=log_every, n_steps=n_steps)
             _RUN_BEFORE.add(self.stack.runner)
             return status
         except NumbaError as err:

@@ -71,14 +71,36 @@ def box_signals(model, st, ws, crew, signals, f_ext):
 
 
 @loop_kernel
-def run_steps(args, log_every, n_steps):
-    """Run ``n_steps`` closed-loop steps on ``args`` (a tetherlift.loop.bound.LoopArguments),
-    a log row every ``log_every``; see tetherlift.loop.compiled."""
-    model, st, log, team = args.model, args.st, args.log, args.team
-    sensor, (ep, es) = args.sensor, args.estimator
-    signals = team.signals
+def run_steps(
+    model,
+    st,
+    ws,
+    sensor,
+    estimator,
+    air,
+    monitor,
+    crew,
+    signals,
+    planner,
+    controller,
+    script,
+    plan_start_step,
+    f_ext,
+    log,
+    log_every,
+    n_steps,
+):
+    """Run ``n_steps`` closed-loop steps, a log row every ``log_every``, on the fields of a
+    tetherlift.loop.bound.LoopArguments and of its TeamArguments, passed by name
+    (tetherlift.loop.bound.loop_keywords); see tetherlift.loop.compiled.
+
+    The arguments' form and order are measured (``tetherlift bench loop --sizes 4``, ideal
+    sensors, the same machine): the LoopArguments as one argument costs 6.7 us a step, these
+    fields in this order 6.4, the same fields with ``signals`` and ``crew`` first 10.4 (numba
+    passes every array's fields as arguments of their own). Measure before changing them."""
+    ep, es = estimator
     obs, cmd = signals.obs, signals.cmd
-    boxes = box_signals(model, st, args.ws, team.crew, signals, args.f_ext)
+    boxes = box_signals(model, st, ws, crew, signals, f_ext)
     sensing, estimating = boxes[0], boxes[1]
     simulating, truth = boxes[7], boxes[8]
     n = st.uav_pos.shape[0]
@@ -87,7 +109,10 @@ def run_steps(args, log_every, n_steps):
         observe(sensor.params, sensor.state, sensing)
         if ep.enabled:  # a call copies its tuples: none for the ideal sensors
             estimate_states(ep, es, estimating)
-        status, plan_status, monitor_status = team_step(step, team, boxes, True)
+        status, plan_status, monitor_status = team_step(
+            step, script, planner, controller, air, monitor, crew, signals, plan_start_step,
+            boxes, True,
+        )  # fmt: skip
         if status != 0:
             return status
         for i in range(n):
@@ -98,7 +123,7 @@ def run_steps(args, log_every, n_steps):
         if status != 0:
             return status
         if st.step[0] % log_every == 0:
-            write_log_row(log, st, signals, step >= team.plan_start_step)
+            write_log_row(log, st, signals, step >= plan_start_step)
         if monitor_status == STATUS_UAV_LOST:
             return STATUS_UAV_LOST
         if plan_status == STATUS_REPLAN:
@@ -107,22 +132,24 @@ def run_steps(args, log_every, n_steps):
 
 
 @box_kernel
-def team_step(step, team, boxes, fly_controller):
-    """The team's side of control step ``step`` (``team`` a tetherlift.loop.bound.
+def team_step(
+    step, script, planner, controller, air, monitor, crew, signals, plan_start_step, boxes,
+    fly_controller,
+):  # fmt: skip
+    """The team's side of control step ``step`` (the fields of a tetherlift.loop.bound.
     TeamArguments, ``boxes`` the boxes' signals): the reference (scripted before
     ``plan_start_step``, then the planner's, on the crew's rows once the team lost UAVs), the
     controller (unless ``fly_controller`` is False: a runner whose vehicles fly their own
     loops fills the estimates itself), the air separation and the loss monitor. Returns the
     controller's status, the planner's and the monitor's."""
-    signals, crew, planner = team.signals, team.crew, team.planner
     obs, cable, ref = signals.obs, signals.cable, signals.ref
     planning_team, planning_crew, controlling = boxes[2], boxes[3], boxes[4]
     separating, watching = boxes[5], boxes[6]
-    mp, ms = team.monitor
+    mp, ms = monitor
     active = crew.active
-    planning = step >= team.plan_start_step
+    planning = step >= plan_start_step
     if not planning:  # the scripted phase: a take-off, or a hold
-        plan_status = scripted_step(team.script.params, team.script.state, planning_team)
+        plan_status = scripted_step(script.params, script.state, planning_team)
     elif active.shape[0] == obs.uav_pos.shape[0]:
         plan_status = plan_step(planner.params, planner.state, planning_team)
     else:  # the team flies on without the UAVs it lost
@@ -132,11 +159,10 @@ def team_step(step, team, boxes, fly_controller):
         steer_clear(crew.clearance, ref)  # the lost ones fly clear
     status = 0
     if fly_controller:
-        controller = team.controller
         status = control_step(controller.params, controller.state, controlling)
         if status != 0:
             return status, plan_status, 0
-    separate_air(team.air.params, team.air.state, separating)
+    separate_air(air.params, air.state, separating)
     monitor_status = 0
     if planning and mp.enabled and step % mp.check_steps == 0:
         monitor_status = watch_losses(mp, ms, watching)
@@ -150,7 +176,10 @@ def run_team(team, step, fly_controller):
     returns the first status that is not 0 of the controller, the monitor and the planner
     (in that order, as run_steps does), or 0."""
     boxes = box_signals(0, 0, 0, team.crew, team.signals, 0)
-    status, plan_status, monitor_status = team_step(step, team, boxes, fly_controller)
+    status, plan_status, monitor_status = team_step(
+        step, team.script, team.planner, team.controller, team.air, team.monitor, team.crew,
+        team.signals, team.plan_start_step, boxes, fly_controller,
+    )  # fmt: skip
     if status != 0:
         return status
     if monitor_status == STATUS_UAV_LOST:
@@ -208,7 +237,26 @@ def run_team_bound(bound, step, fly_controller):
 @njit(cache=True)
 def run_bound(bound, log_every, n_steps):
     """``run_steps`` on arguments bound by tetherlift.binding.bind."""
-    return run_steps(bound.args, log_every, n_steps)
+    a, t = bound.args, bound.args.team
+    return run_steps(
+        model=a.model,
+        st=a.st,
+        ws=a.ws,
+        sensor=a.sensor,
+        estimator=a.estimator,
+        script=t.script,
+        planner=t.planner,
+        controller=t.controller,
+        air=t.air,
+        monitor=t.monitor,
+        crew=t.crew,
+        signals=t.signals,
+        plan_start_step=t.plan_start_step,
+        f_ext=a.f_ext,
+        log=a.log,
+        log_every=log_every,
+        n_steps=n_steps,
+    )
 
 
 @njit(cache=True, parallel=True)
