@@ -9,15 +9,15 @@ from tetherlift.analysis.contacts import (
     contact_episodes,
     contact_events,
     obstacle_in_polygon,
-    segment_point_distance,
     system_clearances,
 )
+from tetherlift.sim.obstacles import segment_point_distance_2d
 
 
 def test_segment_point_distance_against_hand_values():
     a, b = np.array([0.0, 0.0]), np.array([4.0, 0.0])
     for p, d in (([2.0, 3.0], 3.0), ([-3.0, 4.0], 5.0), ([7.0, -4.0], 5.0)):
-        assert segment_point_distance(a, b, np.array(p)) == np.float64(d)
+        assert segment_point_distance_2d(*a, *b, *p) == d
 
 
 def test_a_cylinder_between_the_uavs_and_one_through_a_cable_are_both_seen():

@@ -5,8 +5,8 @@ import itertools
 
 import numpy as np
 
-from tetherlift.analysis.contacts import segment_point_distance
 from tetherlift.plan.routing import route_around, route_with_margin
+from tetherlift.sim.obstacles import segment_point_distance_2d
 
 
 def path_length(start, corners, goal):
@@ -17,7 +17,7 @@ def path_length(start, corners, goal):
 def clearance(start, corners, goal, centers, radii):
     points = np.vstack([start, corners, goal])
     gaps = [
-        segment_point_distance(a, b, c) - r
+        segment_point_distance_2d(*a, *b, *c) - r
         for a, b in itertools.pairwise(points)
         for c, r in zip(centers, radii, strict=True)
     ]

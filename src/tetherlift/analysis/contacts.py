@@ -29,26 +29,10 @@ from scipy.spatial.transform import Rotation
 from tetherlift.analysis.geometry import inside_hulls, near_pairs
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
+from tetherlift.sim.obstacles import cable_gaps, closest_point_2d, payload_gaps
+from tetherlift.sim.params import box_corners
 
 KINDS = ("uav_obstacle", "uav_uav", "cable_obstacle", "payload_obstacle")
-
-
-def closest_on_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """The point (m) of each segment ``a``-``b`` closest to ``p`` in the plane, broadcast
-    over the leading axes (each of shape (..., 2))."""
-    ab = b - a
-    length2 = np.sum(ab * ab, axis=-1)
-    s = np.sum((p - a) * ab, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
-    s = np.clip(np.where(length2 > 0.0, s, 0.0), 0.0, 1.0)
-    return a + s[..., None] * ab
-
-
-def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Distance (m) from points ``p`` to segments ``a``-``b`` in the plane (as above)."""
-    return np.linalg.norm(closest_on_segment(a, b, p) - p, axis=-1)
-
-
-BOX_EDGES = [(a, b) for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
 
 
 def payload_corners(log: RunLog, scenario: Scenario) -> np.ndarray:
@@ -56,33 +40,50 @@ def payload_corners(log: RunLog, scenario: Scenario) -> np.ndarray:
     of bit 2, 1, 0 of c on x, y, z); the payload's point (K, 1, 3) for a point mass."""
     if scenario.payload.model != "rigid":
         return log.payload_pos[:, None, :]
-    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
-    corners = 0.5 * signs * np.asarray(scenario.payload.size)
-    rotation = Rotation.from_quat(log.payload_quat, scalar_first=True).as_matrix()
+    rotation = _payload_rotation(log)
+    corners = box_corners(np.asarray(scenario.payload.size, dtype=float))
     return log.payload_pos[:, None, :] + np.einsum("kab,cb->kca", rotation, corners)
 
 
+def _payload_rotation(log: RunLog) -> np.ndarray:
+    """(K, 3, 3) the payload's body-to-world rotation at each sample."""
+    return Rotation.from_quat(log.payload_quat, scalar_first=True).as_matrix()
+
+
 def payload_clearance(log: RunLog, scenario: Scenario, radius: np.ndarray) -> np.ndarray:
-    """(K, m) m: the payload to each cylinder's surface in xy (see the module docstring)."""
-    centre = log.obstacle_center  # (K, m, 2)
-    corners = payload_corners(log, scenario)[..., :2]
-    if corners.shape[1] == 1:
-        return np.linalg.norm(corners - centre, axis=-1) - radius
-    gap = np.full(centre.shape[:2], np.inf)
-    for a, b in BOX_EDGES:
-        gap = np.minimum(
-            gap, segment_point_distance(corners[:, a, None], corners[:, b, None], centre)
-        )
-    for j in range(centre.shape[1]):
-        inside = inside_hulls(corners, centre[:, j])
-        gap[:, j] = np.where(inside, -gap[:, j], gap[:, j])
-    return gap - radius
+    """(K, m) m: the payload to each cylinder's surface in xy (see the module docstring), by
+    the simulator's own geometry (:func:`tetherlift.sim.obstacles.payload_gaps`)."""
+    rigid = scenario.payload.model == "rigid"
+    corners = box_corners(np.asarray(scenario.payload.size, dtype=float)) if rigid else None
+    gaps = np.empty(log.obstacle_center.shape[:2])
+    payload_gaps(
+        np.ascontiguousarray(log.payload_pos),
+        _payload_rotation(log) if rigid else np.zeros((len(gaps), 3, 3)),
+        corners if rigid else np.zeros((0, 3)),
+        np.ascontiguousarray(log.obstacle_center),
+        gaps,
+    )
+    return gaps - radius
+
+
+def cable_clearance(log: RunLog, radius: np.ndarray) -> np.ndarray:
+    """(K, n, m) m: each cable's segment to each cylinder's surface in xy (a cut cable's
+    inf: it hits nothing), by the simulator's own geometry
+    (:func:`tetherlift.sim.obstacles.cable_gaps`)."""
+    k, n, _ = log.uav_pos.shape
+    gaps = np.empty((k, n, len(radius)))
+    cable_gaps(
+        np.ascontiguousarray(log.uav_pos),
+        np.ascontiguousarray(log.cable_anchor),
+        np.ascontiguousarray(log.obstacle_center),
+        gaps,
+    )
+    return np.where(log.cable_cut[:, :, None], np.inf, gaps - radius)
 
 
 def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
     """Every clearance of the module docstring, keyed by kind, and ``uav_uav_pairs``."""
     uav = log.uav_pos[:, :, None, :2]  # (K, n, 1, 2)
-    anchor = log.cable_anchor[:, :, None, :2]  # (K, n, 1, 2)
     centre = log.obstacle_center[:, None, :, :]  # (K, 1, m, 2)
     radius = np.array([o.radius for o in scenario.obstacles], dtype=float)
     body = scenario.airframe_array("body_radius")  # (n,) m
@@ -91,9 +92,7 @@ def system_clearances(log: RunLog, scenario: Scenario) -> dict[str, np.ndarray]:
         "uav_uav_pairs": pairs,
         "uav_obstacle": np.linalg.norm(uav - centre, axis=-1) - radius - body[:, None],
         "uav_uav": separation - body[pairs[:, 0]] - body[pairs[:, 1]],
-        "cable_obstacle": np.where(
-            log.cable_cut[:, :, None], np.inf, segment_point_distance(uav, anchor, centre) - radius
-        ),  # a cut cable hits nothing
+        "cable_obstacle": cable_clearance(log, radius),
         "payload_obstacle": payload_clearance(log, scenario, radius),
     }
 
@@ -158,7 +157,7 @@ def contact_events(log: RunLog, scenario: Scenario) -> list[ContactEvent]:
             elif kind == "cable_obstacle":
                 i, j = index[1], index[2]
                 anchor = log.cable_anchor[k, i, :2]
-                xy = closest_on_segment(uav[k, i], anchor, log.obstacle_center[k, j])
+                xy = np.array(closest_point_2d(*uav[k, i], *anchor, *log.obstacle_center[k, j]))
             elif kind == "payload_obstacle":
                 xy = payload[k]
             else:

@@ -95,6 +95,8 @@ def refresh_reports(model, st):
         st.uav_pos,
         model.body_radius,
         st.payload_pos,
+        st.payload_rotation,
+        model.payload_corners,
         st.cable_anchor,
         st.obstacle_center,
         model.obstacle_radius,

@@ -124,9 +124,8 @@ class RigidPayload:
 
     @property
     def corners(self) -> np.ndarray:
-        """(8, 3) m, the box's corners in the body frame."""
-        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
-        return 0.5 * signs * self.size
+        """(8, 3) m, the box's corners in the body frame (:func:`box_corners`)."""
+        return box_corners(self.size)
 
     def with_mass(self, mass: float) -> RigidPayload:
         """The same body with another mass (its inertia scaled with it)."""
@@ -360,3 +359,10 @@ class Wind:
         if self.uav_drag_n_s_m is None:
             return DRAG_PER_KG * np.asarray(mass, dtype=float)
         return np.full(len(mass), float(self.uav_drag_n_s_m))
+
+
+def box_corners(size: np.ndarray) -> np.ndarray:
+    """(8, 3) m: the corners of a box of ``size`` (3,) m centred on its body frame's origin,
+    corner c with the signs of bits 2, 1, 0 of c on x, y, z."""
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    return 0.5 * signs * np.asarray(size, dtype=float)
