@@ -101,7 +101,9 @@ class LossMonitor:
     follow_window_s: float = 0.5
     follow_ratio: float = 5.0
     clear_climb_m: float = 2.0
-    clear_speed_m_s: float = 1.0
+    # m/s: fast out of the crew's way (its planner does not see the lost UAV), below the
+    # 5 m/s a MAVLink flight allows (tetherlift.mavlink.bridge.Safety) with the overshoot
+    clear_speed_m_s: float = 4.0
     settle_s: float = 5.0
     set_down: bool = True
 

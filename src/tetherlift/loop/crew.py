@@ -6,7 +6,8 @@ of the observation and the estimates into buffers of that size, runs the planner
 scatters its reference back. The lost UAVs are sent clear (:class:`Clearance`): each flies a
 straight line to the point the host gave it at a bounded speed (a reference that jumped there
 would fly it at whatever speed its controller reaches: 6.8 m/s up a 16 m climb on a
-14-UAV team, beyond the 5 m/s a MAVLink flight allows).
+14-UAV team, beyond the 5 m/s a MAVLink flight allows). The crew's planner does not see it:
+it must leave the crew's way fast (at 1 m/s a UAV of the crew flew into it on that climb).
 """
 
 import math
