@@ -36,7 +36,7 @@ def closest_point_2d(ax, ay, bx, by, px, py):
 def segment_point_distance_2d(ax, ay, bx, by, px, py):
     """Distance (m) from point p to the segment a-b in the plane."""
     x, y = closest_point_2d(ax, ay, bx, by, px, py)
-    return math.hypot(x - px, y - py)
+    return math.sqrt((x - px) ** 2 + (y - py) ** 2)  # hypot costs more: a hot path
 
 
 @inline_kernel
@@ -119,7 +119,7 @@ def obstacle_report(
         reach_m = max(reach_m, math.sqrt(corner[0] ** 2 + corner[1] ** 2 + corner[2] ** 2))
     for k in range(m):
         cx, cy, rk = centers[k, 0], centers[k, 1], radius[k]
-        gap = math.hypot(payload_pos[0] - cx, payload_pos[1] - cy)
+        gap = math.sqrt((payload_pos[0] - cx) ** 2 + (payload_pos[1] - cy) ** 2)
         if reach_m > 0.0 and gap < rk + reach_m:  # near enough for a rigid box's outline
             gap = box_gap_xy(payload_pos, payload_rotation, payload_corners, cx, cy)
         payload_hits[k] = gap < rk
@@ -150,7 +150,8 @@ def payload_gaps(payload_pos, payload_rotation, payload_corners, centers, gaps) 
                     payload_pos[t], payload_rotation[t], payload_corners, cx, cy
                 )
             else:
-                gaps[t, k] = math.hypot(payload_pos[t, 0] - cx, payload_pos[t, 1] - cy)
+                dx, dy = payload_pos[t, 0] - cx, payload_pos[t, 1] - cy
+                gaps[t, k] = math.sqrt(dx * dx + dy * dy)
 
 
 @kernel
