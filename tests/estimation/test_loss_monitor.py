@@ -7,6 +7,7 @@ import pytest
 
 from tests.conftest import ring
 from tetherlift.contracts import MonitorSignals, make_estimate_arrays, make_observation_arrays
+from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.reference import hold_reference
 from tetherlift.estimation.loss_monitor import LossCause, LossMonitor, watch_losses
 from tetherlift.vehicles import UavTeam
@@ -77,7 +78,9 @@ def test_a_slack_spell_shorter_than_the_window_a_cable_never_loaded_and_no_load_
 
 def test_a_uav_at_full_thrust_falling_behind_is_lost_and_a_slow_one_is_not():
     team, start, obs, est, ref = _team_hovering()
-    monitor = LossMonitor(settle_s=1.0)
+    # the rule alone: these signals hold no velocities, so the thrust-loss CUSUM (which reads
+    # them) is put out of reach
+    monitor = LossMonitor(settle_s=1.0, thrust_trip=1e9)
     limit = monitor.follow_error_for(start)
 
     def rotors_stop(t):
@@ -105,3 +108,75 @@ def test_a_uav_at_full_thrust_falling_behind_is_lost_and_a_slow_one_is_not():
         obs.uav_pos[:, 0] = start[:, 0] + (3.0 * limit if t >= 2.0 else 0.0)
 
     assert _watch(monitor, team, start, obs, est, ref, 6.0, all_behind)[2] is None
+
+
+def _fly_with_observer(monitor, thrust_share, cable_force, seconds):
+    """Five UAVs held level by their commands (thrust ``m g + 8`` N against a cable pulling
+    8 N down), flown by ``m v' = s u e3 + m g - T`` with ``thrust_share(t)`` (n,) the share
+    ``s`` of the command the rotors give and ``cable_force(t)`` (n,) N the cables' true pull
+    (down); each UAV's tension estimate from the tension observer on its commands. Returns
+    the monitor's state and when it first called a loss (None)."""
+    team, start, obs, est, ref = _team_hovering()
+    mass, weight = team.mass, team.weight
+    command = weight + 8.0
+    obs.thrust_cmd[:] = command
+    l1, l2 = np.full(3, 20.0), np.full(3, 100.0)
+    xi1, xi2, rate = np.zeros((N, 3)), np.zeros((N, 3)), np.zeros((N, 3))
+    start_observer(l1, l2, mass, obs.uav_vel, xi1, xi2)
+    known = np.zeros((N, 3))
+    known[:, 2] = command - weight
+    est.tension[:] = (0.0, 0.0, 8.0)
+    xi1[:, 2] += 8.0  # the estimate starts converged
+    mp, ms = monitor.build(team, start, DT)
+    called = None
+    for k in range(round(seconds / DT)):
+        t = k * DT
+        obs.time[0] = t
+        estimate_tension(l1, l2, mass, obs.uav_vel, xi1, xi2, est.tension, rate)
+        looks = k % mp.check_steps == 0
+        if looks and watch_losses(mp, ms, MonitorSignals(obs, est, ref)) and called is None:
+            called = t
+        propagate_observer(l1, l2, DT, known, est.tension, rate, xi1, xi2)
+        accel = (thrust_share(t) * command - weight - cable_force(t)) / mass
+        obs.uav_vel[:, 2] += accel * DT
+        obs.uav_pos[:, 2] += obs.uav_vel[:, 2] * DT
+    return ms, called
+
+
+def test_a_uav_whose_rotors_stop_is_called_within_a_tenth_of_a_second_and_only_it():
+    monitor = LossMonitor(settle_s=1.0)
+    healthy, taut = np.ones(N), np.full(N, 8.0)
+
+    def rotors_stop(t):
+        share = healthy.copy()
+        share[2] = 0.0 if t >= 2.0 else 1.0
+        return share
+
+    ms, called = _fly_with_observer(monitor, rotors_stop, lambda t: taut, 4.0)
+    assert called is not None and 2.0 < called <= 2.0 + 0.1
+    assert ms.report.lost.tolist() == [False, False, True, False, False]
+    assert ms.report.cause[2] == LossCause.THRUST_LOST
+    # rotors left with a tenth of their thrust are caught too; with 70 % the deficit stays
+    # within the allowance until the tension estimate holds it (the not-following rule's)
+    for share_left, lost in ((0.1, True), (0.7, False)):
+        ms, called = _fly_with_observer(
+            monitor,
+            lambda t, s=share_left: np.where(np.arange(N) == 2, s if t >= 2.0 else 1.0, 1.0),
+            lambda t: taut,
+            4.0,
+        )
+        assert (called is not None) == lost and ms.report.lost.sum() == int(lost)
+
+
+def test_a_cable_caught_taut_is_no_thrust_loss():
+    # UAV 3's cable suddenly takes 45 % of its thrust more (a slack cable caught taut): its
+    # tension estimate takes it up within a tenth of a second, and nobody is called lost
+    thrust = 2.0 * 9.81 + 8.0
+
+    def caught(t):
+        pull = np.full(N, 8.0)
+        pull[3] += 0.45 * thrust if t >= 2.0 else 0.0
+        return pull
+
+    ms, called = _fly_with_observer(LossMonitor(settle_s=1.0), lambda t: np.ones(N), caught, 4.0)
+    assert called is None and ms.deficit_sum.max() < LossMonitor().thrust_trip

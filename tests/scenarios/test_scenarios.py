@@ -467,7 +467,9 @@ def test_a_team_that_loses_a_uavs_rotors_sets_the_payload_down_on_its_floor():
     m = compute_metrics(flight.log, scenario, flight.wall_time_s, flight.waypoints)
     ((fault,), (lost,)) = m["faults"], m["uavs_lost"]
     assert fault["mode"] == "rotors" and lost["uav"] == fault["uav"]
-    assert lost["cause"] == "not_following" and 0.0 < lost["detected_at_s"] - fault["at_s"] <= 2.0
+    # called by the thrust-loss CUSUM within a tenth of a second (from the team's own
+    # acceleration, commands and tension estimates), not by the not-following rule's 0.5 s
+    assert lost["cause"] == "thrust_lost" and 0.0 < lost["detected_at_s"] - fault["at_s"] <= 0.1
     assert m["outcome"] == "landed_safely" and not m["reached_target"]
     log = flight.log
     crew = np.delete(np.arange(len(scenario.uavs)), lost["uav"] - 1)

@@ -11,8 +11,8 @@ Every metric is computed at the logged samples (every ``Scenario.log_steps`` ste
   target).
 * ``outcome``: ``reached`` (the target reached with no contact of any kind, the payload
   carried), ``landed_safely`` (not reached, but after the team called a UAV
-  ``not_following`` the payload rests on the floor at the end and nothing still in the team
-  touched anything: :func:`set_down_safely`) or ``failed``.
+  ``not_following`` or ``thrust_lost`` the payload rests on the floor at the end and nothing
+  still in the team touched anything: :func:`set_down_safely`) or ``failed``.
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -83,7 +83,7 @@ from tetherlift.analysis.contacts import (
 from tetherlift.analysis.endurance import endurance_metrics
 from tetherlift.analysis.geometry import inside_hulls
 from tetherlift.control.gains import ConditionMargins
-from tetherlift.estimation.loss_monitor import LossCause, loss_call
+from tetherlift.estimation.loss_monitor import STOPPED_FLYING, LossCause, loss_call
 from tetherlift.measures import crew_mean, tension_j1, tension_spread
 from tetherlift.runlog import RunLog
 from tetherlift.scenarios.config import Scenario
@@ -106,8 +106,7 @@ def payload_mass_at(scenario: Scenario, t: np.ndarray) -> np.ndarray:
 
 def uavs_lost(log: RunLog) -> list[dict]:
     """The UAVs the team called lost: their number (from 1), when (s) and why
-    (``cable``: its cable stopped carrying; ``not_following``: it stopped following its
-    commands)."""
+    (:func:`~tetherlift.estimation.loss_monitor.loss_call`)."""
     out = []
     for i in np.flatnonzero(log.lost[-1]) if len(log.time) else []:
         row = int(np.argmax(log.lost[:, i]))
@@ -146,10 +145,11 @@ def crew_contacts(clearances: dict[str, np.ndarray], lost: np.ndarray) -> int:
 
 
 def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict]) -> bool:
-    """Whether the team set the payload down safely after a UAV stopped following: it called
-    one ``not_following``, the payload rests on the floor at the end
-    (:func:`rests_on_floor`), and nothing still in the team touched anything."""
-    if scenario.ground is None or not any(u["cause"] == "not_following" for u in lost):
+    """Whether the team set the payload down safely after a UAV stopped flying: it called
+    one ``not_following`` or ``thrust_lost`` (STOPPED_FLYING), the payload rests on the floor
+    at the end (:func:`rests_on_floor`), and nothing still in the team touched anything."""
+    stopped = {cause.name.lower() for cause in STOPPED_FLYING}
+    if scenario.ground is None or not any(u["cause"] in stopped for u in lost):
         return False
     crew_untouched = crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
     return rests_on_floor(log, scenario) and crew_untouched

@@ -1,7 +1,7 @@
 """Noticing a lost vehicle from what the team has: its estimated tensions and its tracking.
 
-Two ways a UAV is lost to the transport, each noticed by :func:`watch_losses` (one compiled
-call per control step while the planner is in charge) from the team's own signals:
+Three ways a UAV is lost to the transport, each noticed by :func:`watch_losses` (one
+compiled call per look while the planner is in charge) from the team's own signals:
 
 * ``CABLE``: its cable stops carrying while the others carry (released, or snapped): its
   estimated tension drops from half the team's median or more to below ``slack_share`` of
@@ -13,10 +13,26 @@ call per control step while the planner is in charge) from the team's own signal
   asks for all the thrust it has and still its estimated position stays off its reference by
   more than ``follow_error_m`` and more than ``follow_ratio`` times the team's median error,
   for ``follow_window_s`` (a UAV squeezing past a cylinder may lag its reference; it does
-  not do so at full thrust).
+  not do so at full thrust);
+* ``THRUST_LOST``: its rotors no longer give the thrust it commands (stopped, or failing):
+  the force its own measured acceleration shows, ``m dv/dt``, against the force its command
+  and its tension estimate predict (the tension observer's model, ``m v' = u R e3 + m g - T^``,
+  :mod:`tetherlift.control.observer`), along its body z axis, as a share of the command. The
+  estimate is the one of ``thrust_baseline_s`` before: the observer takes a lost thrust up
+  as "tension" within some 30 ms, and would explain it away.
+  That share, ``deficit`` (at most 1: all of the thrust missing), enters a one-sided CUSUM
+  per UAV, ``S = max(0, S + deficit - thrust_deficit)``, which calls the UAV lost when it
+  reaches ``thrust_trip``: a UAV whose rotors stopped is called ``thrust_trip / (1 -
+  thrust_deficit)`` looks after it (30 ms with the defaults), before it has fallen 5 mm, and
+  only it. It sees a loss of most of the thrust at once (more than ``thrust_deficit +
+  thrust_trip / L``, L the looks in ``thrust_baseline_s``: 0.8 of it with the defaults); a
+  smaller or a slow one is left to the rule above. A cable caught taut pulls the UAV down
+  too, but by its share of the load, which the controller answers with more thrust within
+  milliseconds, and ``thrust_baseline_s`` later the estimate holds it.
 
-Nothing is called lost in the first ``settle_s`` of the planner's flight nor in the
-``settle_s`` after the team re-formed (the counters run meanwhile: a cable released then is
+No cable and no UAV not following is called lost in the first ``settle_s`` of the
+planner's flight nor in the ``settle_s`` after the team re-formed (a lost thrust is: it
+bears no transient's mark) (the counters run meanwhile: a cable released then is
 called when the quiet ends, if it is slack still). A cable that has not carried since the
 start is no drop: a formation of more than three UAVs starts with slack cables, statically
 indeterminate until the tension sharing has spread the load. A released
@@ -26,15 +42,19 @@ stopped following, ``follow_window_s`` (0.5 s) after it is that far off.
 It looks every CHECK_S, against the team's medians (the median, not the mean: a UAV whose
 rotors stopped reads a huge "tension", which would make every other cable look slack).
 
+The velocities are the team's own (the state estimator's with the lab sensors, the
+telemetry's over MAVLink), differenced over the look; a look with no newer measurement
+(``obs.time`` unchanged) is skipped.
+
 A UAV noticed lost stays lost. The host (:class:`~tetherlift.loop.ClosedLoop`) then flies
 the others on as a team of their own (a planner built for them), and sends the lost UAV
 clear: it climbs at ``clear_speed_m_s`` to ``clear_climb_m`` above the team's highest UAV
 (now, and as it will fly at the target) and holds there. A UAV that stopped following its
-commands is doubt about the whole team (a UAV whose rotors stopped hangs from the payload on
-its cable, and the others now carry it too): with ``set_down`` and a floor the team knows,
-the others do not fly on to the target but set the payload down below them (see
-:meth:`~tetherlift.loop.ClosedLoop.set_down_target`). It reads no truth: the
-boundary holds (``tests/control/test_boundary.py``).
+commands, or lost its thrust (:data:`STOPPED_FLYING`), is doubt about the whole team (a
+UAV whose rotors stopped hangs from the payload on its cable, and the others now carry it
+too): with ``set_down`` and a floor the team knows, the others do not fly on to the target
+but set the payload down below them (see :meth:`~tetherlift.loop.ClosedLoop.set_down_target`).
+It reads no truth: the boundary holds (``tests/control/test_boundary.py``).
 
 """
 
@@ -50,7 +70,7 @@ from scipy.spatial import cKDTree
 
 from tetherlift.contracts import STATUS_UAV_LOST, BoxArrays, LossReport, make_loss_report
 from tetherlift.errors import ConfigError
-from tetherlift.jit import kernel
+from tetherlift.jit import inline_kernel, kernel
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 CHECK_S = 0.01  # s between two looks of the monitor (a median of the team each look)
@@ -65,12 +85,18 @@ class LossCause(IntEnum):
     NONE = 0
     CABLE = 1  # its cable stopped carrying while the others carried
     NOT_FOLLOWING = 2  # it stopped following its commands
+    THRUST_LOST = 3  # its rotors stopped giving the thrust it commands
+
+
+# the causes that leave a UAV hanging on its cable, no longer flying: the team sets down
+STOPPED_FLYING = (LossCause.NOT_FOLLOWING, LossCause.THRUST_LOST)
 
 
 def loss_call(uav: int, cause: int, at_s: float) -> dict:
     """One loss call as ``metrics.json`` lists it (``uavs_lost``): the UAV's number (from 1;
     ``uav`` counts from 0), when it was called (s) and why (``cable``: its cable stopped
-    carrying; ``not_following``: it stopped following its commands)."""
+    carrying; ``not_following``: it stopped following its commands; ``thrust_lost``: its
+    rotors stopped giving the thrust it commands)."""
     return {
         "uav": int(uav) + 1,
         "detected_at_s": float(at_s),
@@ -82,6 +108,7 @@ def loss_call(uav: int, cause: int, at_s: float) -> dict:
 CAUSE_NONE = int(LossCause.NONE)
 CAUSE_CABLE = int(LossCause.CABLE)
 CAUSE_NOT_FOLLOWING = int(LossCause.NOT_FOLLOWING)
+CAUSE_THRUST_LOST = int(LossCause.THRUST_LOST)
 
 
 @dataclass(frozen=True)
@@ -90,6 +117,9 @@ class LossMonitor:
 
     ``follow_error_m`` ``None``: a third of the smallest start spacing of two UAVs, at most
     1 m (a team of any scale: a UAV that far off its reference is in its neighbour's place).
+    ``thrust_deficit`` (a share of the commanded thrust) and ``thrust_trip`` (that share
+    times looks): the thrust-loss CUSUM's allowance and its threshold; ``thrust_baseline_s``
+    how old the tension estimate it predicts the force with is.
     """
 
     enabled: bool = True
@@ -100,6 +130,9 @@ class LossMonitor:
     follow_error_m: float | None = None
     follow_window_s: float = 0.5
     follow_ratio: float = 5.0
+    thrust_deficit: float = 0.5
+    thrust_trip: float = 1.5
+    thrust_baseline_s: float = 0.05
     clear_climb_m: float = 2.0
     # m/s: fast out of the crew's way (its planner does not see the lost UAV), below the
     # 5 m/s a MAVLink flight allows (tetherlift.mavlink.bridge.Safety) with the overshoot
@@ -116,10 +149,12 @@ class LossMonitor:
             "clear_speed_m_s",
             "follow_ratio",
             "settle_s",
+            "thrust_trip",
+            "thrust_baseline_s",
         ):
             if not float(getattr(self, name)) > 0.0:
                 raise ConfigError(f"loss_monitor.{name}: must be > 0, got {getattr(self, name)}")
-        for name in ("slack_share", "carry_floor"):
+        for name in ("slack_share", "carry_floor", "thrust_deficit"):
             if not 0.0 < float(getattr(self, name)) < 1.0:
                 raise ConfigError(
                     f"loss_monitor.{name}: must be in (0, 1), got {getattr(self, name)}"
@@ -142,6 +177,7 @@ class LossMonitor:
         """Call no loss for ``settle_s`` (after the team re-formed: the others' transient is
         no loss); a drop during it is called when it ends, if its cable is still slack."""
         ms.off_checks[:] = 0
+        ms.deficit_sum[:] = 0.0
         ms.quiet_until[0] = ms.steps[0] + round(self.settle_s / dt)
 
     def build(self, team: UavTeam, start: np.ndarray, dt: float):
@@ -158,6 +194,11 @@ class LossMonitor:
             follow_error_m=self.follow_error_for(start),
             follow_ratio=float(self.follow_ratio),
             thrust_limit=SATURATED_SHARE * team.thrust_max,
+            mass=team.mass.astype(float),
+            thrust_min=team.thrust_min.astype(float),
+            thrust_max=team.thrust_max.astype(float),
+            thrust_deficit=float(self.thrust_deficit),
+            thrust_trip=float(self.thrust_trip),
         )
         n = team.n
         state = MonitorState(
@@ -169,6 +210,12 @@ class LossMonitor:
             gamma=np.zeros(n),
             error=np.zeros(n),
             scratch=np.zeros(n),
+            scratch3=np.zeros(3),
+            last_time=np.full(n, np.nan),
+            last_vel=np.zeros((n, 3)),
+            last_force=np.zeros((n, 3)),
+            deficit_sum=np.zeros(n),
+            tension_history=np.zeros((max(1, round(self.thrust_baseline_s / CHECK_S)), n, 3)),
             report=make_loss_report(n),
         )
         return BoxArrays(params, state)
@@ -187,6 +234,11 @@ class MonitorParams(NamedTuple):
     follow_error_m: float  # m, an error below this is never a loss
     follow_ratio: float  # nor one below this many times the team's median error
     thrust_limit: np.ndarray  # (n,) N, a command at or above this asks for all the thrust
+    mass: np.ndarray  # (n,) kg, each airframe's
+    thrust_min: np.ndarray  # (n,) N, its thrust range (a command is clipped to it)
+    thrust_max: np.ndarray  # (n,) N
+    thrust_deficit: float  # the CUSUM's allowance, a share of the commanded thrust
+    thrust_trip: float  # its threshold (share times looks)
 
 
 class MonitorState(NamedTuple):
@@ -200,6 +252,12 @@ class MonitorState(NamedTuple):
     gamma: np.ndarray  # (n,) N, the estimated tensions at the last look
     error: np.ndarray  # (n,) m, the tracking errors
     scratch: np.ndarray  # (n,)
+    scratch3: np.ndarray  # (3,)
+    last_time: np.ndarray  # (n,) s, the measurement time at UAV i's last look (NaN: none)
+    last_vel: np.ndarray  # (n, 3) m/s, its velocity then
+    last_force: np.ndarray  # (n, 3) N, the force its command and tension estimate predicted
+    deficit_sum: np.ndarray  # (n,) the thrust-loss CUSUM
+    tension_history: np.ndarray  # (L, n, 3) N, the tension estimates of the last L looks
     report: LossReport
 
 
@@ -227,6 +285,55 @@ def _median(values, count):
         else:
             break
     return values[k]
+
+
+@inline_kernel
+def _predicted_force(mp, obs, tension_before, i, out):
+    """N, world frame: the force on UAV ``i`` its last command (clipped to its thrust range,
+    along its body z axis from its measured attitude) and the tension estimate
+    ``tension_before`` (3,) N predict, with its weight: ``u R e3 + m g - T^`` (g along -z),
+    into ``out`` (3,). Returns the thrust and the body z axis."""
+    u = min(mp.thrust_max[i], max(mp.thrust_min[i], obs.thrust_cmd[i]))
+    tension = tension_before
+    roll, pitch, yaw = obs.euler[i, 0], obs.euler[i, 1], obs.euler[i, 2]
+    cr, sr, cp = math.cos(roll), math.sin(roll), math.cos(pitch)
+    sp, cy, sy = math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    out[0] = u * (cy * sp * cr + sy * sr) - tension[0]
+    out[1] = u * (sy * sp * cr - cy * sr) - tension[1]
+    out[2] = u * cp * cr - mp.mass[i] * GRAVITY_M_S2 - tension[2]
+    return u, (cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr)
+
+
+@inline_kernel
+def _thrust_lost(mp, ms, obs, est, i) -> bool:
+    """One look of UAV ``i``'s thrust-loss CUSUM (see the module docstring); whether it has
+    reached its threshold."""
+    now = obs.time[0]
+    force, history = ms.scratch3, ms.tension_history
+    slot = ms.steps[0] // mp.check_steps % history.shape[0]  # the oldest, rewritten below
+    before = ms.last_time[i]
+    if math.isnan(before):  # the first look: the history is this estimate
+        for k in range(history.shape[0]):
+            for c in range(3):
+                history[k, i, c] = est.tension[i, c]
+    u, axis = _predicted_force(mp, obs, history[slot, i], i, force)
+    for c in range(3):
+        history[slot, i, c] = est.tension[i, c]
+    if now > before:  # NaN before the first look: no difference yet
+        dt = now - before
+        m = mp.mass[i]
+        along = 0.0  # the measured minus the predicted force, along the body z axis
+        for c in range(3):
+            measured = m * (obs.uav_vel[i, c] - ms.last_vel[i, c]) / dt
+            along += (measured - 0.5 * (force[c] + ms.last_force[i, c])) * axis[c]
+        deficit = min(1.0, -along / max(u, 0.25 * m * GRAVITY_M_S2))
+        ms.deficit_sum[i] = max(0.0, ms.deficit_sum[i] + deficit - mp.thrust_deficit)
+    if now != before:  # a newer measurement (or the first)
+        ms.last_time[i] = now
+        for c in range(3):
+            ms.last_vel[i, c] = obs.uav_vel[i, c]
+            ms.last_force[i, c] = force[c]
+    return ms.deficit_sum[i] >= mp.thrust_trip
 
 
 @kernel
@@ -285,9 +392,11 @@ def watch_losses(mp, ms, signals) -> int:
         else:
             ms.off_checks[i] = 0
         cause = CAUSE_NONE
-        if quiet:
+        if _thrust_lost(mp, ms, obs, est, i):  # called in the quiet too: no transient's mark
+            cause = CAUSE_THRUST_LOST
+        elif quiet:
             continue
-        if ms.off_checks[i] >= mp.follow_checks:
+        elif ms.off_checks[i] >= mp.follow_checks:
             cause = CAUSE_NOT_FOLLOWING
         elif ms.slack_checks[i] >= mp.cable_checks:
             cause = CAUSE_CABLE

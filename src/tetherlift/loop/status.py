@@ -18,6 +18,7 @@ __all__ = ["ANSWERED", "loss_message", "status_message"]
 LOSS_CAUSES = {
     LossCause.CABLE: "cable released",
     LossCause.NOT_FOLLOWING: "not following its commands",
+    LossCause.THRUST_LOST: "its thrust lost (its rotors no longer give what it commands)",
 }
 
 WHAT = {

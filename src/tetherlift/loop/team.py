@@ -40,7 +40,7 @@ from tetherlift.control.reference import hold_reference
 from tetherlift.control.stack import FlightStack
 from tetherlift.errors import ConfigError
 from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
-from tetherlift.estimation.loss_monitor import LossCause, LossMonitor, loss_call
+from tetherlift.estimation.loss_monitor import STOPPED_FLYING, LossMonitor, loss_call
 from tetherlift.loop.bound import TeamArguments
 from tetherlift.loop.compiled import is_compiled, loop_runner
 from tetherlift.loop.crew import Crew, make_clearance
@@ -266,7 +266,7 @@ class TeamStack:
         if (
             self.floor_height_m is not None
             and self.loss_monitor.set_down
-            and np.any(report.cause[newly] == LossCause.NOT_FOLLOWING)
+            and np.isin(report.cause[newly], STOPPED_FLYING).any()
         ):
             self.signals.obs.target[:] = self.set_down_target(active)
             self.setting_down = True
