@@ -113,9 +113,10 @@ def test_a_uav_at_full_thrust_falling_behind_is_lost_and_a_slow_one_is_not():
 def _fly_with_observer(monitor, thrust_share, cable_force, seconds):
     """Five UAVs held level by their commands (thrust ``m g + 8`` N against a cable pulling
     8 N down), flown by ``m v' = s u e3 + m g - T`` with ``thrust_share(t)`` (n,) the share
-    ``s`` of the command the rotors give and ``cable_force(t)`` (n,) N the cables' true pull
-    (down); each UAV's tension estimate from the tension observer on its commands. Returns
-    the monitor's state and when it first called a loss (None)."""
+    ``s`` of the command the rotors give and ``cable_force(t)`` the cables' true tensions
+    ``T`` (n, 3) N, or (n,) N pulling straight down; each UAV's tension estimate from the
+    tension observer on its commands. Returns the monitor's state and when it first called a
+    loss (None)."""
     team, start, obs, est, ref = _team_hovering()
     mass, weight = team.mass, team.weight
     command = weight + 8.0
@@ -137,9 +138,13 @@ def _fly_with_observer(monitor, thrust_share, cable_force, seconds):
         if looks and watch_losses(mp, ms, MonitorSignals(obs, est, ref)) and called is None:
             called = t
         propagate_observer(l1, l2, DT, known, est.tension, rate, xi1, xi2)
-        accel = (thrust_share(t) * command - weight - cable_force(t)) / mass
-        obs.uav_vel[:, 2] += accel * DT
-        obs.uav_pos[:, 2] += obs.uav_vel[:, 2] * DT
+        tension = np.asarray(cable_force(t), dtype=float)
+        if tension.ndim == 1:
+            tension = np.column_stack([np.zeros(N), np.zeros(N), tension])
+        force = -tension
+        force[:, 2] += thrust_share(t) * command - weight
+        obs.uav_vel[:] += force / mass[:, None] * DT
+        obs.uav_pos[:] += obs.uav_vel * DT
     return ms, called
 
 
@@ -180,3 +185,15 @@ def test_a_cable_caught_taut_is_no_thrust_loss():
 
     ms, called = _fly_with_observer(LossMonitor(settle_s=1.0), lambda t: np.ones(N), caught, 4.0)
     assert called is None and ms.deficit_sum.max() < LossMonitor().thrust_trip
+    # a cable caught at 45 degrees with as much as the whole thrust pulls from aside as much
+    # as from below: no call; the same pull from straight below is one (the UAV falls at g)
+    for angle, lost in ((np.pi / 4, False), (0.0, True)):
+
+        def aside(t, angle=angle):
+            pull = np.tile([0.0, 0.0, 8.0], (N, 1))
+            if t >= 2.0:
+                pull[3] += thrust * np.array([np.sin(angle), 0.0, np.cos(angle)])
+            return pull
+
+        ms, called = _fly_with_observer(LossMonitor(settle_s=1.0), lambda t: np.ones(N), aside, 4.0)
+        assert (called is not None) == lost and ms.report.lost[3] == lost

@@ -11,8 +11,11 @@ Every metric is computed at the logged samples (every ``Scenario.log_steps`` ste
   target).
 * ``outcome``: ``reached`` (the target reached with no contact of any kind, the payload
   carried), ``landed_safely`` (not reached, but after the team called a UAV
-  ``not_following`` or ``thrust_lost`` the payload rests on the floor at the end and nothing
-  still in the team touched anything: :func:`set_down_safely`) or ``failed``.
+  ``not_following`` or ``thrust_lost`` the payload met the floor at most
+  TOUCHDOWN_SPEED_MAX_M_S fast and rests on it at the end, and nothing touched the crew, a
+  lost UAV falling onto it included: :func:`set_down_safely`) or ``failed``;
+  ``touchdown_at_s`` and ``touchdown_speed_m_s`` say when and how fast the payload met the
+  floor after such a call (:func:`touchdown`).
 * ``min_uav_separation_m``: the smallest centre-to-centre distance of two UAVs.
 * ``min_obstacle_clearance_m``: the smallest gap from a UAV's body (its ``body_radius``) to a
   cylinder's surface, in the xy plane; negative is a collision.
@@ -53,8 +56,12 @@ carried).
   its body z axis from the vertical, and ``payload_rate_rms_deg_s`` the RMS of its
   angular speed, over the planned flight (``None`` for a point mass).
 * ``uavs_lost``: each UAV the team called lost (its number, when, why) and flew on without
-  (:mod:`tetherlift.estimation.loss_monitor`); the centroid, the swing and the payload's
-  polygon are those of the UAVs still in the team.
+  (:mod:`tetherlift.estimation.loss_monitor`), and beside each what the truth says of it:
+  ``fault_at_s``, when the scenario broke that UAV, and ``delay_s``, how long the call took
+  (both None for a false call: :func:`judged_loss_calls`); the centroid, the swing and the
+  payload's polygon are those of the UAVs still in the team. ``false_loss_calls`` counts
+  the false calls, ``missed_faults`` the UAVs broken and never called, and
+  ``loss_call_delay_max_s`` is the longest delay of a true call.
 * ``state_estimator`` (lab sensors): each UAV's frames rejected by the gate, its longest
   time without an accepted frame and the RMS error of its position estimate.
 * ``tension_spread_mean``: the spread averaged over the planned flight; ``max_thrust_N``,
@@ -92,6 +99,7 @@ from tetherlift.vehicles import GRAVITY_M_S2
 FINAL_WINDOW_S = 5.0
 CARRIED_SHARE = 0.5  # of the payload's weight the cables must hold up for a mission to count
 REST_HEIGHT_M = 0.05  # m above the floor: a payload this low rests on it
+TOUCHDOWN_SPEED_MAX_M_S = 0.5  # m/s, the fastest a set-down payload may meet the floor
 ESTIMATOR_SKIP_S = 2.0
 
 
@@ -114,6 +122,50 @@ def uavs_lost(log: RunLog) -> list[dict]:
     return out
 
 
+def broken_uavs(scenario: Scenario) -> dict[int, float]:
+    """s, when the scenario first breaks each UAV it breaks (by number, from 1): its rotors
+    stop or its cable is released (``faults.uav_lost``), or its cable snaps
+    (``faults.cable_snap``)."""
+    broken: dict[int, float] = {}
+    faults = scenario.faults
+    for uav, at_s in [(f.uav, f.at_s) for f in faults.uav_lost] + [
+        (f.cable, f.at_s) for f in faults.cable_snap
+    ]:
+        broken[uav] = min(broken.get(uav, math.inf), at_s)
+    return broken
+
+
+def judged_loss_calls(lost: list[dict], scenario: Scenario) -> list[dict]:
+    """Each loss call of ``lost`` (:func:`uavs_lost`) with what the truth says of it:
+    ``fault_at_s``, when the scenario first broke that UAV (its rotors, ``faults.uav_lost``,
+    or its cable, ``faults.cable_snap``) at or before the call, and ``delay_s``, the call's
+    time after it; both None for a false call (no fault of that UAV to call yet)."""
+    broken = broken_uavs(scenario)
+    judged = []
+    for call in lost:
+        at = broken.get(call["uav"])
+        if at is not None and at > call["detected_at_s"]:
+            at = None  # called before it broke
+        delay = None if at is None else call["detected_at_s"] - at
+        judged.append({**call, "fault_at_s": at, "delay_s": delay})
+    return judged
+
+
+def loss_call_metrics(calls: list[dict], scenario: Scenario) -> dict:
+    """A run's loss calls in numbers (``calls`` from :func:`judged_loss_calls`):
+    ``false_loss_calls``, calls with no fault to call; ``missed_faults``, UAVs the scenario
+    broke that the team never called; ``loss_call_delay_max_s``, the longest delay of a
+    true call (None without one)."""
+    broken = set(broken_uavs(scenario))
+    called = {c["uav"] for c in calls if c["fault_at_s"] is not None}
+    delays = [c["delay_s"] for c in calls if c["delay_s"] is not None]
+    return {
+        "false_loss_calls": sum(c["fault_at_s"] is None for c in calls),
+        "missed_faults": len(broken - called),
+        "loss_call_delay_max_s": max(delays) if delays else None,
+    }
+
+
 def state_estimator_health(log: RunLog, scenario: Scenario) -> dict | None:
     """Per UAV (from UAV 1): the motion-capture frames the state estimator's gate rejected,
     the longest time it went without an accepted frame (s), and the RMS error of its position
@@ -132,27 +184,60 @@ def state_estimator_health(log: RunLog, scenario: Scenario) -> dict | None:
 
 
 def crew_contacts(clearances: dict[str, np.ndarray], lost: np.ndarray) -> int:
-    """Contact episodes of every kind that involve none of the UAVs ``lost`` (indices): the
-    UAVs still in the team, their cables and the payload."""
+    """Contact episodes of every kind that involve the crew, the UAVs not in ``lost``
+    (indices): the crew's UAVs, their cables and the payload against anything, and a lost UAV
+    against a crew UAV (a dead UAV falling onto the crew counts); a lost UAV's own contacts
+    with the cylinders, its cable's, and two lost UAVs meeting do not."""
     kept = dict(clearances)
     for kind in ("uav_obstacle", "cable_obstacle"):
         kept[kind] = clearances[kind].copy()
         kept[kind][:, lost] = np.inf
     pairs = clearances["uav_uav_pairs"]
     kept["uav_uav"] = clearances["uav_uav"].copy()
-    kept["uav_uav"][:, np.isin(pairs, lost).any(axis=1)] = np.inf
+    kept["uav_uav"][:, np.isin(pairs, lost).all(axis=1)] = np.inf
     return sum(contact_episodes(kept).values())
 
 
-def set_down_safely(log: RunLog, scenario: Scenario, clearances, lost: list[dict]) -> bool:
-    """Whether the team set the payload down safely after a UAV stopped flying: it called
-    one ``not_following`` or ``thrust_lost`` (STOPPED_FLYING), the payload rests on the floor
-    at the end (:func:`rests_on_floor`), and nothing still in the team touched anything."""
+def stopped_flying_at(lost: list[dict]) -> float | None:
+    """s, the first call of a UAV that stopped flying (``not_following`` or
+    ``thrust_lost``: STOPPED_FLYING), when the team began to set down; None without one."""
     stopped = {cause.name.lower() for cause in STOPPED_FLYING}
-    if scenario.ground is None or not any(u["cause"] in stopped for u in lost):
+    times = [u["detected_at_s"] for u in lost if u["cause"] in stopped]
+    return min(times) if times else None
+
+
+def touchdown(log: RunLog, scenario: Scenario, after_s: float | None) -> dict:
+    """The payload's touchdown after ``after_s`` (s): ``touchdown_at_s``, the first logged
+    sample from then at which its lowest point (a rigid payload's lowest corner) is within
+    REST_HEIGHT_M of the floor, and ``touchdown_speed_m_s``, its fastest speed over the
+    samples of the 0.1 s up to that one (it meets the floor between two); both None without
+    a floor, without ``after_s`` or if it never came down."""
+    none = {"touchdown_at_s": None, "touchdown_speed_m_s": None}
+    if scenario.ground is None or after_s is None:
+        return none
+    lowest = payload_corners(log, scenario)[:, :, 2].min(axis=1)
+    low = lowest - scenario.ground.height <= REST_HEIGHT_M
+    down = np.flatnonzero((log.time >= after_s) & low)
+    if not down.size:
+        return none
+    k = int(down[0])
+    window = (log.time >= log.time[k] - 0.1) & (log.time <= log.time[k])
+    speed = float(np.linalg.norm(log.payload_vel[window], axis=1).max())
+    return {"touchdown_at_s": float(log.time[k]), "touchdown_speed_m_s": speed}
+
+
+def set_down_safely(
+    log: RunLog, scenario: Scenario, clearances, lost: list[dict], landing: dict
+) -> bool:
+    """Whether the team set the payload down safely after a UAV stopped flying: it called
+    one (:func:`stopped_flying_at`), the payload met the floor no faster than
+    TOUCHDOWN_SPEED_MAX_M_S (``landing``, from :func:`touchdown`) and rests on it at the end
+    (:func:`rests_on_floor`), and nothing touched the crew (:func:`crew_contacts`)."""
+    if stopped_flying_at(lost) is None or landing["touchdown_speed_m_s"] is None:
         return False
     crew_untouched = crew_contacts(clearances, np.array([u["uav"] - 1 for u in lost])) == 0
-    return rests_on_floor(log, scenario) and crew_untouched
+    gentle = landing["touchdown_speed_m_s"] <= TOUCHDOWN_SPEED_MAX_M_S
+    return gentle and rests_on_floor(log, scenario) and crew_untouched
 
 
 def rests_on_floor(log: RunLog, scenario: Scenario) -> bool:
@@ -264,7 +349,8 @@ def compute_metrics(
     pairs = clearances["uav_uav_pairs"]
     separation = clearances["uav_uav"] + body[pairs[:, 0]] + body[pairs[:, 1]]
     episodes = contact_episodes(clearances)
-    lost = uavs_lost(log)
+    lost = judged_loss_calls(uavs_lost(log), scenario)
+    landing = touchdown(log, scenario, stopped_flying_at(lost))
     sample_s = scenario.dt * scenario.log_steps
     late = t > ESTIMATOR_SKIP_S  # of the UAVs still in the team (a lost one's is moot)
     estimate_error = np.linalg.norm(log.tension_est - log.tension, axis=2)[late][~log.lost[late]]
@@ -279,7 +365,9 @@ def compute_metrics(
         "planned_from_s": float(t[first]),
         "reached_target": reached,
         "outcome": _outcome(
-            reached, sum(episodes.values()), set_down_safely(log, scenario, clearances, lost)
+            reached,
+            sum(episodes.values()),
+            set_down_safely(log, scenario, clearances, lost, landing),
         ),
         "payload_carried_final": carried,
         "arrival_time_s": arrival,
@@ -324,6 +412,8 @@ def compute_metrics(
         if margins is None or margins.combined_margin is None
         else float(margins.combined_margin),
         "uavs_lost": lost,
+        **loss_call_metrics(lost, scenario),
+        **landing,
         "state_estimator": state_estimator_health(log, scenario),
         "wall_time_s": float(wall_time_s),
         "real_time_factor": simulated / wall_time_s if wall_time_s > 0 else math.inf,
@@ -341,6 +431,9 @@ TEAM_SIDE = (
     "stalls",
     "waypoints",
     "uavs_lost",
+    "false_loss_calls",
+    "missed_faults",
+    "loss_call_delay_max_s",
     "state_estimator",
     "condition_17_margin",
     "condition_19_margin",

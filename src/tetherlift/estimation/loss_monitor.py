@@ -17,14 +17,20 @@ compiled call per look while the planner is in charge) from the team's own signa
 * ``THRUST_LOST``: its rotors no longer give the thrust it commands (stopped, or failing):
   the force its own measured acceleration shows, ``m dv/dt``, against the force its command
   and its tension estimate predict (the tension observer's model, ``m v' = u R e3 + m g - T^``,
-  :mod:`tetherlift.control.observer`), along its body z axis, as a share of the command. The
+  :mod:`tetherlift.control.observer`), along its body z axis, as a share of the thrust that
+  holds the UAV itself up (``u - T^ . R e3``: a UAV in free fall, its rotors stopped and its
+  cable slack, is short of all of it), or of its weight if that is more (a UAV descending on
+  little thrust, its cable caught taut, is short of a share of its weight, not of all its
+  thrust). The
   estimate is the one of ``thrust_baseline_s`` before: the observer takes a lost thrust up
   as "tension" within some 30 ms, and would explain it away.
   That share, ``deficit`` (at most 1: all of the thrust missing), enters a one-sided CUSUM
   per UAV, ``S = max(0, S + deficit - thrust_deficit)``, which calls the UAV lost when it
   reaches ``thrust_trip``: a UAV whose rotors stopped is called ``thrust_trip / (1 -
   thrust_deficit)`` looks after it (30 ms with the defaults), before it has fallen 5 mm, and
-  only it. It sees a loss of most of the thrust at once (more than ``thrust_deficit +
+  only it. The shortfall counts only beyond the residual's part across the body z axis: a
+  cable caught taut at an angle pulls from aside as much as from below, a lost thrust is
+  all along the axis. It sees a loss of most of that thrust at once (more than ``thrust_deficit +
   thrust_trip / L``, L the looks in ``thrust_baseline_s``: 0.8 of it with the defaults); a
   smaller or a slow one is left to the rule above. A cable caught taut pulls the UAV down
   too, but by its share of the load, which the controller answers with more thrust within
@@ -117,9 +123,9 @@ class LossMonitor:
 
     ``follow_error_m`` ``None``: a third of the smallest start spacing of two UAVs, at most
     1 m (a team of any scale: a UAV that far off its reference is in its neighbour's place).
-    ``thrust_deficit`` (a share of the commanded thrust) and ``thrust_trip`` (that share
-    times looks): the thrust-loss CUSUM's allowance and its threshold; ``thrust_baseline_s``
-    how old the tension estimate it predicts the force with is.
+    ``thrust_deficit`` (a share of the thrust that holds the UAV up) and ``thrust_trip``
+    (that share times looks): the thrust-loss CUSUM's allowance and its threshold;
+    ``thrust_baseline_s`` how old the tension estimate it predicts the force with is.
     """
 
     enabled: bool = True
@@ -237,7 +243,7 @@ class MonitorParams(NamedTuple):
     mass: np.ndarray  # (n,) kg, each airframe's
     thrust_min: np.ndarray  # (n,) N, its thrust range (a command is clipped to it)
     thrust_max: np.ndarray  # (n,) N
-    thrust_deficit: float  # the CUSUM's allowance, a share of the commanded thrust
+    thrust_deficit: float  # the CUSUM's allowance, a share of the thrust holding the UAV up
     thrust_trip: float  # its threshold (share times looks)
 
 
@@ -292,7 +298,8 @@ def _predicted_force(mp, obs, tension_before, i, out):
     """N, world frame: the force on UAV ``i`` its last command (clipped to its thrust range,
     along its body z axis from its measured attitude) and the tension estimate
     ``tension_before`` (3,) N predict, with its weight: ``u R e3 + m g - T^`` (g along -z),
-    into ``out`` (3,). Returns the thrust and the body z axis."""
+    into ``out`` (3,). Returns the part of the thrust not spent on the cable (``u - T^ . R e3``,
+    N: what holds the UAV itself up) and the body z axis."""
     u = min(mp.thrust_max[i], max(mp.thrust_min[i], obs.thrust_cmd[i]))
     tension = tension_before
     roll, pitch, yaw = obs.euler[i, 0], obs.euler[i, 1], obs.euler[i, 2]
@@ -301,7 +308,8 @@ def _predicted_force(mp, obs, tension_before, i, out):
     out[0] = u * (cy * sp * cr + sy * sr) - tension[0]
     out[1] = u * (sy * sp * cr - cy * sr) - tension[1]
     out[2] = u * cp * cr - mp.mass[i] * GRAVITY_M_S2 - tension[2]
-    return u, (cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr)
+    axis = (cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr)
+    return u - (tension[0] * axis[0] + tension[1] * axis[1] + tension[2] * axis[2]), axis
 
 
 @inline_kernel
@@ -316,23 +324,29 @@ def _thrust_lost(mp, ms, obs, est, i) -> bool:
         for k in range(history.shape[0]):
             for c in range(3):
                 history[k, i, c] = est.tension[i, c]
-    u, axis = _predicted_force(mp, obs, history[slot, i], i, force)
+    holding, axis = _predicted_force(mp, obs, history[slot, i], i, force)
     for c in range(3):
         history[slot, i, c] = est.tension[i, c]
+    predicted = (force[0], force[1], force[2])
     if now > before:  # NaN before the first look: no difference yet
         dt = now - before
         m = mp.mass[i]
         along = 0.0  # the measured minus the predicted force, along the body z axis
         for c in range(3):
             measured = m * (obs.uav_vel[i, c] - ms.last_vel[i, c]) / dt
-            along += (measured - 0.5 * (force[c] + ms.last_force[i, c])) * axis[c]
-        deficit = min(1.0, -along / max(u, 0.25 * m * GRAVITY_M_S2))
+            force[c] = measured - 0.5 * (force[c] + ms.last_force[i, c])  # now the residual
+            along += force[c] * axis[c]
+        across = 0.0  # and its part across that axis: a pull from aside (a cable) explains
+        for c in range(3):
+            across += (force[c] - along * axis[c]) ** 2
+        shortfall = -along - math.sqrt(across)
+        deficit = min(1.0, shortfall / max(holding, m * GRAVITY_M_S2))
         ms.deficit_sum[i] = max(0.0, ms.deficit_sum[i] + deficit - mp.thrust_deficit)
     if now != before:  # a newer measurement (or the first)
         ms.last_time[i] = now
         for c in range(3):
             ms.last_vel[i, c] = obs.uav_vel[i, c]
-            ms.last_force[i, c] = force[c]
+            ms.last_force[i, c] = predicted[c]
     return ms.deficit_sum[i] >= mp.thrust_trip
 
 

@@ -7,7 +7,8 @@ with its Wilson 95 % interval (``scipy.stats.binomtest``), per team class, layou
 payload when the campaign's table has them (``set.class``, ``set.layout``, ``set.fault``,
 ``set.payload``), per value of each of its grid's axes, and overall. Where the missions
 carry a rigid payload, the same rates again for success with the payload's tilt within
-``TILT_LIMIT_DEG`` all flight (``payload_tilt_max_deg``).
+``TILT_LIMIT_DEG`` all flight (``payload_tilt_max_deg``). The team's loss calls are judged
+against the faults injected: false calls, faults never called, and the calls' delays.
 """
 
 from __future__ import annotations
@@ -62,6 +63,38 @@ def _fault_by_class(rows: list[dict]) -> list[str]:
     return lines
 
 
+def _loss_calls(rows: list[dict]) -> list[str]:
+    """The team's loss calls judged against the faults the missions injected (the metrics'
+    ``false_loss_calls``, ``missed_faults`` and ``loss_call_delay_max_s``): the missions
+    with a false call, those with a fault never called, and the calls' delays per fault
+    (none for a campaign whose table predates them)."""
+    judged = [r for r in rows if r.get("false_loss_calls") is not None]
+    if not judged:
+        return []
+    false = [r for r in judged if r["false_loss_calls"] > 0]
+    clean = [r for r in judged if r.get("set.fault") in (None, "none")]
+    clean_false = [r for r in clean if r["false_loss_calls"] > 0]
+    missed = [r for r in judged if r.get("missed_faults")]
+    lines = ["", "## Loss calls", ""]
+    lines.append(f"- missions with a false call: {len(false)} of {len(judged)}")
+    if clean:
+        lines.append(f"- of those without a fault: {len(clean_false)} of {len(clean)}")
+    lines.append(f"- missions with a fault never called: {len(missed)}")
+    for r in false[:WORST]:
+        lines.append(f"  - false call: {r['mission']} ({r.get('set.fault') or 'no fault'})")
+    delays: dict[str, list[float]] = {}
+    for r in judged:
+        if r.get("loss_call_delay_max_s") is not None:
+            delays.setdefault(r.get("set.fault") or "-", []).append(r["loss_call_delay_max_s"])
+    if delays:
+        lines += ["", "Delay of the calls (s, the longest of each mission), per fault:", ""]
+        lines += ["| fault | missions | median | 95 % | 99 % | max |", "|---|---|---|---|---|---|"]
+        for fault, values in sorted(delays.items()):
+            q = np.percentile(values, [50, 95, 99, 100])
+            lines.append(f"| {fault} | {len(values)} | " + " | ".join(f"{x:.3f}" for x in q) + " |")
+    return lines
+
+
 def _level(row: dict) -> bool:
     return mission_succeeded(row) and row["payload_tilt_max_deg"] <= TILT_LIMIT_DEG
 
@@ -104,6 +137,7 @@ def campaign_report(out: Path) -> str:
         lines += ["", f"## Rigid payloads: success with the tilt within {TILT_LIMIT_DEG:g} degrees"]
         lines += ["", *_rates(rigid, _level)]
     lines += _fault_by_class(rows)
+    lines += _loss_calls(rows)
     lines += ["", "## Key metrics (over the missions that have them)", ""]
     lines += ["| metric | min | 5 % | median | 95 % | max |", "|---|---|---|---|---|---|"]
     for key in KEY_METRICS:
