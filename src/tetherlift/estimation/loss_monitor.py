@@ -55,7 +55,9 @@ telemetry's over MAVLink), differenced over the look; a look with no newer measu
 A UAV noticed lost stays lost. The host (:class:`~tetherlift.loop.ClosedLoop`) then flies
 the others on as a team of their own (a planner built for them), and sends the lost UAV
 clear: it climbs at ``clear_speed_m_s`` to ``clear_climb_m`` above the team's highest UAV
-(now, and as it will fly at the target) and holds there. A UAV that stopped following its
+(now, and as it will fly at the target) and holds there; if its cable's tension estimate
+reaches ``tied_share`` of its weight on the way, its cable is still tied (a wrong call),
+and it stops where it is rather than lift its side of the payload. A UAV that stopped following its
 commands, or lost its thrust (:data:`STOPPED_FLYING`), is doubt about the whole team (a
 UAV whose rotors stopped hangs from the payload on its cable, and the others now carry it
 too): with ``set_down`` and a floor the team knows, the others do not fly on to the target
@@ -143,6 +145,9 @@ class LossMonitor:
     # m/s: fast out of the crew's way (its planner does not see the lost UAV), below the
     # 5 m/s a MAVLink flight allows (tetherlift.mavlink.bridge.Safety) with the overshoot
     clear_speed_m_s: float = 4.0
+    # of its own weight: a lost UAV whose cable estimate reaches this on its way clear is
+    # still tied, and stops there (tetherlift.loop.crew.steer_clear)
+    tied_share: float = 0.25
     settle_s: float = 5.0
     set_down: bool = True
 
@@ -160,7 +165,7 @@ class LossMonitor:
         ):
             if not float(getattr(self, name)) > 0.0:
                 raise ConfigError(f"loss_monitor.{name}: must be > 0, got {getattr(self, name)}")
-        for name in ("slack_share", "carry_floor", "thrust_deficit"):
+        for name in ("slack_share", "carry_floor", "thrust_deficit", "tied_share"):
             if not 0.0 < float(getattr(self, name)) < 1.0:
                 raise ConfigError(
                     f"loss_monitor.{name}: must be in (0, 1), got {getattr(self, name)}"

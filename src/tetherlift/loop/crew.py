@@ -26,11 +26,13 @@ class Clearance(NamedTuple):
     point_m: np.ndarray  # (n, 3) m, world frame: where each flies to, then holds
     speed_m_s: float  # how fast each flies there
     step_s: float  # s, the control step
+    tied_n: np.ndarray  # (n,) N, a cable tension estimate this high says the cable is tied
 
 
-def make_clearance(n: int, speed_m_s: float, step_s: float) -> Clearance:
-    """No UAV sent clear yet, for n UAVs flown at ``step_s`` (s)."""
-    return Clearance(np.zeros(n, dtype=np.bool_), np.zeros((n, 3)), float(speed_m_s), step_s)
+def make_clearance(n: int, speed_m_s: float, step_s: float, tied_n: np.ndarray) -> Clearance:
+    """No UAV sent clear yet, for n UAVs flown at ``step_s`` (s); ``tied_n`` (n,) N."""
+    tied = np.asarray(tied_n, dtype=float)
+    return Clearance(np.zeros(n, dtype=np.bool_), np.zeros((n, 3)), float(speed_m_s), step_s, tied)
 
 
 class Crew(NamedTuple):
@@ -84,14 +86,23 @@ def scatter_crew(active, crew_ref, ref):
 
 
 @kernel
-def steer_clear(clearance, ref):
+def steer_clear(clearance, ref, cable):
     """Each UAV sent clear one control step along the straight line from its reference to
     its point, at ``speed_m_s``: the reference's position that much further (never past the
-    point), its velocity along the line (0 once there), its acceleration and jerk 0."""
+    point), its velocity along the line (0 once there), its acceleration and jerk 0.
+
+    A UAV whose cable tension estimate (``cable``, the cables' EstimateArrays) reaches its
+    ``tied_n`` on the way is still tied to the payload (its call was wrong, or the cable
+    caught): it stops where its reference is and holds there, rather than lift its side of
+    the payload."""
     step_m = clearance.speed_m_s * clearance.step_s
     for i in range(clearance.going.shape[0]):
         if not clearance.going[i]:
             continue
+        t = cable.tension[i]
+        if t[0] * t[0] + t[1] * t[1] + t[2] * t[2] >= clearance.tied_n[i] ** 2:
+            for c in range(3):
+                clearance.point_m[i, c] = ref.pos[i, c]
         left_m = 0.0
         for c in range(3):
             left_m += (clearance.point_m[i, c] - ref.pos[i, c]) ** 2

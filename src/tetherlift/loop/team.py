@@ -211,7 +211,12 @@ class TeamStack:
             make_observation_arrays(n, m),
             make_estimate_arrays(n),
             hold_reference(self.base),
-            make_clearance(n, self.loss_monitor.clear_speed_m_s, self.dt),
+            make_clearance(
+                n,
+                self.loss_monitor.clear_speed_m_s,
+                self.dt,
+                self.loss_monitor.tied_share * team.weight,
+            ),
         )
         self.notices = [*self.controller.notices, *self.planner.notices]
         if compiled is None:

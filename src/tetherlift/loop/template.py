@@ -156,7 +156,7 @@ def team_step(
         gather_crew(active, obs, cable, crew.obs, crew.est)
         plan_status = plan_step(planner.params, planner.state, planning_crew)
         scatter_crew(active, crew.ref, ref)
-        steer_clear(crew.clearance, ref)  # the lost ones fly clear
+        steer_clear(crew.clearance, ref, cable)  # the lost ones fly clear, if not tied
     status = 0
     if fly_controller:
         status = control_step(controller.params, controller.state, controlling)
