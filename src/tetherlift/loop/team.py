@@ -16,6 +16,7 @@ obstacles it is told of, the target: nothing of the payload or the cables.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -291,7 +292,11 @@ class TeamStack:
         team = self.team.subset(active)
         route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
         context = PlannerContext(team, ref.pos[active].copy(), self.dt, route, active)
-        old, new = self.planner, _build_planner(self._planner_choice, context)
+        choice = self._planner_choice
+        if self.setting_down and isinstance(choice, PlannerGains):  # down slowly: touchdown
+            speed = self.loss_monitor.set_down_speed_m_s
+            choice = replace(choice, approach_speed_m_s=speed, max_speed_m_s=1.5 * speed)
+        old, new = self.planner, _build_planner(choice, context)
         # setting down flies straight down: the route as built (none), not the old one
         fresh = ("route_count", "route_index") if self.setting_down else ()
         _carry_on(old.state, new.state, np.searchsorted(self.crew.active, active), fresh)
