@@ -471,6 +471,9 @@ def test_a_team_that_loses_a_uavs_rotors_sets_the_payload_down_on_its_floor():
     # acceleration, commands and tension estimates), not by the not-following rule's 0.5 s
     assert lost["cause"] == "thrust_lost" and 0.0 < lost["detected_at_s"] - fault["at_s"] <= 0.1
     assert m["outcome"] == "landed_safely" and not m["reached_target"]
+    # the target came down at the set-down's speed, and the payload met the floor about as
+    # slowly (0.39 m/s with the target dropped at once: the planner's cruise)
+    assert m["touchdown_speed_m_s"] <= 1.25 * LossMonitor().set_down_speed_m_s
     log = flight.log
     crew = np.delete(np.arange(len(scenario.uavs)), lost["uav"] - 1)
     assert log.payload_pos[-1, 2] - floor <= 0.05  # resting on the floor

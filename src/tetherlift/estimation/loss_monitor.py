@@ -62,7 +62,7 @@ commands, or lost its thrust (:data:`STOPPED_FLYING`), is doubt about the whole 
 UAV whose rotors stopped hangs from the payload on its cable, and the others now carry it
 too): with ``set_down`` and a floor the team knows, the others do not fly on to the target
 but set the payload down below them (see :meth:`~tetherlift.loop.ClosedLoop.set_down_target`),
-the paper's planner at ``set_down_speed_m_s``.
+the target lowered at ``set_down_speed_m_s``.
 It reads no truth: the boundary holds (``tests/control/test_boundary.py``).
 
 """
@@ -151,9 +151,9 @@ class LossMonitor:
     tied_share: float = 0.25
     settle_s: float = 5.0
     set_down: bool = True
-    # m/s: the paper's planner sets down at this cruise (its speed limit 1.5 times it), so
-    # that the payload meets the floor at half the 0.5 m/s a safe touchdown allows
-    # (tetherlift.analysis.metrics.TOUCHDOWN_SPEED_MAX_M_S) with its swing
+    # m/s: the target comes down this fast while the team sets down, so that the payload
+    # meets the floor at half the 0.5 m/s a safe touchdown allows
+    # (tetherlift.analysis.metrics.TOUCHDOWN_SPEED_MAX_M_S), with its swing
     set_down_speed_m_s: float = 0.25
 
     def __post_init__(self) -> None:

@@ -35,6 +35,29 @@ def make_clearance(n: int, speed_m_s: float, step_s: float, tied_n: np.ndarray) 
     return Clearance(np.zeros(n, dtype=np.bool_), np.zeros((n, 3)), float(speed_m_s), step_s, tied)
 
 
+class Descent(NamedTuple):
+    """The team's target lowered while it sets the payload down."""
+
+    going: np.ndarray  # (1,) bool, setting down
+    height_m: np.ndarray  # (1,) m, world z: the target's height it stops at
+    speed_m_s: float  # how fast the target comes down
+    step_s: float  # s, the control step
+
+
+def make_descent(speed_m_s: float, step_s: float) -> Descent:
+    """Not setting down, the target to come down at ``speed_m_s`` once it does."""
+    return Descent(np.zeros(1, dtype=np.bool_), np.zeros(1), float(speed_m_s), float(step_s))
+
+
+@kernel
+def lower_target(descent, target):
+    """While setting down, ``target`` (3,) m one control step lower at ``speed_m_s``, down
+    to ``height_m``: the planner follows a target that comes down at that speed, and the
+    payload meets the floor that slowly, whatever the planner's cruise."""
+    if descent.going[0]:
+        target[2] = max(descent.height_m[0], target[2] - descent.speed_m_s * descent.step_s)
+
+
 class Crew(NamedTuple):
     """The UAVs the planner flies and their rows of the signals (sized by the crew), and
     the ones sent clear."""
@@ -44,6 +67,7 @@ class Crew(NamedTuple):
     est: EstimateArrays  # their rows of the cables' tension estimates (gathered)
     ref: ReferenceArrays  # the planner's reference for them (scattered back)
     clearance: Clearance  # the lost UAVs' way clear
+    descent: Descent  # the target's way down while the team sets the payload down
 
 
 @kernel

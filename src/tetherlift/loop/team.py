@@ -16,7 +16,6 @@ obstacles it is told of, the target: nothing of the payload or the cables.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -44,7 +43,7 @@ from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import STOPPED_FLYING, LossMonitor, loss_call
 from tetherlift.loop.bound import TeamArguments
 from tetherlift.loop.compiled import is_compiled, loop_runner
-from tetherlift.loop.crew import Crew, make_clearance
+from tetherlift.loop.crew import Crew, make_clearance, make_descent
 from tetherlift.loop.stack import ANSWERED
 from tetherlift.loop.status import loss_message
 from tetherlift.measures import tension_spread
@@ -218,6 +217,7 @@ class TeamStack:
                 self.dt,
                 self.loss_monitor.tied_share * team.weight,
             ),
+            make_descent(self.loss_monitor.set_down_speed_m_s, self.dt),
         )
         self.notices = [*self.controller.notices, *self.planner.notices]
         if compiled is None:
@@ -274,7 +274,17 @@ class TeamStack:
             and self.loss_monitor.set_down
             and np.isin(report.cause[newly], STOPPED_FLYING).any()
         ):
-            self.signals.obs.target[:] = self.set_down_target(active)
+            # the target lowered from the crew's height to the set-down's at its speed
+            # (tetherlift.loop.crew.lower_target, every step), for a soft touchdown
+            final = self.set_down_target(active)
+            target = self.signals.obs.target
+            target[:] = (
+                final[0],
+                final[1],
+                max(final[2], self.signals.obs.uav_pos[active, 2].mean()),
+            )
+            self.crew.descent.height_m[0] = final[2]
+            self.crew.descent.going[0] = True
             self.setting_down = True
         self.loss_monitor.settle(self.monitor.state, self.dt)
         self.air.state.member[:] = ~report.lost
@@ -292,11 +302,7 @@ class TeamStack:
         team = self.team.subset(active)
         route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
         context = PlannerContext(team, ref.pos[active].copy(), self.dt, route, active)
-        choice = self._planner_choice
-        if self.setting_down and isinstance(choice, PlannerGains):  # down slowly: touchdown
-            speed = self.loss_monitor.set_down_speed_m_s
-            choice = replace(choice, approach_speed_m_s=speed, max_speed_m_s=1.5 * speed)
-        old, new = self.planner, _build_planner(choice, context)
+        old, new = self.planner, _build_planner(self._planner_choice, context)
         # setting down flies straight down: the route as built (none), not the old one
         fresh = ("route_count", "route_index") if self.setting_down else ()
         _carry_on(old.state, new.state, np.searchsorted(self.crew.active, active), fresh)
@@ -307,7 +313,12 @@ class TeamStack:
         crew_ref = ReferenceArrays(*(np.array(getattr(ref, f)[active]) for f in ref._fields))
         k, m = len(active), self.obstacle_count
         self.crew = Crew(
-            active, make_observation_arrays(k, m), make_estimate_arrays(k), crew_ref, clearance
+            active,
+            make_observation_arrays(k, m),
+            make_estimate_arrays(k),
+            crew_ref,
+            clearance,
+            self.crew.descent,
         )
         self.revision += 1
 

@@ -30,7 +30,7 @@ from tetherlift.estimation.loss_monitor import watch_losses
 from tetherlift.estimation.state_estimator import estimate_states
 from tetherlift.jit import inline_kernel, kernel
 from tetherlift.loop.compiled import resolve
-from tetherlift.loop.crew import gather_crew, scatter_crew, steer_clear
+from tetherlift.loop.crew import gather_crew, lower_target, scatter_crew, steer_clear
 from tetherlift.loop.stack import Part
 from tetherlift.plan.scripted import scripted_step
 from tetherlift.runlog import write_log_row
@@ -152,7 +152,8 @@ def team_step(
         plan_status = scripted_step(script.params, script.state, planning_team)
     elif active.shape[0] == obs.uav_pos.shape[0]:
         plan_status = plan_step(planner.params, planner.state, planning_team)
-    else:  # the team flies on without the UAVs it lost
+    else:  # the team flies on without the UAVs it lost (or sets the payload down)
+        lower_target(crew.descent, obs.target)
         gather_crew(active, obs, cable, crew.obs, crew.est)
         plan_status = plan_step(planner.params, planner.state, planning_crew)
         scatter_crew(active, crew.ref, ref)
