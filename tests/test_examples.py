@@ -80,3 +80,12 @@ def test_line_planner_scenario_runs_from_its_folder(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "metrics.json").is_file() and (tmp_path / "log_uavs.parquet").is_file()
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*-campaign.yaml")), ids=lambda p: p.name)
+def test_every_campaign_file_loads_and_its_comment_names_where_it_writes(path):
+    from tetherlift.studies.campaign import load_campaign
+
+    spec = load_campaign(path)
+    assert f"tetherlift campaign examples/{path.name}" in path.read_text()
+    assert f"tetherlift report results/{spec.name}" in path.read_text()
