@@ -14,35 +14,34 @@ compiled call per look while the planner is in charge) from the team's own signa
   more than ``follow_error_m`` and more than ``follow_ratio`` times the team's median error,
   for ``follow_window_s`` (a UAV squeezing past a cylinder may lag its reference; it does
   not do so at full thrust);
-* ``THRUST_LOST``: its rotors no longer give the thrust it commands (stopped, or failing):
-  the force its own measured acceleration shows, ``m dv/dt``, against the force its command
-  and its tension estimate predict (the tension observer's model, ``m v' = u R e3 + m g - T^``,
-  :mod:`tetherlift.control.observer`), along its body z axis, as a share of the thrust that
-  holds the UAV itself up (``u - T^ . R e3``: a UAV in free fall, its rotors stopped and its
-  cable slack, is short of all of it), or of its weight if that is more (a UAV descending on
-  little thrust, its cable caught taut, is short of a share of its weight, not of all its
-  thrust). The
-  estimate is the one of ``thrust_baseline_s`` before: the observer takes a lost thrust up
-  as "tension" within some 30 ms, and would explain it away.
-  That share, ``deficit`` (at most 1: all of the thrust missing), enters a one-sided CUSUM
-  per UAV, ``S = max(0, S + deficit - thrust_deficit)``, which calls the UAV lost when it
-  reaches ``thrust_trip``: a UAV whose rotors stopped is called ``thrust_trip / (1 -
-  thrust_deficit)`` looks after it (30 ms with the defaults), before it has fallen 5 mm, and
-  only it. The shortfall counts only beyond the residual's part across the body z axis: a
-  cable caught taut at an angle pulls from aside as much as from below, a lost thrust is
-  all along the axis. It sees a loss of most of that thrust at once (more than ``thrust_deficit +
-  thrust_trip / L``, L the looks in ``thrust_baseline_s``: 0.8 of it with the defaults); a
-  smaller or a slow one is left to the rule above. A cable caught taut pulls the UAV down
-  too, but by its share of the load, which the controller answers with more thrust within
-  milliseconds, and ``thrust_baseline_s`` later the estimate holds it.
+* ``THRUST_LOST``: its rotors no longer give the thrust it commands (stopped, or failing).
+  Each look compares the force its own measured acceleration shows, ``m dv/dt``, with the
+  force its command and its tension estimate predict (the tension observer's model,
+  ``m v' = u R e3 + m g - T^``, :mod:`tetherlift.control.observer`), with the estimate of
+  ``thrust_baseline_s`` before (the observer takes a lost thrust up as "tension" within
+  some 30 ms, and would explain it away). The shortfall is the residual's part along the
+  body z axis less its part across it (a cable caught taut at an angle pulls from aside as
+  much as from below; a lost thrust is all along the axis), as a share, ``deficit`` (at
+  most 1), of the thrust that holds the UAV itself up (``u - T^ . R e3``: a UAV in free
+  fall, its rotors stopped and its cable slack, is short of all of it) or of its weight if
+  that is more (a UAV descending on little thrust is short of a share of its weight, not
+  of all its thrust, when its cable catches). A one-sided CUSUM per UAV,
+  ``S = max(0, S + deficit - thrust_deficit)``, calls it lost at ``thrust_trip``: a UAV
+  whose rotors stopped ``thrust_trip / (1 - thrust_deficit)`` looks after it (30 ms with
+  the defaults), before it has fallen 5 mm, and only it. It sees a loss of most of that
+  thrust at once (above ``thrust_deficit + thrust_trip / L``, L the looks in
+  ``thrust_baseline_s``: 0.8 with the defaults); a smaller or a slower one is left to the
+  rule above. A cable caught taut pulls the UAV down by its share of the load, which the
+  controller answers with more thrust within milliseconds, and ``thrust_baseline_s`` later
+  the estimate holds it.
 
 No cable and no UAV not following is called lost in the first ``settle_s`` of the
-planner's flight nor in the ``settle_s`` after the team re-formed (a lost thrust is: it
-bears no transient's mark) (the counters run meanwhile: a cable released then is
-called when the quiet ends, if it is slack still). A cable that has not carried since the
-start is no drop: a formation of more than three UAVs starts with slack cables, statically
-indeterminate until the tension sharing has spread the load. A released
-cable is noticed ``cable_window_s`` (5 s) after its tension estimate falls; a UAV that
+planner's flight nor in the ``settle_s`` after the team re-formed; the counters run
+meanwhile, and a cable released then is called when the quiet ends, if it is slack still.
+A lost thrust is called in the quiet too: it bears no transient's mark. A cable that has
+not carried since the start is no drop: a formation of more than three UAVs starts with
+slack cables, statically indeterminate until the tension sharing has spread the load. A
+released cable is noticed ``cable_window_s`` (5 s) after its tension estimate falls; a UAV that
 stopped following, ``follow_window_s`` (0.5 s) after it is that far off.
 
 It looks every CHECK_S, against the team's medians (the median, not the mean: a UAV whose
@@ -57,13 +56,13 @@ the others on as a team of their own (a planner built for them), and sends the l
 clear: it climbs at ``clear_speed_m_s`` to ``clear_climb_m`` above the team's highest UAV
 (now, and as it will fly at the target) and holds there; if its cable's tension estimate
 reaches ``tied_share`` of its weight on the way, its cable is still tied (a wrong call),
-and it stops where it is rather than lift its side of the payload. A UAV that stopped following its
-commands, or lost its thrust (:data:`STOPPED_FLYING`), is doubt about the whole team (a
-UAV whose rotors stopped hangs from the payload on its cable, and the others now carry it
-too): with ``set_down`` and a floor the team knows, the others do not fly on to the target
-but set the payload down below them (see :meth:`~tetherlift.loop.ClosedLoop.set_down_target`),
-the target lowered at ``set_down_speed_m_s``.
-It reads no truth: the boundary holds (``tests/control/test_boundary.py``).
+and it stops where it is rather than lift its side of the payload. A UAV that stopped
+following its commands, or lost its thrust (:data:`STOPPED_FLYING`), is doubt about the
+whole team (a UAV whose rotors stopped hangs from the payload on its cable, and the others
+now carry it too): with ``set_down`` and a floor the team knows, the others do not fly on
+to the target but set the payload down below them
+(:meth:`~tetherlift.loop.ClosedLoop.set_down_target`), their target coming down at
+``set_down_speed_m_s``. It reads no truth: the boundary holds (``tests/control/test_boundary.py``).
 
 """
 
