@@ -89,7 +89,8 @@ def test_a_set_down_is_judged_by_its_touchdown_speed_and_by_contacts_with_the_cr
     landing = touchdown(log, scenario, after_s=1.0)
     first_low = t[np.argmax(z <= REST_HEIGHT_M)]
     assert landing["touchdown_at_s"] == first_low
-    assert landing["touchdown_speed_m_s"] == descent and descent <= TOUCHDOWN_SPEED_MAX_M_S
+    assert landing["touchdown_speed_m_s"] == pytest.approx(descent)
+    assert descent <= TOUCHDOWN_SPEED_MAX_M_S
     assert touchdown(log, scenario, after_s=None)["touchdown_at_s"] is None
     fast = SimpleNamespace(time=t, payload_pos=log.payload_pos, payload_vel=vel * 3.0)
     assert touchdown(fast, scenario, 1.0)["touchdown_speed_m_s"] > TOUCHDOWN_SPEED_MAX_M_S

@@ -79,6 +79,7 @@ from scipy.spatial import cKDTree
 from tetherlift.contracts import STATUS_UAV_LOST, BoxArrays, LossReport, make_loss_report
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
+from tetherlift.rotations import thrust_direction_from_euler
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 CHECK_S = 0.01  # s between two looks of the monitor (a median of the team each look)
@@ -311,15 +312,13 @@ def _predicted_force(mp, obs, tension_before, i, out):
     into ``out`` (3,). Returns the part of the thrust not spent on the cable (``u - T^ . R e3``,
     N: what holds the UAV itself up) and the body z axis."""
     u = min(mp.thrust_max[i], max(mp.thrust_min[i], obs.thrust_cmd[i]))
-    tension = tension_before
-    roll, pitch, yaw = obs.euler[i, 0], obs.euler[i, 1], obs.euler[i, 2]
-    cr, sr, cp = math.cos(roll), math.sin(roll), math.cos(pitch)
-    sp, cy, sy = math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    out[0] = u * (cy * sp * cr + sy * sr) - tension[0]
-    out[1] = u * (sy * sp * cr - cy * sr) - tension[1]
-    out[2] = u * cp * cr - mp.mass[i] * GRAVITY_M_S2 - tension[2]
-    axis = (cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr)
-    return u - (tension[0] * axis[0] + tension[1] * axis[1] + tension[2] * axis[2]), axis
+    axis = thrust_direction_from_euler(obs.euler[i, 0], obs.euler[i, 1], obs.euler[i, 2])
+    held = 0.0  # N, the tension's part along the body z axis
+    for c in range(3):
+        out[c] = u * axis[c] - tension_before[c]
+        held += tension_before[c] * axis[c]
+    out[2] -= mp.mass[i] * GRAVITY_M_S2
+    return u - held, axis
 
 
 @inline_kernel
@@ -337,26 +336,25 @@ def _thrust_lost(mp, ms, obs, est, i) -> bool:
     holding, axis = _predicted_force(mp, obs, history[slot, i], i, force)
     for c in range(3):
         history[slot, i, c] = est.tension[i, c]
-    predicted = (force[0], force[1], force[2])
     if now > before:  # NaN before the first look: no difference yet
         dt = now - before
         m = mp.mass[i]
         along = 0.0  # the measured minus the predicted force, along the body z axis
+        squared = 0.0  # and its square
         for c in range(3):
             measured = m * (obs.uav_vel[i, c] - ms.last_vel[i, c]) / dt
-            force[c] = measured - 0.5 * (force[c] + ms.last_force[i, c])  # now the residual
-            along += force[c] * axis[c]
-        across = 0.0  # and its part across that axis: a pull from aside (a cable) explains
-        for c in range(3):
-            across += (force[c] - along * axis[c]) ** 2
-        shortfall = -along - math.sqrt(across)
+            residual = measured - 0.5 * (force[c] + ms.last_force[i, c])
+            along += residual * axis[c]
+            squared += residual * residual
+        # its part across that axis is what a pull from aside (a cable) explains
+        shortfall = -along - math.sqrt(max(0.0, squared - along * along))
         deficit = min(1.0, shortfall / max(holding, m * GRAVITY_M_S2))
         ms.deficit_sum[i] = max(0.0, ms.deficit_sum[i] + deficit - mp.thrust_deficit)
     if now != before:  # a newer measurement (or the first)
         ms.last_time[i] = now
         for c in range(3):
             ms.last_vel[i, c] = obs.uav_vel[i, c]
-            ms.last_force[i, c] = predicted[c]
+            ms.last_force[i, c] = force[c]
     return ms.deficit_sum[i] >= mp.thrust_trip
 
 
