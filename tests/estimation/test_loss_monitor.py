@@ -2,14 +2,25 @@
 all its thrust and still falls behind, are called lost within their windows; a team-wide
 transient and a slow UAV are not."""
 
+from types import SimpleNamespace
+
+import hypothesis.extra.numpy as hnp
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import ring
 from tetherlift.contracts import MonitorSignals, make_estimate_arrays, make_observation_arrays
 from tetherlift.control.observer import estimate_tension, propagate_observer, start_observer
 from tetherlift.control.reference import hold_reference
-from tetherlift.estimation.loss_monitor import LossCause, LossMonitor, watch_losses
+from tetherlift.estimation.loss_monitor import (
+    CHECK_S,
+    LossCause,
+    LossMonitor,
+    lines_spread,
+    watch_losses,
+)
 from tetherlift.vehicles import UavTeam
 
 DT = 1e-3
@@ -55,6 +66,76 @@ def test_a_released_cable_is_called_lost_one_window_after_it_stops_carrying():
     assert ms.report.lost.tolist() == [False, False, False, True, False]
     assert ms.report.cause[3] == LossCause.CABLE
     assert ms.report.detected_at_s[3] == pytest.approx(called)
+
+
+def _team_over_payload():
+    """The hovering team with its cables meeting at a payload 4 m below the ring's centre
+    (each estimate along the UAV's line to it: the geometry can tell where it hangs)."""
+    team, start, obs, est, ref = _team_hovering()
+    payload = np.array([0.0, 0.0, 1.0])
+    away = start - payload
+    est.tension[:] = 8.0 * away / np.linalg.norm(away, axis=1, keepdims=True)
+    return team, start, obs, est, ref, payload
+
+
+def test_a_released_cable_whose_uav_drifts_beyond_its_reach_is_called_within_two_seconds():
+    team, start, obs, est, ref, payload = _team_over_payload()
+    monitor = LossMonitor(settle_s=1.0)
+    outward = (start[3] - payload) / np.linalg.norm(start[3] - payload)
+
+    def release(t):  # nothing carried; the UAV drifts away from the payload at 0.3 m/s
+        if t >= 2.0:
+            est.tension[3] = 0.02 * outward
+            obs.uav_pos[3] = start[3] + 0.3 * (t - 2.0) * outward
+
+    _, ms, called = _watch(monitor, team, start, obs, est, ref, 8.0, release)
+    assert 2.0 + monitor.confirm_s - CHECK_S <= called <= 2.0 + 2.0
+    assert ms.report.lost.tolist() == [False, False, False, True, False]
+    assert ms.report.cause[3] == LossCause.CABLE
+    # the reach it learned while its cable carried is its distance from where the lines meet
+    assert ms.reach_m[3] == pytest.approx(np.linalg.norm(start[3] - payload), rel=0.01)
+
+
+def test_a_slack_cable_whose_uav_stays_within_its_reach_is_never_called():
+    # a statically indeterminate team lets one cable go slack for good: its UAV is nearer
+    # the payload than the cable is long, so the cable may still be tied; no call, however
+    # long (the rule without the geometry calls it one window after the drop)
+    team, start, obs, est, ref, payload = _team_over_payload()
+    inward = (payload - start[3]) / np.linalg.norm(payload - start[3])
+
+    def slackens(t):
+        if t >= 2.0:
+            est.tension[3] = 0.0
+            obs.uav_pos[3] = start[3] + 0.3 * min(1.0, t - 2.0) * inward
+
+    monitor = LossMonitor(settle_s=1.0)
+    _, ms, called = _watch(
+        monitor, team, start, obs, est, ref, 4.0 + monitor.cable_window_s, slackens
+    )
+    assert called is None and ms.slack_checks[3] > 0  # slack since a drop all along
+
+
+@given(
+    directions=hnp.arrays(np.float64, (6, 3), elements=st.floats(-1.0, 1.0)),
+    weights=hnp.arrays(np.float64, 6, elements=st.floats(0.5, 10.0)),
+    parallel=st.booleans(),
+)
+@settings(max_examples=200, deadline=None)
+def test_the_lines_spread_is_one_less_the_largest_eigenvalue_of_their_mean_outer_product(
+    directions, weights, parallel
+):
+    assume(np.linalg.norm(directions, axis=1).min() > 1e-3)
+    if parallel:
+        directions = np.outer(np.sign(directions[:, 0]) + 0.5, directions[0])
+    tension = weights[:, None] * directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    gamma = np.linalg.norm(tension, axis=1)
+    unit = tension / gamma[:, None]
+    mean = np.einsum("i,ij,ik->jk", gamma, unit, unit) / gamma.sum()
+    report = SimpleNamespace(lost=np.zeros(6, dtype=bool))
+    spread = lines_spread.py_func(
+        SimpleNamespace(gamma=gamma, report=report), SimpleNamespace(tension=tension), 0.0
+    )
+    assert spread == pytest.approx(1.0 - np.linalg.eigvalsh(mean).max(), abs=1e-9)
 
 
 def test_a_slack_spell_shorter_than_the_window_a_cable_never_loaded_and_no_load_are_no_loss():

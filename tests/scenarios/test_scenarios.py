@@ -374,10 +374,10 @@ def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault)
         (released,) = m["faults"]
         assert released["kind"] == "uav_lost" and released["mode"] == "cable"
         assert m["cables_cut"] == 1 and flight.log.cable_cut[-1, released["uav"] - 1]
-        # the team noticed, within the monitor's window and the observer's lag, and flew on
+        # the team noticed, once the UAV was slack and beyond its cable's reach, within 2 s
         (lost,) = m["uavs_lost"]
         assert lost["uav"] == released["uav"] and lost["cause"] == "cable"
-        assert 5.0 <= lost["detected_at_s"] - released["at_s"] <= 5.5
+        assert LossMonitor().confirm_s <= lost["detected_at_s"] - released["at_s"] <= 2.0
         # it is sent clear at the clearance's speed, to above the crew, and holds there
         k, log = released["uav"] - 1, flight.log
         sent = log.time > lost["detected_at_s"] + 0.1

@@ -3,12 +3,24 @@
 Three ways a UAV is lost to the transport, each noticed by :func:`watch_losses` (one
 compiled call per look while the planner is in charge) from the team's own signals:
 
-* ``CABLE``: its cable stops carrying while the others carry (released, or snapped): its
-  estimated tension drops from half the team's median or more to below ``slack_share`` of
-  it within ``drop_s`` and stays there for ``cable_window_s``, while that median is above
-  ``carry_floor`` of the lightest UAV's weight (a slack cable in a transient lasts far less;
-  a cable of a statically indeterminate team that the sharing has let go slack fades out
-  instead of dropping; a hover with no load is not a loss);
+* ``CABLE``: its cable no longer holds it to the payload (released, or snapped). A slack
+  spell starts when its estimated tension drops from half the team's median or more to
+  below ``slack_share`` of it within ``drop_s``, while that median is above ``carry_floor``
+  of the lightest UAV's weight (a cable of a statically indeterminate team that the sharing
+  has let go slack fades out instead of dropping; a hover with no load is not a loss). A
+  slack cable is not a released one: a team of more than three UAVs holds a point payload
+  with cables slack for good. So the monitor confirms it by geometry. Each look it finds
+  where the lines along the carrying cables' estimates meet (the least-squares point of
+  :func:`~tetherlift.plan.footprint.estimate_payload`, where the payload hangs), and each
+  carrying cable's *reach*, its UAV's distance from that point, low-passed over
+  ``reach_filter_s`` (a taut cable's length, to the point where the lines meet). A tied
+  cable can be slack only within its reach; a UAV slack ``confirm_s`` after the drop and
+  farther than its reach by ``reach_share`` of it (or four times the spread of that
+  distance while it carried, if more) has no cable. Where the geometry cannot judge (the
+  carrying cables' lines near parallel, fewer than two with a reach, or their distances off
+  their reaches: a swing, a plate turning), a drop slack for ``cable_window_s`` is called
+  if no look in that window placed the UAV within its reach (a transient's slack spell
+  lasts far less);
 * ``NOT_FOLLOWING``: it no longer follows its commands (rotors lost, a motor failing): it
   asks for all the thrust it has and still its estimated position stays off its reference by
   more than ``follow_error_m`` and more than ``follow_ratio`` times the team's median error,
@@ -37,12 +49,14 @@ compiled call per look while the planner is in charge) from the team's own signa
 
 No cable and no UAV not following is called lost in the first ``settle_s`` of the
 planner's flight nor in the ``settle_s`` after the team re-formed; the counters run
-meanwhile, and a cable released then is called when the quiet ends, if it is slack still.
+meanwhile, and a cable released then is called when the quiet ends, if it is slack still
+(and beyond its reach, where the geometry judges).
 A lost thrust is called in the quiet too: it bears no transient's mark. A cable that has
 not carried since the start is no drop: a formation of more than three UAVs starts with
 slack cables, statically indeterminate until the tension sharing has spread the load. A
-released cable is noticed ``cable_window_s`` (5 s) after its tension estimate falls; a UAV that
-stopped following, ``follow_window_s`` (0.5 s) after it is that far off.
+released cable is noticed ``confirm_s`` (1 s) after its tension estimate falls, or as soon after
+as its UAV is beyond its reach (``cable_window_s``, 5 s, where the geometry cannot judge); a
+UAV that stopped following, ``follow_window_s`` (0.5 s) after it is that far off.
 
 It looks every CHECK_S, against the team's medians (the median, not the mean: a UAV whose
 rotors stopped reads a huge "tension", which would make every other cable look slack).
@@ -79,6 +93,7 @@ from scipy.spatial import cKDTree
 from tetherlift.contracts import STATUS_UAV_LOST, BoxArrays, LossReport, make_loss_report
 from tetherlift.errors import ConfigError
 from tetherlift.jit import inline_kernel, kernel
+from tetherlift.plan.footprint import estimate_payload
 from tetherlift.rotations import thrust_direction_from_euler
 from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
@@ -86,6 +101,9 @@ CHECK_S = 0.01  # s between two looks of the monitor (a median of the team each 
 NEVER = -(2**62)  # the look a cable that never carried last carried at
 CARRY_SHARE = 0.5  # of the team's median tension: a cable this loaded carries
 SATURATED_SHARE = 0.99  # of the thrust limit: a command above asks for all there is
+# the carrying cables' lines meet at a point the monitor trusts if they spread this much
+# (1 - the largest eigenvalue of their mean d d^T: a ring of cables 8 degrees off vertical)
+LINES_SPREAD_MIN = 0.02
 
 
 class LossCause(IntEnum):
@@ -129,10 +147,16 @@ class LossMonitor:
     ``thrust_deficit`` (a share of the thrust that holds the UAV up) and ``thrust_trip``
     (that share times looks): the thrust-loss CUSUM's allowance and its threshold;
     ``thrust_baseline_s`` how old the tension estimate it predicts the force with is.
+    ``confirm_s``: s a released cable stays slack before it is called, its UAV beyond its
+    reach by ``reach_share`` of it; ``reach_filter_s``: s, the reach's low-pass;
+    ``cable_window_s``: s slack before a call where the geometry cannot judge.
     """
 
     enabled: bool = True
     cable_window_s: float = 5.0
+    confirm_s: float = 1.0
+    reach_filter_s: float = 1.0
+    reach_share: float = 0.02
     drop_s: float = 1.0
     slack_share: float = 0.1
     carry_floor: float = 0.02
@@ -160,6 +184,8 @@ class LossMonitor:
         for name in (
             "drop_s",
             "cable_window_s",
+            "confirm_s",
+            "reach_filter_s",
             "follow_window_s",
             "clear_climb_m",
             "clear_speed_m_s",
@@ -171,7 +197,7 @@ class LossMonitor:
         ):
             if not float(getattr(self, name)) > 0.0:
                 raise ConfigError(f"loss_monitor.{name}: must be > 0, got {getattr(self, name)}")
-        for name in ("slack_share", "carry_floor", "thrust_deficit", "tied_share"):
+        for name in ("slack_share", "carry_floor", "thrust_deficit", "tied_share", "reach_share"):
             if not 0.0 < float(getattr(self, name)) < 1.0:
                 raise ConfigError(
                     f"loss_monitor.{name}: must be in (0, 1), got {getattr(self, name)}"
@@ -204,6 +230,9 @@ class LossMonitor:
             enabled=bool(self.enabled),
             check_steps=check,
             cable_checks=max(1, round(self.cable_window_s / (check * dt))),
+            confirm_checks=max(1, round(self.confirm_s / (check * dt))),
+            reach_gain=min(1.0, check * dt / self.reach_filter_s),
+            reach_share=float(self.reach_share),
             drop_checks=max(1, round(self.drop_s / (check * dt))),
             follow_checks=max(1, round(self.follow_window_s / (check * dt))),
             slack_share=float(self.slack_share),
@@ -233,6 +262,11 @@ class LossMonitor:
             last_force=np.zeros((n, 3)),
             deficit_sum=np.zeros(n),
             tension_history=np.zeros((max(1, round(self.thrust_baseline_s / CHECK_S)), n, 3)),
+            payload_est=np.zeros(3),
+            distance_m=np.zeros(n),
+            reach_m=np.full(n, np.nan),
+            reach_var=np.zeros(n),
+            vouched=np.full(n, NEVER, dtype=np.int64),
             report=make_loss_report(n),
         )
         return BoxArrays(params, state)
@@ -243,7 +277,10 @@ class MonitorParams(NamedTuple):
 
     enabled: bool
     check_steps: int  # control steps between two looks
-    cable_checks: int  # looks a cable must stay slack among carrying ones
+    cable_checks: int  # looks a cable must stay slack among carrying ones (no geometry)
+    confirm_checks: int  # looks it must stay slack, its UAV beyond its reach
+    reach_gain: float  # the reach's low-pass gain per look
+    reach_share: float  # of its reach: how far beyond it a UAV must be (at the least)
     drop_checks: int  # looks from carrying to slack for a drop (not a fade)
     follow_checks: int  # looks a UAV must stay off its reference
     slack_share: float  # of the team's median tension
@@ -275,6 +312,11 @@ class MonitorState(NamedTuple):
     last_force: np.ndarray  # (n, 3) N, the force its command and tension estimate predicted
     deficit_sum: np.ndarray  # (n,) the thrust-loss CUSUM
     tension_history: np.ndarray  # (L, n, 3) N, the tension estimates of the last L looks
+    payload_est: np.ndarray  # (3,) m, world frame: where the cables' lines meet, this look
+    distance_m: np.ndarray  # (n,) m, each UAV's distance from it
+    reach_m: np.ndarray  # (n,) m, that distance low-passed while its cable carried (NaN: not yet)
+    reach_var: np.ndarray  # (n,) m^2, the variance of the distance about the reach then
+    vouched: np.ndarray  # (n,) int64, the last look the geometry placed it within its reach
     report: LossReport
 
 
@@ -358,6 +400,87 @@ def _thrust_lost(mp, ms, obs, est, i) -> bool:
     return ms.deficit_sum[i] >= mp.thrust_trip
 
 
+@inline_kernel
+def _margin_m(mp, ms, i):
+    """m, how far beyond its reach UAV ``i`` must be for its cable to be surely not tied: a
+    share of the reach, or four times the spread of its distance about it while it carried
+    (the payload estimate's noise) if that is more."""
+    return max(mp.reach_share * ms.reach_m[i], 4.0 * math.sqrt(ms.reach_var[i]))
+
+
+@inline_kernel
+def lines_spread(ms, est, carried):
+    """How far the carrying cables' lines are from parallel: 1 less the largest eigenvalue
+    of the tension-weighted mean of d d^T (d each cable's unit direction): 0 for parallel
+    lines (where they meet is then not known along them), sin^2 of their angle from vertical
+    for a ring of cables meeting below it."""
+    m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+    total = 0.0
+    for i in range(est.tension.shape[0]):
+        g = ms.gamma[i]
+        if ms.report.lost[i] or g < CARRY_SHARE * carried or g <= 0.0:
+            continue
+        dx, dy, dz = est.tension[i, 0] / g, est.tension[i, 1] / g, est.tension[i, 2] / g
+        m00 += g * dx * dx
+        m01 += g * dx * dy
+        m02 += g * dx * dz
+        m11 += g * dy * dy
+        m12 += g * dy * dz
+        m22 += g * dz * dz
+        total += g
+    if total <= 0.0:
+        return 0.0
+    # the largest eigenvalue of the symmetric 3 x 3 (Smith's trigonometric solution)
+    q = (m00 + m11 + m22) / 3.0
+    off = m01 * m01 + m02 * m02 + m12 * m12
+    p = math.sqrt(((m00 - q) ** 2 + (m11 - q) ** 2 + (m22 - q) ** 2 + 2.0 * off) / 6.0)
+    if p <= 1e-12 * total:  # a multiple of the identity
+        return 1.0 - q / total
+    b00, b11, b22 = (m00 - q) / p, (m11 - q) / p, (m22 - q) / p
+    b01, b02, b12 = m01 / p, m02 / p, m12 / p
+    det = (
+        b00 * (b11 * b22 - b12 * b12)
+        - b01 * (b01 * b22 - b12 * b02)
+        + b02 * (b01 * b12 - b11 * b02)
+    )
+    angle = math.acos(min(1.0, max(-1.0, 0.5 * det))) / 3.0
+    largest = q + 2.0 * p * math.cos(angle)
+    return 1.0 - largest / total
+
+
+@inline_kernel
+def _locate_payload(mp, ms, obs, est, carried) -> bool:
+    """Where the lines along the cables' tension estimates meet (``payload_est``, the least
+    squares point, :func:`~tetherlift.plan.footprint.estimate_payload`), each UAV's distance
+    from it, and the reaches of the carrying cables learned from it. Returns whether the
+    geometry can judge a slack cable: at least two carrying cables with a learned reach, and
+    the median of their distances off their reaches within half their margins (the lines
+    meet where they did: a payload swinging or a plate turning can make them miss)."""
+    n = obs.uav_pos.shape[0]
+    if estimate_payload(obs.uav_pos, est.tension, 0.0, ms.payload_est) <= 0.0:
+        return False
+    spread = lines_spread(ms, est, carried)
+    count = 0
+    for i in range(n):
+        d2 = 0.0
+        for c in range(3):
+            d2 += (obs.uav_pos[i, c] - ms.payload_est[c]) ** 2
+        ms.distance_m[i] = math.sqrt(d2)
+        if ms.report.lost[i] or ms.gamma[i] < CARRY_SHARE * carried or ms.slack_checks[i] != 0:
+            continue  # only a cable that carries now tells its reach
+        if not math.isnan(ms.reach_m[i]):
+            ms.scratch[count] = abs(ms.distance_m[i] - ms.reach_m[i]) / _margin_m(mp, ms, i)
+            count += 1
+            off = ms.distance_m[i] - ms.reach_m[i]
+            ms.reach_m[i] += mp.reach_gain * off
+            ms.reach_var[i] += mp.reach_gain * (off * off - ms.reach_var[i])
+        else:
+            ms.reach_m[i] = ms.distance_m[i]
+    if count < 2 or spread < LINES_SPREAD_MIN:
+        return False
+    return _median(ms.scratch, count) <= 0.5
+
+
 @kernel
 def watch_losses(mp, ms, signals) -> int:
     """One look of the loss monitor (its box of the loop; ``signals`` a
@@ -394,6 +517,7 @@ def watch_losses(mp, ms, signals) -> int:
             count += 1
     typical_error = _median(ms.scratch, count)
     off_limit = max(mp.follow_error_m, mp.follow_ratio * typical_error)
+    judged = _locate_payload(mp, ms, obs, est, carried)
     newly = False
     for i in range(n):
         if report.lost[i]:
@@ -413,6 +537,10 @@ def watch_losses(mp, ms, signals) -> int:
             ms.off_checks[i] += 1
         else:
             ms.off_checks[i] = 0
+        reach_known = judged and not math.isnan(ms.reach_m[i])
+        beyond = reach_known and ms.distance_m[i] - ms.reach_m[i] > _margin_m(mp, ms, i)
+        if reach_known and not beyond:
+            ms.vouched[i] = look  # within its reach: it may be tied
         cause = CAUSE_NONE
         if _thrust_lost(mp, ms, obs, est, i):  # called in the quiet too: no transient's mark
             cause = CAUSE_THRUST_LOST
@@ -420,8 +548,10 @@ def watch_losses(mp, ms, signals) -> int:
             continue
         elif ms.off_checks[i] >= mp.follow_checks:
             cause = CAUSE_NOT_FOLLOWING
-        elif ms.slack_checks[i] >= mp.cable_checks:
-            cause = CAUSE_CABLE
+        elif ms.slack_checks[i] >= mp.confirm_checks and beyond:
+            cause = CAUSE_CABLE  # beyond the reach its cable had: no tied cable is slack there
+        elif ms.slack_checks[i] >= mp.cable_checks and look - ms.vouched[i] >= mp.cable_checks:
+            cause = CAUSE_CABLE  # slack a whole window, and never within its reach in it
         if cause:
             report.lost[i] = True
             report.cause[i] = cause
