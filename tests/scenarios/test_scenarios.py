@@ -378,8 +378,13 @@ def test_a_fault_class_mission_rides_through_and_says_what_happened(seed, fault)
         (lost,) = m["uavs_lost"]
         assert lost["uav"] == released["uav"] and lost["cause"] == "cable"
         assert LossMonitor().confirm_s <= lost["detected_at_s"] - released["at_s"] <= 2.0
-        # it is sent clear at the clearance's speed, to above the crew, and holds there
+        # the crew re-forms without a kick: each keeps to its reference (a jerk from the
+        # new planner's first backward difference sent them 0.9 m off)
         k, log = released["uav"] - 1, flight.log
+        after = (log.time > lost["detected_at_s"]) & (log.time < lost["detected_at_s"] + 5.0)
+        crew_error = np.linalg.norm(log.uav_pos[after] - log.ref_pos[after], axis=2)
+        assert np.delete(crew_error, k, axis=1).max() < 0.2
+        # it is sent clear at the clearance's speed, to above the crew, and holds there
         sent = log.time > lost["detected_at_s"] + 0.1
         speed = LossMonitor().clear_speed_m_s
         assert np.linalg.norm(log.ref_vel[sent, k], axis=1).max() == pytest.approx(speed)

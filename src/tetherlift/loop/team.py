@@ -303,8 +303,12 @@ class TeamStack:
         route = np.zeros((0, 3)) if self.setting_down else self._plan_context.waypoints
         context = PlannerContext(team, ref.pos[active].copy(), self.dt, route, active)
         old, new = self.planner, _build_planner(self._planner_choice, context)
-        # setting down flies straight down: the route as built (none), not the old one
-        fresh = ("route_count", "route_index") if self.setting_down else ()
+        # a new planner counts its steps from 0: its first planning step takes no backward
+        # difference across the re-forming (its cost is another's: a jerk from the jump in its
+        # gradient sent the crew's attitudes the wrong way, 0.9 m off their references) and
+        # starts what it starts on its first step (a decentralized planner's views); setting
+        # down flies straight down: the route as built (none), not the old one
+        fresh = ("steps", "route_count", "route_index") if self.setting_down else ("steps",)
         _carry_on(old.state, new.state, np.searchsorted(self.crew.active, active), fresh)
         self.planner = new
         self.signals = self.signals._replace(
