@@ -36,26 +36,50 @@ def make_clearance(n: int, speed_m_s: float, step_s: float, tied_n: np.ndarray) 
 
 
 class Descent(NamedTuple):
-    """The team's target lowered while it sets the payload down."""
+    """The team's target while it sets the payload down: it first glides on with the crew's
+    velocity, braking (the crew stops without setting the payload swinging), then comes
+    down."""
 
     going: np.ndarray  # (1,) bool, setting down
     height_m: np.ndarray  # (1,) m, world z: the target's height it stops at
+    glide_m_s: np.ndarray  # (2,) m/s, world frame: the target's horizontal velocity now
+    brake_m_s2: np.ndarray  # (1,) m/s^2, how fast that velocity comes down to 0
     speed_m_s: float  # how fast the target comes down
     step_s: float  # s, the control step
 
 
 def make_descent(speed_m_s: float, step_s: float) -> Descent:
     """Not setting down, the target to come down at ``speed_m_s`` once it does."""
-    return Descent(np.zeros(1, dtype=np.bool_), np.zeros(1), float(speed_m_s), float(step_s))
+    f = np.zeros
+    return Descent(f(1, dtype=np.bool_), f(1), f(2), f(1), float(speed_m_s), float(step_s))
+
+
+def brake_for(speed_m_s: float, depth_m: float, gravity_m_s2: float) -> float:
+    """m/s^2, the braking that leaves a payload hanging ``depth_m`` below the team swinging
+    at no more than ``speed_m_s``: a pendulum of that length braked at a swings at about a
+    over its angular frequency sqrt(g / depth) (no depth estimate, 0: a millimetre deep,
+    braking hard)."""
+    return speed_m_s * math.sqrt(gravity_m_s2 / max(depth_m, 1e-3))
 
 
 @kernel
 def lower_target(descent, target):
-    """While setting down, ``target`` (3,) m one control step lower at ``speed_m_s``, down
-    to ``height_m``: the planner follows a target that comes down at that speed, and the
-    payload meets the floor that slowly, whatever the planner's cruise."""
-    if descent.going[0]:
-        target[2] = max(descent.height_m[0], target[2] - descent.speed_m_s * descent.step_s)
+    """While setting down, ``target`` (3,) m one control step on: while it glides, along
+    ``glide_m_s``, which comes down by ``brake_m_s2`` a second (its height held: the
+    payload is not set down while it moves); then one step lower at ``speed_m_s``, down to
+    ``height_m``. The planner follows a target that moves that gently, whatever its
+    cruise, and the payload meets the floor that slowly."""
+    if not descent.going[0]:
+        return
+    dt = descent.step_s
+    glide = math.hypot(descent.glide_m_s[0], descent.glide_m_s[1])
+    if glide > 0.0:
+        kept = max(0.0, glide - descent.brake_m_s2[0] * dt) / glide
+        for c in range(2):
+            target[c] += descent.glide_m_s[c] * dt
+            descent.glide_m_s[c] *= kept
+        return
+    target[2] = max(descent.height_m[0], target[2] - descent.speed_m_s * dt)
 
 
 class Crew(NamedTuple):

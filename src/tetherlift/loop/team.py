@@ -43,7 +43,7 @@ from tetherlift.estimation.air_separation import AirSeparation, cable_buffers
 from tetherlift.estimation.loss_monitor import STOPPED_FLYING, LossMonitor, loss_call
 from tetherlift.loop.bound import TeamArguments
 from tetherlift.loop.compiled import is_compiled, loop_runner
-from tetherlift.loop.crew import Crew, make_clearance, make_descent
+from tetherlift.loop.crew import Crew, brake_for, make_clearance, make_descent
 from tetherlift.loop.stack import ANSWERED
 from tetherlift.loop.status import loss_message
 from tetherlift.measures import tension_spread
@@ -58,7 +58,7 @@ from tetherlift.plan.scripted import (
 )
 from tetherlift.plugins import ControllerContext, PlannerContext, check_plugin, plugin_buffer
 from tetherlift.validation import as_array
-from tetherlift.vehicles import UavTeam
+from tetherlift.vehicles import GRAVITY_M_S2, UavTeam
 
 BEFORE_FLIGHT = -1  # the step of a team whose vehicles are not yet flying (TeamStack.step)
 
@@ -274,17 +274,18 @@ class TeamStack:
             and self.loss_monitor.set_down
             and np.isin(report.cause[newly], STOPPED_FLYING).any()
         ):
-            # the target lowered from the crew's height to the set-down's at its speed
+            # the target glides on with the crew, braking as gently as the payload's depth
+            # asks, then comes down from the crew's height to the set-down's at its speed
             # (tetherlift.loop.crew.lower_target, every step), for a soft touchdown
             final = self.set_down_target(active)
-            target = self.signals.obs.target
-            target[:] = (
-                final[0],
-                final[1],
-                max(final[2], self.signals.obs.uav_pos[active, 2].mean()),
+            obs, descent = self.signals.obs, self.crew.descent
+            obs.target[:] = (final[0], final[1], max(final[2], obs.uav_pos[active, 2].mean()))
+            descent.height_m[0] = final[2]
+            descent.glide_m_s[:] = obs.uav_vel[active, :2].mean(axis=0)
+            descent.brake_m_s2[0] = brake_for(
+                self.loss_monitor.set_down_speed_m_s, self.payload_depth_m(active), GRAVITY_M_S2
             )
-            self.crew.descent.height_m[0] = final[2]
-            self.crew.descent.going[0] = True
+            descent.going[0] = True
             self.setting_down = True
         self.loss_monitor.settle(self.monitor.state, self.dt)
         self.air.state.member[:] = ~report.lost
@@ -332,13 +333,17 @@ class TeamStack:
         slack cables (the floor plus 0.6 of the depth below them at which the planner
         estimates the payload hangs, its ``payload_est``), and four body radii above the floor
         at least. The team reads no cable length: only its own estimate."""
-        obs = self.signals.obs
-        centroid = obs.uav_pos[active].mean(axis=0)
-        depth = float(centroid[2] - self.signals.planner.payload_est[2])
-        depth = depth if np.isfinite(depth) and depth > 0.0 else 0.0
+        centroid = self.signals.obs.uav_pos[active].mean(axis=0)
         clearance = 4.0 * float(self.team.body_radius[active].max())
-        height = self.floor_height_m + max(0.6 * depth, clearance)
+        height = self.floor_height_m + max(0.6 * self.payload_depth_m(active), clearance)
         return np.array([centroid[0], centroid[1], height])
+
+    def payload_depth_m(self, active: np.ndarray) -> float:
+        """m, how far below the UAVs ``active`` (their centroid) the planner estimates the
+        payload hangs (its ``payload_est``); 0 without an estimate."""
+        centroid_z = float(self.signals.obs.uav_pos[active, 2].mean())
+        depth = centroid_z - float(self.signals.planner.payload_est[2])
+        return depth if np.isfinite(depth) and depth > 0.0 else 0.0
 
     def arguments(self, step: int, end_step: int) -> TeamArguments:
         """The team's arguments for steps from ``step`` (the scripted phase's clock) up to
