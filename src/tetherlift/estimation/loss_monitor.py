@@ -469,9 +469,9 @@ def _locate_payload(mp, ms, obs, est, carried) -> bool:
         if ms.report.lost[i] or ms.gamma[i] < CARRY_SHARE * carried or ms.slack_checks[i] != 0:
             continue  # only a cable that carries now tells its reach
         if not math.isnan(ms.reach_m[i]):
-            ms.scratch[count] = abs(ms.distance_m[i] - ms.reach_m[i]) / _margin_m(mp, ms, i)
-            count += 1
             off = ms.distance_m[i] - ms.reach_m[i]
+            ms.scratch[count] = abs(off) / _margin_m(mp, ms, i)
+            count += 1
             ms.reach_m[i] += mp.reach_gain * off
             ms.reach_var[i] += mp.reach_gain * (off * off - ms.reach_var[i])
         else:
